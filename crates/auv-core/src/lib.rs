@@ -1,0 +1,25 @@
+//! Pure computation for `auv-energy`: the 6-DOF vehicle model of Fossen (2011/2021) in ocean
+//! currents, a fixed-step integrator, and the energy planner of the paper *A Real-Time Approach
+//! to Achieve Maximal Autonomy of AUVs in the Presence of Perturbing Flow Field*.
+//!
+//! Everything here is in SI units (f64), the unit in the name (`speed_mps`, `energy_j`). Nothing
+//! in this crate reads files or prints: that is `auv-io` and the binary.
+
+pub use nalgebra;
+
+pub mod current;
+pub mod frames;
+pub mod integrate;
+pub mod sim;
+pub mod vehicle;
+
+/// Fixed-size vectors and matrices used throughout.
+pub type Vector3 = nalgebra::Vector3<f64>;
+/// Generalized 6-DOF vector: `[x, y, z, phi, theta, psi]`, `[u, v, w, p, q, r]` or `[X, Y, Z, K, M, N]`.
+pub type Vector6 = nalgebra::SVector<f64, 6>;
+/// The 12-element state `[eta; nu]`.
+pub type Vector12 = nalgebra::SVector<f64, 12>;
+/// 3 x 3 matrix.
+pub type Matrix3 = nalgebra::Matrix3<f64>;
+/// 6 x 6 matrix.
+pub type Matrix6 = nalgebra::SMatrix<f64, 6, 6>;

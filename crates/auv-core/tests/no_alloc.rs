@@ -1,0 +1,85 @@
+//! Per-step code never allocates: a counting global allocator watches RK4 steps of the
+//! 6-DOF plant in each shipped current field.
+
+use auv_core::current::{Alternating, Constituent, CurrentField, Tidal, Uniform};
+use auv_core::integrate::rk4_step;
+use auv_core::sim::Plant;
+use auv_core::vehicle::{VehicleModel, VehicleParams};
+use auv_core::{Matrix3, Vector12, Vector3, Vector6};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn model() -> VehicleModel {
+    VehicleModel::new(VehicleParams {
+        name: "bluerov2-heavy".into(),
+        mass_kg: 13.5,
+        gravity_mps2: 9.81,
+        water_density_kgpm3: 1000.0,
+        displaced_volume_m3: 0.0134,
+        r_g_m: Vector3::zeros(),
+        r_b_m: Vector3::new(0.0, 0.0, -0.01),
+        inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(0.26, 0.23, 0.37)),
+        added_mass: Vector6::new(6.36, 7.12, 18.68, 0.189, 0.135, 0.222),
+        linear_damping: Vector6::new(13.7, 0.0, 33.0, 0.0, 0.8, 0.0),
+        quadratic_damping: Vector6::new(141.0, 217.0, 190.0, 1.19, 0.47, 1.5),
+    })
+    .unwrap()
+}
+
+fn steps_allocate<C: CurrentField>(model: &VehicleModel, current: C) -> usize {
+    let plant = Plant {
+        model,
+        current,
+        tau: Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3),
+    };
+    let mut x = Vector12::zeros();
+    rk4_step(&plant, 0.0, &mut x, 0.01).unwrap(); // warm-up
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 1..1000 {
+        rk4_step(&plant, k as f64 * 0.01, &mut x, 0.01).unwrap();
+    }
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn rk4_steps_do_not_allocate() {
+    let m = model();
+    assert_eq!(
+        steps_allocate(&m, Uniform::new(Vector3::new(0.2, 0.1, 0.0))),
+        0
+    );
+    let alt = Alternating {
+        velocities_ned_mps: vec![Vector3::new(0.2, 0.0, 0.0), Vector3::new(-0.2, 0.0, 0.0)],
+        period_s: 3.0,
+    };
+    assert_eq!(steps_allocate(&m, &alt), 0);
+    let tide = Tidal {
+        mean_ned_mps: Vector3::new(0.05, 0.0, 0.0),
+        constituents: vec![Constituent {
+            period_s: 44714.0,
+            amplitude_ned_mps: Vector3::new(0.3, 0.1, 0.0),
+            phase_rad: 0.0,
+        }],
+    };
+    assert_eq!(steps_allocate(&m, &tide), 0);
+}

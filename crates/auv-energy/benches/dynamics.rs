@@ -1,0 +1,43 @@
+//! Speed of the 6-DOF model: one derivative evaluation and one RK4 step of the
+//! `bluerov2-heavy` preset in a uniform current. Run: `cargo bench -p auv-energy --bench dynamics`.
+
+use auv_core::current::Uniform;
+use auv_core::integrate::{rk4_step, Dynamics};
+use auv_core::sim::Plant;
+use auv_core::vehicle::VehicleModel;
+use auv_core::{Vector12, Vector3, Vector6};
+use divan::black_box;
+
+fn main() {
+    divan::main();
+}
+
+fn plant_and_state(model: &VehicleModel) -> (Plant<'_, Uniform>, Vector12) {
+    let plant = Plant {
+        model,
+        current: Uniform::new(Vector3::new(0.2, 0.1, 0.0)),
+        tau: Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3),
+    };
+    let x = Vector12::from_column_slice(&[
+        3.0, 1.0, 0.5, 0.01, 0.02, 0.7, 0.6, 0.1, -0.02, 0.01, -0.03, 0.3,
+    ]);
+    (plant, x)
+}
+
+#[divan::bench]
+fn derivative(bencher: divan::Bencher) {
+    let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
+    let (plant, x) = plant_and_state(&model);
+    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
+}
+
+#[divan::bench]
+fn rk4_step_6dof(bencher: divan::Bencher) {
+    let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
+    let (plant, x0) = plant_and_state(&model);
+    bencher.bench_local(|| {
+        let mut x = black_box(x0);
+        rk4_step(&plant, black_box(1.0), &mut x, 0.01).unwrap();
+        x
+    });
+}

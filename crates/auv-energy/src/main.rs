@@ -1,0 +1,60 @@
+//! `auv-energy`: the command-line tool. Thin: parses flags (clap), reads files through
+//! `auv-io`, computes with `auv-core`, and maps failures to exit codes
+//! (0 ok, 2 bad input, 1 anything else).
+
+mod args;
+mod open_loop;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Range-optimal speed planning and 6-DOF simulation of underwater vehicles in ocean currents.
+#[derive(Parser, Debug)]
+#[command(name = "auv-energy", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate the 6-DOF vehicle under a constant body-frame force and moment; CSV out.
+    OpenLoop(open_loop::OpenLoopArgs),
+}
+
+/// Bad input from the user (a flag's value): exit code 2. File errors are
+/// [`auv_io::InputError`], which count the same.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::OpenLoop(a) => open_loop::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if is_bad_input(&e) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+/// Whether an error comes from the user's input (files, flags) rather than a failure.
+fn is_bad_input(e: &anyhow::Error) -> bool {
+    e.chain()
+        .any(|c| c.is::<auv_io::InputError>() || c.is::<BadInput>())
+}

@@ -1,0 +1,91 @@
+//! `auv-energy open-loop`: the vehicle under a constant body-frame force/moment.
+
+use crate::{args, BadInput};
+use anyhow::{Context, Result};
+use auv_core::current::Uniform;
+use auv_core::frames::{EulerTrig, EULER_SINGULARITY_COS};
+use auv_core::sim::{run_open_loop, Plant, Timing, TimingError};
+use auv_core::vehicle::VehicleModel;
+use auv_core::{Vector12, Vector3, Vector6};
+use auv_io::trajectory::{write_row, HEADER};
+use std::io::Write;
+
+/// Flags of `open-loop`.
+#[derive(clap::Args, Debug)]
+pub struct OpenLoopArgs {
+    /// Vehicle: a preset name (bluerov2-heavy, bluerov2-heavy-wu2018) or a vehicle file.
+    #[arg(long, value_name = "NAME|FILE")]
+    vehicle: String,
+    /// Constant body-frame force and moment (N, N m).
+    #[arg(long, value_name = "X,Y,Z,K,M,N", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    tau: [f64; 6],
+    /// Uniform current over ground, NED (m/s).
+    #[arg(long, value_name = "N,E,D", value_parser = args::numbers::<3>, allow_hyphen_values = true, default_value = "0,0,0")]
+    current: [f64; 3],
+    /// Initial NED position (m) and zyx Euler angles (rad).
+    #[arg(long, value_name = "x,y,z,phi,theta,psi", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    eta0: [f64; 6],
+    /// Initial body velocity over ground (m/s, rad/s).
+    #[arg(long, value_name = "u,v,w,p,q,r", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    nu0: [f64; 6],
+    /// Simulated time (s).
+    #[arg(long, value_name = "S", value_parser = args::non_negative, allow_hyphen_values = true)]
+    duration: f64,
+    /// Integration step (s), fixed-step RK4.
+    #[arg(long, value_name = "S", value_parser = args::positive, allow_hyphen_values = true, default_value = "0.01")]
+    dt: f64,
+    /// Output interval (s), a whole multiple of --dt.
+    #[arg(long, value_name = "S", value_parser = args::positive, allow_hyphen_values = true, default_value = "0.1")]
+    every: f64,
+    /// Output CSV file, or - for standard output.
+    #[arg(long, value_name = "FILE|-", default_value = "-")]
+    output: String,
+}
+
+/// Runs `open-loop`.
+pub fn run(a: OpenLoopArgs) -> Result<()> {
+    let params = auv_io::load_vehicle(&a.vehicle).context("--vehicle")?;
+    let model = VehicleModel::new(params).map_err(|e| BadInput(e.to_string()))?;
+    let timing = Timing::new(a.dt, a.every, a.duration).map_err(|e| {
+        let flag = match e {
+            TimingError::Step(_) => "--dt",
+            TimingError::Every { .. } => "--every",
+            TimingError::Duration(_) => "--duration",
+        };
+        BadInput(format!("{flag}: {e}"))
+    })?;
+    let theta0 = a.eta0[4];
+    if EulerTrig::new(0.0, theta0, 0.0).cth < EULER_SINGULARITY_COS {
+        return Err(BadInput(format!(
+            "--eta0: pitch theta = {theta0} rad must lie inside (-90, 90) deg, away from the Euler-angle singularity"
+        ))
+        .into());
+    }
+    let plant = Plant {
+        model: &model,
+        current: Uniform::new(Vector3::from(a.current)),
+        tau: Vector6::from(a.tau),
+    };
+    let mut x0 = Vector12::zeros();
+    x0.fixed_rows_mut::<6>(0).copy_from(&Vector6::from(a.eta0));
+    x0.fixed_rows_mut::<6>(6).copy_from(&Vector6::from(a.nu0));
+
+    let mut out: Box<dyn Write> = if a.output == "-" {
+        Box::new(std::io::BufWriter::new(std::io::stdout().lock()))
+    } else {
+        let f = std::fs::File::create(&a.output)
+            .map_err(|e| BadInput(format!("--output: cannot create {}: {e}", a.output)))?;
+        Box::new(std::io::BufWriter::new(f))
+    };
+    writeln!(out, "{HEADER}")?;
+    let mut io_result = Ok(());
+    let sim = run_open_loop(&plant, x0, timing, |t, x| {
+        if io_result.is_ok() {
+            io_result = write_row(&mut out, t, x);
+        }
+    });
+    io_result.context("writing the trajectory")?;
+    out.flush().context("writing the trajectory")?;
+    sim.context("the simulation stopped")?;
+    Ok(())
+}

@@ -1,0 +1,11 @@
+//! Files for `auv-energy`: vehicle parameter files and presets, scenario files, and the
+//! tables the tool writes. Every reader parses into raw serde structs first, then validates
+//! into the typed values of `auv-core`; every error names the file, the key and the reason.
+
+pub mod error;
+pub mod toml_util;
+pub mod trajectory;
+pub mod vehicle_file;
+
+pub use error::InputError;
+pub use vehicle_file::{load_vehicle, parse_vehicle, PRESETS};

@@ -1,0 +1,101 @@
+//! Helpers shared by the TOML readers: turning `toml` errors into [`InputError`]s that name the
+//! key, and checking vector lengths.
+
+use crate::InputError;
+
+/// Parses `text` into `T`, reporting errors with the offending key where it can be found.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    source_name: &str,
+    text: &str,
+) -> Result<T, InputError> {
+    toml::from_str(text).map_err(|e| toml_error(source_name, text, &e))
+}
+
+fn toml_error(source_name: &str, text: &str, e: &toml::de::Error) -> InputError {
+    let msg = e.message().trim().to_string();
+    // serde names missing and unknown fields in backticks: use that name as the key.
+    for marker in ["missing field `", "unknown field `", "duplicate key `"] {
+        if let Some(rest) = msg.find(marker).map(|i| &msg[i + marker.len()..]) {
+            if let Some(end) = rest.find('`') {
+                let mut key = rest[..end].to_string();
+                if let Some(table) = enclosing_table(text, e.span()) {
+                    key = format!("{table}.{key}");
+                }
+                return InputError::key(source_name, key, msg);
+            }
+        }
+    }
+    // Otherwise the span points at a value: take the key from its line.
+    if let Some(span) = e.span() {
+        let start = span.start.min(text.len());
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_no = text[..start].matches('\n').count() + 1;
+        let line = text[line_start..].lines().next().unwrap_or("");
+        if let Some((k, _)) = line.split_once('=') {
+            let k = k.trim().trim_matches('"');
+            let key = match enclosing_table(text, Some(span)) {
+                Some(t) => format!("{t}.{k}"),
+                None => k.to_string(),
+            };
+            return InputError::key(source_name, key, format!("line {line_no}: {msg}"));
+        }
+        return InputError::file(source_name, format!("line {line_no}: {msg}"));
+    }
+    InputError::file(source_name, msg)
+}
+
+/// The `[table]` header in force at `span`, if any.
+fn enclosing_table(text: &str, span: Option<std::ops::Range<usize>>) -> Option<String> {
+    let span = span?;
+    let before = &text[..span.start.min(text.len())];
+    before.lines().rev().find_map(|l| {
+        let l = l.trim();
+        (l.starts_with('[') && !l.starts_with("[["))
+            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+            .filter(|t| !t.is_empty() && !t.contains('='))
+    })
+}
+
+/// Checks that `values` has exactly `n` elements, all finite.
+pub fn fixed<const N: usize>(
+    source_name: &str,
+    key: &str,
+    values: &[f64],
+) -> Result<[f64; N], InputError> {
+    if values.len() != N {
+        return Err(InputError::key(
+            source_name,
+            key,
+            format!("expected {N} numbers, got {}", values.len()),
+        ));
+    }
+    finite_all(source_name, key, values)?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(values);
+    Ok(out)
+}
+
+/// Checks that every element is finite.
+pub fn finite_all(source_name: &str, key: &str, values: &[f64]) -> Result<(), InputError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(InputError::key(
+            source_name,
+            key,
+            format!("element {i} must be a finite number, got {}", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Checks that `v` is finite.
+pub fn finite(source_name: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(InputError::key(
+            source_name,
+            key,
+            format!("must be a finite number, got {v}"),
+        ))
+    }
+}
