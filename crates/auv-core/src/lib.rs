@@ -10,6 +10,7 @@ pub use nalgebra;
 pub mod current;
 pub mod frames;
 pub mod integrate;
+pub mod plan;
 pub mod sim;
 pub mod vehicle;
 

@@ -3,7 +3,9 @@
 //! (0 ok, 2 bad input, 1 anything else).
 
 mod args;
+mod choose;
 mod open_loop;
+mod plan;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +22,10 @@ struct Cli {
 enum Command {
     /// Simulate the 6-DOF vehicle under a constant body-frame force and moment; CSV out.
     OpenLoop(open_loop::OpenLoopArgs),
+    /// Plan the speed schedule of a scenario (constant, the paper's rule, or optimal).
+    Plan(plan::PlanArgs),
+    /// Compare mission choices: direction, start point, launch time.
+    Choose(choose::ChooseArgs),
 }
 
 /// Bad input from the user (a flag's value): exit code 2. File errors are
@@ -39,6 +45,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::OpenLoop(a) => open_loop::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Choose(a) => choose::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -50,6 +58,16 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         }
+    }
+}
+
+/// Writes `text` to standard output; a closed pipe (`| head`) is not an error.
+pub fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
     }
 }
 

@@ -3,9 +3,13 @@
 //! into the typed values of `auv-core`; every error names the file, the key and the reason.
 
 pub mod error;
+pub mod plan_report;
+pub mod power_table;
+pub mod scenario;
 pub mod toml_util;
 pub mod trajectory;
 pub mod vehicle_file;
 
 pub use error::InputError;
+pub use scenario::{load_scenario, parse_scenario, Scenario};
 pub use vehicle_file::{load_vehicle, parse_vehicle, PRESETS};

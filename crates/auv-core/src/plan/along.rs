@@ -1,0 +1,327 @@
+//! The current as the planner sees it: at arc length `s` and mission time `t`, its
+//! components along the path (positive = favourable) and across it, and where and when it
+//! changes abruptly (the events at which eq. 22's transient energy is paid).
+//!
+//! Kinds: `Uniform`, `Alternating` (velocities taking turns in time, the case study's
+//! reversals), `Tidal` (mean plus harmonic constituents), `Stretches` (piecewise constant by
+//! distance run; still water outside the stretches) and any [`CurrentField`] (gridded data).
+//! A corner of the path is also a change of the current for the vehicle when the current is
+//! not zero there: the drag comes from another direction (Section 3.2).
+
+use super::optimum::PathComponents;
+use super::path::Path;
+use crate::current::{Alternating, CurrentError, CurrentField, Tidal};
+use crate::Vector3;
+use std::sync::Arc;
+
+/// A constant current over `from_m <= s < to_m` of the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stretch {
+    /// Start (m along the path).
+    pub from_m: f64,
+    /// End (m along the path), > `from_m`.
+    pub to_m: f64,
+    /// Water velocity (m/s, NED).
+    pub velocity_ned_mps: Vector3,
+}
+
+/// The kinds of current a mission can have.
+#[derive(Clone)]
+pub enum CurrentKind {
+    /// The same everywhere, always.
+    Uniform(Vector3),
+    /// Velocities taking turns in time.
+    Alternating(Alternating),
+    /// Tidal harmonics, uniform in space.
+    Tidal(Tidal),
+    /// Piecewise constant along the path (sorted, not overlapping).
+    Stretches(Vec<Stretch>),
+    /// Any field in space and time (e.g. gridded forecast data).
+    Field(Arc<dyn CurrentField>),
+}
+
+impl std::fmt::Debug for CurrentKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Uniform(v) => write!(f, "Uniform({v:?})"),
+            Self::Alternating(a) => write!(f, "{a:?}"),
+            Self::Tidal(t) => write!(f, "{t:?}"),
+            Self::Stretches(s) => write!(f, "Stretches({s:?})"),
+            Self::Field(_) => write!(f, "Field(..)"),
+        }
+    }
+}
+
+/// A current seen along a path, its clock started at `launch_time_s` of the current's own
+/// time axis.
+#[derive(Clone, Debug)]
+pub struct PathCurrent {
+    /// What the current is.
+    pub kind: CurrentKind,
+    /// Mission time 0 is this time of the current (s).
+    pub launch_time_s: f64,
+}
+
+impl PathCurrent {
+    /// A current starting at its own time 0.
+    pub fn new(kind: CurrentKind) -> Self {
+        Self {
+            kind,
+            launch_time_s: 0.0,
+        }
+    }
+
+    /// Whether the current is constant between events (exact propagation, no integration).
+    pub fn is_piecewise_constant(&self) -> bool {
+        matches!(
+            self.kind,
+            CurrentKind::Uniform(_) | CurrentKind::Alternating(_) | CurrentKind::Stretches(_)
+        )
+    }
+
+    /// Water velocity (NED) at arc length `s` on leg `leg`, mission time `t`.
+    #[inline]
+    pub fn velocity(
+        &self,
+        path: &Path,
+        leg: usize,
+        s_m: f64,
+        t_s: f64,
+    ) -> Result<Vector3, CurrentError> {
+        let t = t_s + self.launch_time_s;
+        Ok(match &self.kind {
+            CurrentKind::Uniform(v) => *v,
+            CurrentKind::Alternating(a) => a.velocity_at(t),
+            CurrentKind::Tidal(tide) => tide.velocity_at(t),
+            CurrentKind::Stretches(st) => st
+                .iter()
+                .find(|x| s_m >= x.from_m && s_m < x.to_m)
+                .map_or(Vector3::zeros(), |x| x.velocity_ned_mps),
+            CurrentKind::Field(f) => {
+                let p = path.position_on(leg, s_m);
+                f.sample(&p, t, &Vector3::zeros())?.velocity_ned_mps
+            }
+        })
+    }
+
+    /// Along- and cross-path components at `(s, t)` on leg `leg`.
+    #[inline]
+    pub fn components(
+        &self,
+        path: &Path,
+        leg: usize,
+        s_m: f64,
+        t_s: f64,
+    ) -> Result<PathComponents, CurrentError> {
+        let v = self.velocity(path, leg, s_m, t_s)?;
+        Ok(split(&v, &path.tangent(leg)))
+    }
+
+    /// Time derivative of the components at `(s, t)`: analytic for tides, a central
+    /// difference of 1 s for fields, zero for piecewise-constant kinds.
+    pub fn components_rate(
+        &self,
+        path: &Path,
+        leg: usize,
+        s_m: f64,
+        t_s: f64,
+    ) -> Result<PathComponents, CurrentError> {
+        let tan = path.tangent(leg);
+        match &self.kind {
+            CurrentKind::Tidal(tide) => {
+                let t = t_s + self.launch_time_s;
+                let v = tide.velocity_at(t);
+                let dv = tide.rate_at(t);
+                let along = v.dot(&tan);
+                let cross_v = v - tan * along;
+                let cross = cross_v.norm();
+                let d_along = dv.dot(&tan);
+                let d_cross = if cross > 1e-12 {
+                    cross_v.dot(&(dv - tan * d_along)) / cross
+                } else {
+                    (dv - tan * d_along).norm()
+                };
+                Ok(PathComponents {
+                    along_mps: d_along,
+                    cross_mps: d_cross,
+                })
+            }
+            CurrentKind::Field(_) => {
+                let a = self.components(path, leg, s_m, t_s - 0.5)?;
+                let b = self.components(path, leg, s_m, t_s + 0.5)?;
+                Ok(PathComponents {
+                    along_mps: b.along_mps - a.along_mps,
+                    cross_mps: b.cross_mps - a.cross_mps,
+                })
+            }
+            _ => Ok(PathComponents::default()),
+        }
+    }
+
+    /// The first abrupt change in time strictly after mission time `t`, if any.
+    pub fn next_time_event(&self, t_s: f64) -> Option<f64> {
+        match &self.kind {
+            CurrentKind::Alternating(a) if a.velocities_ned_mps.len() > 1 => {
+                let t = t_s + self.launch_time_s;
+                let k = (t / a.period_s).floor() + 1.0;
+                let mut next = k * a.period_s - self.launch_time_s;
+                if next <= t_s {
+                    next = (k + 1.0) * a.period_s - self.launch_time_s;
+                }
+                Some(next.max(0.0))
+            }
+            _ => None,
+        }
+    }
+
+    /// Arc lengths in `(0, L)` where the current may change abruptly along `path`: the
+    /// corners and the ends of stretches, sorted, without repeats.
+    pub fn space_events(&self, path: &Path) -> Vec<f64> {
+        let l = path.length_m();
+        let mut ev: Vec<f64> = path.corners_m().to_vec();
+        if let CurrentKind::Stretches(st) = &self.kind {
+            for x in st {
+                ev.push(x.from_m);
+                ev.push(x.to_m);
+            }
+        }
+        ev.retain(|s| *s > 0.0 && *s < l);
+        ev.sort_by(|a, b| a.total_cmp(b));
+        ev.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        ev
+    }
+}
+
+impl PathCurrent {
+    /// The same water for the path run backwards (`s -> L - s`): stretches move with the
+    /// geography, everything else is unchanged.
+    pub fn for_reversed_path(&self, length_m: f64) -> Self {
+        let mut out = self.clone();
+        if let CurrentKind::Stretches(st) = &mut out.kind {
+            for x in st.iter_mut() {
+                (x.from_m, x.to_m) = (length_m - x.to_m, length_m - x.from_m);
+            }
+            st.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+        }
+        out
+    }
+
+    /// The same water for a closed loop of length `length_m` started `offset_m` further on
+    /// (`s -> (s - offset) mod L`); a stretch that wraps around is split in two.
+    pub fn for_rotated_loop(&self, offset_m: f64, length_m: f64) -> Self {
+        let mut out = self.clone();
+        if let CurrentKind::Stretches(st) = &mut out.kind {
+            let mut moved = Vec::with_capacity(st.len() + 1);
+            for x in st.iter() {
+                let a = (x.from_m - offset_m).rem_euclid(length_m);
+                let len = (x.to_m - x.from_m).min(length_m);
+                let b = a + len;
+                if b <= length_m + 1e-9 {
+                    moved.push(Stretch {
+                        from_m: a,
+                        to_m: b.min(length_m),
+                        ..*x
+                    });
+                } else {
+                    moved.push(Stretch {
+                        from_m: a,
+                        to_m: length_m,
+                        ..*x
+                    });
+                    moved.push(Stretch {
+                        from_m: 0.0,
+                        to_m: b - length_m,
+                        ..*x
+                    });
+                }
+            }
+            moved.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+            *st = moved;
+        }
+        out
+    }
+}
+
+/// Components of `v` along and across the unit tangent `tan`.
+#[inline]
+pub fn split(v: &Vector3, tan: &Vector3) -> PathComponents {
+    let along = v.dot(tan);
+    PathComponents {
+        along_mps: along,
+        cross_mps: (v - tan * along).norm(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn components_and_events() {
+        let path = Path::new(vec![
+            Vector3::zeros(),
+            Vector3::new(1000.0, 0.0, 0.0),
+            Vector3::new(1000.0, 1000.0, 0.0),
+        ])
+        .unwrap();
+        let c = PathCurrent::new(CurrentKind::Uniform(Vector3::new(0.3, 0.4, 0.0)));
+        let a = c.components(&path, 0, 10.0, 0.0).unwrap();
+        assert!((a.along_mps - 0.3).abs() < 1e-15 && (a.cross_mps - 0.4).abs() < 1e-15);
+        let b = c.components(&path, 1, 1500.0, 0.0).unwrap();
+        assert!((b.along_mps - 0.4).abs() < 1e-15 && (b.cross_mps - 0.3).abs() < 1e-15);
+        assert_eq!(c.space_events(&path), vec![1000.0]);
+
+        let alt = PathCurrent {
+            kind: CurrentKind::Alternating(Alternating {
+                velocities_ned_mps: vec![Vector3::x(), -Vector3::x()],
+                period_s: 100.0,
+            }),
+            launch_time_s: 30.0,
+        };
+        assert_eq!(alt.next_time_event(0.0), Some(70.0));
+        assert_eq!(alt.next_time_event(70.0), Some(170.0));
+        assert_eq!(alt.components(&path, 0, 0.0, 69.0).unwrap().along_mps, 1.0);
+        assert_eq!(alt.components(&path, 0, 0.0, 70.0).unwrap().along_mps, -1.0);
+    }
+
+    #[test]
+    fn stretches_follow_the_geography() {
+        let v = |x: f64| Vector3::new(x, 0.0, 0.0);
+        let c = PathCurrent::new(CurrentKind::Stretches(vec![
+            Stretch {
+                from_m: 0.0,
+                to_m: 30.0,
+                velocity_ned_mps: v(1.0),
+            },
+            Stretch {
+                from_m: 60.0,
+                to_m: 100.0,
+                velocity_ned_mps: v(2.0),
+            },
+        ]));
+        let r = c.for_reversed_path(100.0);
+        let CurrentKind::Stretches(st) = &r.kind else {
+            panic!()
+        };
+        assert_eq!(
+            (st[0].from_m, st[0].to_m, st[0].velocity_ned_mps.x),
+            (0.0, 40.0, 2.0)
+        );
+        assert_eq!(
+            (st[1].from_m, st[1].to_m, st[1].velocity_ned_mps.x),
+            (70.0, 100.0, 1.0)
+        );
+        let q = c.for_rotated_loop(80.0, 100.0);
+        let CurrentKind::Stretches(st) = &q.kind else {
+            panic!()
+        };
+        let got: Vec<(f64, f64, f64)> = st
+            .iter()
+            .map(|x| (x.from_m, x.to_m, x.velocity_ned_mps.x))
+            .collect();
+        assert_eq!(
+            got,
+            vec![(0.0, 20.0, 2.0), (20.0, 50.0, 1.0), (80.0, 100.0, 2.0)]
+        );
+    }
+}

@@ -1,0 +1,170 @@
+//! The energy optimizer: the speed schedule along a fixed path that takes the vehicle
+//! farthest before the battery reaches its reserve (or to the end with the least energy).
+//!
+//! The battery energy falls as `dE/dt = -(P(u) + alpha_b)` (the corrected eq. 10-14: hotel,
+//! propulsion and leakage together in the power curve) and by `Delta E_trans` at each abrupt
+//! change of the current (eq. 22). The vehicle moves along the path at ground speed
+//! `w + sqrt(u^2 - w_perp^2)`. Three ways to choose the water speed `u`:
+//!
+//! - `constant`: one speed throughout;
+//! - `paper`: Section 4 as published (steps 5-7): whenever the current changes, the speed that
+//!   would maximize range if the present current lasted to the end (myopic);
+//! - `optimal`: the globally optimal schedule, see [`optimal`].
+//!
+//! Modules: [`power`] (power curves), [`optimum`] (closed forms and 1-D optima), [`path`],
+//! [`along`] (the current seen along the path), [`propagate`] (running a schedule exactly),
+//! [`optimal`] (the optimal planner), [`choose`] (mission choices).
+
+pub mod along;
+pub mod choose;
+pub mod optimal;
+pub mod optimum;
+pub mod path;
+pub mod power;
+pub mod propagate;
+
+use along::PathCurrent;
+use path::Path;
+use power::PowerModel;
+use std::sync::Arc;
+
+/// Everything the planner needs to know about a mission.
+#[derive(Clone)]
+pub struct Mission {
+    /// The fixed path.
+    pub path: Path,
+    /// The current along it.
+    pub current: PathCurrent,
+    /// Electrical power against water speed (hotel included).
+    pub power: Arc<dyn PowerModel>,
+    /// Battery self-discharge `alpha_b` (W).
+    pub leakage_w: f64,
+    /// Battery energy at launch `E_0` (J).
+    pub initial_energy_j: f64,
+    /// Reserve kept at the end `E_e` (J).
+    pub final_energy_j: f64,
+    /// Energy lost at each abrupt change of the current, `Delta E_trans` (J, eq. 22).
+    pub transient_j: f64,
+}
+
+impl Mission {
+    /// Usable energy `E_0 - E_e` (J).
+    pub fn budget_j(&self) -> f64 {
+        self.initial_energy_j - self.final_energy_j
+    }
+}
+
+/// Why a planned mission ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// The battery reached its reserve `E_e`.
+    Battery,
+    /// The end of the path was reached.
+    EndOfPath,
+    /// The current is stronger than the vehicle can make headway against.
+    NoHeadway,
+}
+
+impl StopReason {
+    /// The contract's name: `battery`, `end_of_path`, `no_headway`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Battery => "battery",
+            Self::EndOfPath => "end_of_path",
+            Self::NoHeadway => "no_headway",
+        }
+    }
+}
+
+/// A stretch of the plan sailed at one water speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Mission time at the start (s).
+    pub start_s: f64,
+    /// Mission time at the end (s).
+    pub end_s: f64,
+    /// Arc length at the start (m).
+    pub start_m: f64,
+    /// Arc length at the end (m).
+    pub end_m: f64,
+    /// Speed through the water (m/s).
+    pub water_speed_mps: f64,
+    /// Mean speed over ground along the path (m/s).
+    pub ground_speed_mps: f64,
+    /// Battery power drawn: power curve plus leakage (W).
+    pub power_w: f64,
+    /// Transient energy paid at the start of this segment (J).
+    pub transient_j: f64,
+    /// Battery energy at the end (J).
+    pub energy_end_j: f64,
+}
+
+/// The result of running a schedule along the path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Distance run along the path (m).
+    pub range_m: f64,
+    /// Mission time at the stop (s).
+    pub endurance_s: f64,
+    /// `E_0 - E_b` at the stop (J).
+    pub energy_used_j: f64,
+    /// Whether the end of the path was reached.
+    pub reached_end: bool,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+    /// Number of transients paid.
+    pub transients: usize,
+    /// The schedule (empty when not recorded).
+    pub segments: Vec<Segment>,
+}
+
+/// How the planner chooses speeds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mode {
+    /// One water speed (m/s).
+    Constant(f64),
+    /// The paper's myopic rule.
+    Paper,
+    /// The globally optimal planner.
+    Optimal,
+}
+
+impl Mode {
+    /// The contract's name: `constant`, `paper`, `optimal`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Constant(_) => "constant",
+            Self::Paper => "paper",
+            Self::Optimal => "optimal",
+        }
+    }
+}
+
+/// What the optimal planner optimizes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Objective {
+    /// The farthest distance from `E_0` down to `E_e` (or the least energy to the end, if the
+    /// end is within reach).
+    MaxRange,
+    /// The least energy to reach the end of the path, optionally by a deadline (s).
+    MinEnergy {
+        /// Latest arrival (mission time, s).
+        deadline_s: Option<f64>,
+    },
+}
+
+/// Why planning failed (as opposed to a mission that cannot make headway, which is a result).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The current could not be evaluated somewhere on the way.
+    #[error(transparent)]
+    Current(#[from] crate::current::CurrentError),
+    /// A constant speed above the vehicle's fastest.
+    #[error("speed {speed_mps} m/s is above the vehicle's fastest water speed {max_mps} m/s")]
+    TooFast {
+        /// Asked-for speed.
+        speed_mps: f64,
+        /// The fastest.
+        max_mps: f64,
+    },
+}

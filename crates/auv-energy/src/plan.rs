@@ -1,0 +1,45 @@
+//! `auv-energy plan`: the speed schedule and predicted energy of a scenario.
+
+use crate::{emit, BadInput};
+use anyhow::Result;
+use auv_core::plan::optimal::{plan, Settings};
+use auv_core::plan::Mode;
+use auv_io::plan_report::{plan_table, PlanJson};
+use std::path::PathBuf;
+
+/// Flags of `plan`.
+#[derive(clap::Args, Debug)]
+pub struct PlanArgs {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// Print one JSON object (the scripting contract) instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `plan`.
+pub fn run(a: PlanArgs) -> Result<()> {
+    let sc = auv_io::load_scenario(&a.scenario)?;
+    let settings = Settings::default();
+    let report = plan(&sc.mission, sc.mode, sc.objective, &settings)
+        .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+    if a.json {
+        let j = PlanJson::new(&sc.name, &sc.mission, sc.objective, &report);
+        return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
+    }
+    let mut text = plan_table(&sc.name, &sc.mission, sc.objective, &report);
+    if sc.mode == Mode::Optimal {
+        let paper = plan(&sc.mission, Mode::Paper, sc.objective, &settings)
+            .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+        let (r, p) = (report.outcome.range_m, paper.outcome.range_m);
+        text.push_str(&format!(
+            "\npaper's rule: {:.3} km, {:.1} kJ; optimal: {:+.3} km ({:+.2} %), {:+.1} kJ",
+            p / 1e3,
+            paper.outcome.energy_used_j / 1e3,
+            (r - p) / 1e3,
+            if p > 0.0 { 100.0 * (r - p) / p } else { 0.0 },
+            (report.outcome.energy_used_j - paper.outcome.energy_used_j) / 1e3
+        ));
+    }
+    emit(&text)
+}

@@ -1,0 +1,163 @@
+//! What `plan` prints: the JSON object of the contract (`scenario.md`) and a readable table.
+
+use auv_core::plan::optimal::PlanReport;
+use auv_core::plan::{Mission, Objective, Segment};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// One segment of the schedule, as in the contract.
+#[derive(Serialize)]
+pub struct SegmentJson {
+    start_s: f64,
+    end_s: f64,
+    start_m: f64,
+    end_m: f64,
+    water_speed_mps: f64,
+    ground_speed_mps: f64,
+    power_w: f64,
+    energy_end_j: f64,
+    transient_j: f64,
+}
+
+impl From<&Segment> for SegmentJson {
+    fn from(s: &Segment) -> Self {
+        Self {
+            start_s: s.start_s,
+            end_s: s.end_s,
+            start_m: s.start_m,
+            end_m: s.end_m,
+            water_speed_mps: s.water_speed_mps,
+            ground_speed_mps: s.ground_speed_mps,
+            power_w: s.power_w,
+            energy_end_j: s.energy_end_j,
+            transient_j: s.transient_j,
+        }
+    }
+}
+
+/// The `plan --json` object.
+#[derive(Serialize)]
+pub struct PlanJson {
+    name: String,
+    mode: &'static str,
+    objective: &'static str,
+    deadline_s: Option<f64>,
+    deadline_met: Option<bool>,
+    range_m: f64,
+    endurance_s: f64,
+    energy_used_j: f64,
+    reached_end: bool,
+    stop_reason: &'static str,
+    path_length_m: f64,
+    transients: usize,
+    range_error_m: f64,
+    energy_error_j: f64,
+    segments: Vec<SegmentJson>,
+}
+
+/// The contract's name of an objective.
+pub fn objective_name(o: Objective) -> &'static str {
+    match o {
+        Objective::MaxRange => "max_range",
+        Objective::MinEnergy { .. } => "min_energy",
+    }
+}
+
+impl PlanJson {
+    /// The JSON view of a plan.
+    pub fn new(name: &str, m: &Mission, objective: Objective, r: &PlanReport) -> Self {
+        let o = &r.outcome;
+        let deadline_s = match objective {
+            Objective::MinEnergy { deadline_s } => deadline_s,
+            Objective::MaxRange => None,
+        };
+        Self {
+            name: name.to_string(),
+            mode: r.mode.as_str(),
+            objective: objective_name(objective),
+            deadline_s,
+            deadline_met: deadline_s.map(|d| o.reached_end && o.endurance_s <= d * (1.0 + 1e-12)),
+            range_m: o.range_m,
+            endurance_s: o.endurance_s,
+            energy_used_j: o.energy_used_j,
+            reached_end: o.reached_end,
+            stop_reason: o.stop_reason.as_str(),
+            path_length_m: m.path.length_m(),
+            transients: o.transients,
+            range_error_m: r.range_error_m,
+            energy_error_j: r.energy_error_j,
+            segments: o.segments.iter().map(SegmentJson::from).collect(),
+        }
+    }
+}
+
+/// A readable summary of a plan: totals, then the schedule (long schedules are shortened to
+/// their first and last rows).
+pub fn plan_table(name: &str, m: &Mission, objective: Objective, r: &PlanReport) -> String {
+    let o = &r.outcome;
+    let mut s = String::new();
+    let _ = writeln!(s, "scenario     {name}");
+    let _ = writeln!(
+        s,
+        "mode         {} (objective {})",
+        r.mode.as_str(),
+        objective_name(objective)
+    );
+    let _ = writeln!(
+        s,
+        "range        {:.3} km of {:.3} km ({})",
+        o.range_m / 1e3,
+        m.path.length_m() / 1e3,
+        if o.reached_end {
+            "end of path reached".to_string()
+        } else {
+            format!("stopped: {}", o.stop_reason.as_str())
+        }
+    );
+    let _ = writeln!(s, "endurance    {:.3} h", o.endurance_s / 3600.0);
+    let _ = writeln!(
+        s,
+        "energy used  {:.1} kJ of {:.1} kJ usable",
+        o.energy_used_j / 1e3,
+        m.budget_j() / 1e3
+    );
+    let _ = writeln!(
+        s,
+        "transients   {} ({:.1} kJ each)",
+        o.transients,
+        m.transient_j / 1e3
+    );
+    let _ = writeln!(
+        s,
+        "error est.   {:.3} m, {:.3} J",
+        r.range_error_m, r.energy_error_j
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:>9} {:>9} {:>10} {:>10} {:>9} {:>9} {:>8} {:>11}",
+        "start_h", "end_h", "start_km", "end_km", "water_m/s", "ground_m/s", "power_W", "energy_kJ"
+    );
+    let n = o.segments.len();
+    for (i, g) in o.segments.iter().enumerate() {
+        if n > 24 && i == 10 {
+            let _ = writeln!(s, "{:>9} ({} more segments)", "...", n - 20);
+        }
+        if n > 24 && (10..n - 10).contains(&i) {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "{:>9.3} {:>9.3} {:>10.3} {:>10.3} {:>9.4} {:>10.4} {:>8.2} {:>11.1}",
+            g.start_s / 3600.0,
+            g.end_s / 3600.0,
+            g.start_m / 1e3,
+            g.end_m / 1e3,
+            g.water_speed_mps,
+            g.ground_speed_mps,
+            g.power_w,
+            g.energy_end_j / 1e3
+        );
+    }
+    s
+}

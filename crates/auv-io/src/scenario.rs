@@ -1,0 +1,587 @@
+//! Scenario files (`scenario.md`): one TOML file describing a mission for `plan`, `choose`
+//! and `simulate`. Parsed into raw serde structs, then validated into an
+//! [`auv_core::plan::Mission`]; every error names the file, the dotted key and the reason.
+
+use crate::toml_util::{finite, fixed, parse_toml};
+use crate::InputError;
+use auv_core::current::{Alternating, Constituent, Tidal};
+use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
+use auv_core::plan::path::Path;
+use auv_core::plan::power::{Cubic, PowerModel};
+use auv_core::plan::{Mission, Mode, Objective};
+use auv_core::vehicle::VehicleParams;
+use auv_core::Vector3;
+use serde::Deserialize;
+use std::path::{Path as FsPath, PathBuf};
+use std::sync::Arc;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Option<String>,
+    vehicle: Option<RawVehicleRef>,
+    power: Option<RawPower>,
+    battery: RawBattery,
+    path: RawPath,
+    current: Option<RawCurrent>,
+    planner: Option<RawPlanner>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVehicleRef {
+    preset: Option<String>,
+    file: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPower {
+    hotel_w: f64,
+    propulsion_coefficient: Option<f64>,
+    table: Option<String>,
+    max_speed_mps: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBattery {
+    initial_energy_j: f64,
+    final_energy_j: Option<f64>,
+    leakage_w: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPath {
+    straight_m: Option<f64>,
+    waypoints_ned_m: Option<Vec<Vec<f64>>>,
+    return_to_start: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStretch {
+    from_m: f64,
+    to_m: f64,
+    velocity_ned_mps: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConstituent {
+    period_s: f64,
+    amplitude_ned_mps: Vec<f64>,
+    phase_deg: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCurrent {
+    kind: String,
+    velocity_ned_mps: Option<Vec<f64>>,
+    period_s: Option<f64>,
+    velocities_ned_mps: Option<Vec<Vec<f64>>>,
+    stretches: Option<Vec<RawStretch>>,
+    mean_ned_mps: Option<Vec<f64>>,
+    constituents: Option<Vec<RawConstituent>>,
+    transient_energy_j: Option<f64>,
+    file: Option<String>,
+    start_time: Option<String>,
+    variables: Option<Vec<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlanner {
+    mode: Option<String>,
+    speed_mps: Option<f64>,
+    objective: Option<String>,
+    deadline_s: Option<f64>,
+}
+
+/// A validated scenario.
+#[derive(Clone)]
+pub struct Scenario {
+    /// The scenario's name (the file name if it has none).
+    pub name: String,
+    /// The mission for the planner.
+    pub mission: Mission,
+    /// The planner mode.
+    pub mode: Mode,
+    /// What `optimal` optimizes.
+    pub objective: Objective,
+    /// The 6-DOF vehicle, when the scenario names one.
+    pub vehicle: Option<VehicleParams>,
+    /// `return_to_start` was set: the path is an out-and-back.
+    pub out_and_back: bool,
+    /// The path as given (before `return_to_start` doubled it).
+    pub base_path: Path,
+}
+
+/// A power curve capped at a lower maximum speed than its table reaches.
+struct Capped<P> {
+    inner: P,
+    max_speed_mps: f64,
+}
+
+impl<P: PowerModel> PowerModel for Capped<P> {
+    fn power_w(&self, u: f64) -> f64 {
+        self.inner.power_w(u)
+    }
+    fn max_speed_mps(&self) -> f64 {
+        self.max_speed_mps
+    }
+    fn hotel_w(&self) -> f64 {
+        self.inner.hotel_w()
+    }
+    fn cubic_coefficient(&self) -> Option<f64> {
+        self.inner.cubic_coefficient()
+    }
+}
+
+/// Reads and validates a scenario file.
+pub fn load_scenario(path: &FsPath) -> Result<Scenario, InputError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+    parse_scenario(&name, &text, path.parent().unwrap_or(FsPath::new(".")))
+}
+
+fn vec3(src: &str, key: &str, v: &[f64]) -> Result<Vector3, InputError> {
+    fixed::<3>(src, key, v).map(Vector3::from)
+}
+
+fn positive(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    let v = finite(src, key, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::key(src, key, format!("must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    let v = finite(src, key, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::key(src, key, format!("must be >= 0, got {v}")))
+    }
+}
+
+/// Parses and validates scenario text; relative file names resolve against `dir`.
+pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, InputError> {
+    let raw: RawScenario = parse_toml(src, text)?;
+    let vehicle = match &raw.vehicle {
+        None => None,
+        Some(v) => Some(match (&v.preset, &v.file) {
+            (Some(p), None) => crate::load_vehicle(p)
+                .map_err(|e| InputError::key(src, "vehicle.preset", e.to_string()))?,
+            (None, Some(f)) => {
+                let p = resolve(dir, f);
+                crate::load_vehicle(&p.display().to_string())
+                    .map_err(|e| InputError::key(src, "vehicle.file", e.to_string()))?
+            }
+            (Some(_), Some(_)) => {
+                return Err(InputError::key(
+                    src,
+                    "vehicle",
+                    "give either preset or file, not both",
+                ))
+            }
+            (None, None) => return Err(InputError::key(src, "vehicle", "needs preset or file")),
+        }),
+    };
+    let power = parse_power(src, raw.power.as_ref(), vehicle.is_some(), dir)?;
+    let b = &raw.battery;
+    let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
+    let ee = non_negative(
+        src,
+        "battery.final_energy_j",
+        b.final_energy_j.unwrap_or(0.0),
+    )?;
+    if ee >= e0 {
+        return Err(InputError::key(
+            src,
+            "battery.final_energy_j",
+            format!("the reserve {ee} J must be below the initial energy {e0} J"),
+        ));
+    }
+    let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
+    let base_path = parse_path(src, &raw.path)?;
+    let out_and_back = raw.path.return_to_start.unwrap_or(false);
+    let path = if out_and_back {
+        base_path.out_and_back()
+    } else {
+        base_path.clone()
+    };
+    let (kind, transient_j) = match &raw.current {
+        None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
+        Some(c) => parse_current(src, c)?,
+    };
+    let (mode, objective) = parse_planner(src, raw.planner.as_ref(), power.max_speed_mps())?;
+    let name = raw.name.clone().unwrap_or_else(|| {
+        FsPath::new(src)
+            .file_stem()
+            .map_or(src.to_string(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(Scenario {
+        name,
+        mission: Mission {
+            path,
+            current: PathCurrent::new(kind),
+            power,
+            leakage_w: leak,
+            initial_energy_j: e0,
+            final_energy_j: ee,
+            transient_j,
+        },
+        mode,
+        objective,
+        vehicle,
+        out_and_back,
+        base_path,
+    })
+}
+
+fn resolve(dir: &FsPath, file: &str) -> PathBuf {
+    let p = FsPath::new(file);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        dir.join(p)
+    }
+}
+
+fn parse_power(
+    src: &str,
+    raw: Option<&RawPower>,
+    has_vehicle: bool,
+    dir: &FsPath,
+) -> Result<Arc<dyn PowerModel>, InputError> {
+    let Some(p) = raw else {
+        return Err(InputError::key(
+            src,
+            "power",
+            "missing: give [power] with hotel_w and propulsion_coefficient (or table)",
+        ));
+    };
+    let hotel = non_negative(src, "power.hotel_w", p.hotel_w)?;
+    match (p.propulsion_coefficient, &p.table) {
+        (Some(_), Some(_)) => Err(InputError::key(
+            src,
+            "power.table",
+            "give either propulsion_coefficient or table, not both",
+        )),
+        (Some(c), None) => {
+            let c = positive(src, "power.propulsion_coefficient", c)?;
+            let Some(max) = p.max_speed_mps else {
+                return Err(InputError::key(
+                    src,
+                    "power.max_speed_mps",
+                    "missing: the fastest speed through the water is needed with propulsion_coefficient",
+                ));
+            };
+            let max = positive(src, "power.max_speed_mps", max)?;
+            Ok(Arc::new(Cubic {
+                hotel_w: hotel,
+                coefficient: c,
+                max_speed_mps: max,
+            }))
+        }
+        (None, Some(t)) => {
+            let file = resolve(dir, t);
+            let table = crate::power_table::load_power_table(&file)
+                .map_err(|e| InputError::key(src, "power.table", e.to_string()))?;
+            if (table.hotel_w() - hotel).abs() > 1e-9 * hotel.max(1.0) {
+                return Err(InputError::key(
+                    src,
+                    "power.hotel_w",
+                    format!(
+                        "{hotel} W disagrees with the table's power at rest {} W (the table is total power)",
+                        table.hotel_w()
+                    ),
+                ));
+            }
+            match p.max_speed_mps {
+                None => Ok(Arc::new(table)),
+                Some(m) => {
+                    let m = positive(src, "power.max_speed_mps", m)?;
+                    if m > table.max_speed_mps() {
+                        return Err(InputError::key(
+                            src,
+                            "power.max_speed_mps",
+                            format!(
+                                "{m} m/s is beyond the table's last speed {} m/s",
+                                table.max_speed_mps()
+                            ),
+                        ));
+                    }
+                    Ok(Arc::new(Capped {
+                        inner: table,
+                        max_speed_mps: m,
+                    }))
+                }
+            }
+        }
+        (None, None) => Err(InputError::key(
+            src,
+            "power.propulsion_coefficient",
+            if has_vehicle {
+                "missing: a power curve calibrated from the 6-DOF vehicle is not available yet; give propulsion_coefficient or table"
+            } else {
+                "missing: give propulsion_coefficient (with max_speed_mps) or table"
+            },
+        )),
+    }
+}
+
+fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
+    match (p.straight_m, &p.waypoints_ned_m) {
+        (Some(_), Some(_)) => Err(InputError::key(
+            src,
+            "path",
+            "give either straight_m or waypoints_ned_m, not both",
+        )),
+        (Some(l), None) => {
+            let l = positive(src, "path.straight_m", l)?;
+            Path::straight(l).map_err(|e| InputError::key(src, "path.straight_m", e.to_string()))
+        }
+        (None, Some(w)) => {
+            let pts = w
+                .iter()
+                .enumerate()
+                .map(|(i, p)| vec3(src, &format!("path.waypoints_ned_m[{i}]"), p))
+                .collect::<Result<Vec<_>, _>>()?;
+            Path::new(pts).map_err(|e| InputError::key(src, "path.waypoints_ned_m", e.to_string()))
+        }
+        (None, None) => Err(InputError::key(
+            src,
+            "path",
+            "needs straight_m or waypoints_ned_m",
+        )),
+    }
+}
+
+fn parse_current(src: &str, c: &RawCurrent) -> Result<(CurrentKind, f64), InputError> {
+    let transient = non_negative(
+        src,
+        "current.transient_energy_j",
+        c.transient_energy_j.unwrap_or(0.0),
+    )?;
+    let used: &[&str] = match c.kind.as_str() {
+        "uniform" => &["velocity_ned_mps"],
+        "alternating" => &["period_s", "velocities_ned_mps"],
+        "stretches" => &["stretches"],
+        "tidal" => &["mean_ned_mps", "constituents"],
+        "grid" => {
+            return Err(InputError::key(
+                src,
+                "current.kind",
+                "gridded current data (kind = \"grid\") is not supported yet",
+            ))
+        }
+        other => {
+            return Err(InputError::key(
+                src,
+                "current.kind",
+                format!(
+                "unknown kind `{other}`: expected uniform, alternating, stretches, tidal or grid"
+            ),
+            ))
+        }
+    };
+    let present = [
+        ("velocity_ned_mps", c.velocity_ned_mps.is_some()),
+        ("period_s", c.period_s.is_some()),
+        ("velocities_ned_mps", c.velocities_ned_mps.is_some()),
+        ("stretches", c.stretches.is_some()),
+        ("mean_ned_mps", c.mean_ned_mps.is_some()),
+        ("constituents", c.constituents.is_some()),
+        ("file", c.file.is_some()),
+        ("start_time", c.start_time.is_some()),
+        ("variables", c.variables.is_some()),
+    ];
+    if let Some((k, _)) = present.iter().find(|(k, p)| *p && !used.contains(k)) {
+        return Err(InputError::key(
+            src,
+            format!("current.{k}"),
+            format!("not used by kind = \"{}\"", c.kind),
+        ));
+    }
+    let missing = |k: &str| {
+        InputError::key(
+            src,
+            format!("current.{k}"),
+            format!("missing: needed by kind = \"{}\"", c.kind),
+        )
+    };
+    let kind = match c.kind.as_str() {
+        "uniform" => CurrentKind::Uniform(vec3(
+            src,
+            "current.velocity_ned_mps",
+            c.velocity_ned_mps
+                .as_deref()
+                .ok_or_else(|| missing("velocity_ned_mps"))?,
+        )?),
+        "alternating" => {
+            let period = positive(
+                src,
+                "current.period_s",
+                c.period_s.ok_or_else(|| missing("period_s"))?,
+            )?;
+            let vs = c
+                .velocities_ned_mps
+                .as_ref()
+                .ok_or_else(|| missing("velocities_ned_mps"))?;
+            if vs.is_empty() {
+                return Err(InputError::key(
+                    src,
+                    "current.velocities_ned_mps",
+                    "needs at least one velocity",
+                ));
+            }
+            let v = vs
+                .iter()
+                .enumerate()
+                .map(|(i, v)| vec3(src, &format!("current.velocities_ned_mps[{i}]"), v))
+                .collect::<Result<Vec<_>, _>>()?;
+            CurrentKind::Alternating(Alternating {
+                velocities_ned_mps: v,
+                period_s: period,
+            })
+        }
+        "stretches" => {
+            let raw = c.stretches.as_ref().ok_or_else(|| missing("stretches"))?;
+            let mut st = Vec::with_capacity(raw.len());
+            for (i, r) in raw.iter().enumerate() {
+                let k = |f: &str| format!("current.stretches[{i}].{f}");
+                let from = non_negative(src, &k("from_m"), r.from_m)?;
+                let to = finite(src, &k("to_m"), r.to_m)?;
+                if to <= from {
+                    return Err(InputError::key(
+                        src,
+                        k("to_m"),
+                        format!("must be greater than from_m = {from}, got {to}"),
+                    ));
+                }
+                st.push(Stretch {
+                    from_m: from,
+                    to_m: to,
+                    velocity_ned_mps: vec3(src, &k("velocity_ned_mps"), &r.velocity_ned_mps)?,
+                });
+            }
+            st.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+            if let Some(w) = st.windows(2).find(|w| w[1].from_m < w[0].to_m) {
+                return Err(InputError::key(
+                    src,
+                    "current.stretches",
+                    format!(
+                        "stretches overlap: [{}, {}) and [{}, {})",
+                        w[0].from_m, w[0].to_m, w[1].from_m, w[1].to_m
+                    ),
+                ));
+            }
+            CurrentKind::Stretches(st)
+        }
+        "tidal" => {
+            let mean = match &c.mean_ned_mps {
+                Some(m) => vec3(src, "current.mean_ned_mps", m)?,
+                None => Vector3::zeros(),
+            };
+            let raw = c
+                .constituents
+                .as_ref()
+                .ok_or_else(|| missing("constituents"))?;
+            let mut cs = Vec::with_capacity(raw.len());
+            for (i, r) in raw.iter().enumerate() {
+                let k = |f: &str| format!("current.constituents[{i}].{f}");
+                cs.push(Constituent {
+                    period_s: positive(src, &k("period_s"), r.period_s)?,
+                    amplitude_ned_mps: vec3(src, &k("amplitude_ned_mps"), &r.amplitude_ned_mps)?,
+                    phase_rad: finite(src, &k("phase_deg"), r.phase_deg.unwrap_or(0.0))?
+                        .to_radians(),
+                });
+            }
+            CurrentKind::Tidal(Tidal {
+                mean_ned_mps: mean,
+                constituents: cs,
+            })
+        }
+        _ => unreachable!("kind checked above"),
+    };
+    Ok((kind, transient))
+}
+
+fn parse_planner(
+    src: &str,
+    p: Option<&RawPlanner>,
+    max_speed_mps: f64,
+) -> Result<(Mode, Objective), InputError> {
+    let Some(p) = p else {
+        return Ok((Mode::Optimal, Objective::MaxRange));
+    };
+    let mode = match p.mode.as_deref().unwrap_or("optimal") {
+        "optimal" => Mode::Optimal,
+        "paper" => Mode::Paper,
+        "constant" => {
+            let u = p.speed_mps.ok_or_else(|| {
+                InputError::key(
+                    src,
+                    "planner.speed_mps",
+                    "missing: needed by mode = \"constant\"",
+                )
+            })?;
+            let u = positive(src, "planner.speed_mps", u)?;
+            if u > max_speed_mps {
+                return Err(InputError::key(
+                    src,
+                    "planner.speed_mps",
+                    format!("{u} m/s is above power.max_speed_mps = {max_speed_mps} m/s"),
+                ));
+            }
+            Mode::Constant(u)
+        }
+        other => {
+            return Err(InputError::key(
+                src,
+                "planner.mode",
+                format!("unknown mode `{other}`: expected optimal, paper or constant"),
+            ))
+        }
+    };
+    if p.speed_mps.is_some() && !matches!(mode, Mode::Constant(_)) {
+        return Err(InputError::key(
+            src,
+            "planner.speed_mps",
+            "only used by mode = \"constant\"",
+        ));
+    }
+    let objective = match p.objective.as_deref().unwrap_or("max_range") {
+        "max_range" => {
+            if p.deadline_s.is_some() {
+                return Err(InputError::key(
+                    src,
+                    "planner.deadline_s",
+                    "only used with objective = \"min_energy\"",
+                ));
+            }
+            Objective::MaxRange
+        }
+        "min_energy" => Objective::MinEnergy {
+            deadline_s: match p.deadline_s {
+                Some(d) => Some(positive(src, "planner.deadline_s", d)?),
+                None => None,
+            },
+        },
+        other => {
+            return Err(InputError::key(
+                src,
+                "planner.objective",
+                format!("unknown objective `{other}`: expected max_range or min_energy"),
+            ))
+        }
+    };
+    Ok((mode, objective))
+}
