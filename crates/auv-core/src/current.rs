@@ -147,6 +147,18 @@ impl Tidal {
             acc + c.amplitude_ned_mps * (2.0 * PI * t_s / c.period_s - c.phase_rad).cos()
         })
     }
+    /// Velocity and its time derivative at `t_s`, in one pass.
+    pub fn velocity_and_rate(&self, t_s: f64) -> (Vector3, Vector3) {
+        let mut v = self.mean_ned_mps;
+        let mut dv = Vector3::zeros();
+        for c in &self.constituents {
+            let omega = 2.0 * PI / c.period_s;
+            let (s, co) = (omega * t_s - c.phase_rad).sin_cos();
+            v += c.amplitude_ned_mps * co;
+            dv -= c.amplitude_ned_mps * (omega * s);
+        }
+        (v, dv)
+    }
     /// Time derivative of the velocity at `t_s`.
     pub fn rate_at(&self, t_s: f64) -> Vector3 {
         self.constituents.iter().fold(Vector3::zeros(), |acc, c| {
@@ -159,9 +171,10 @@ impl Tidal {
 impl CurrentField for Tidal {
     #[inline]
     fn sample(&self, _: &Vector3, t_s: f64, _: &Vector3) -> Result<CurrentSample, CurrentError> {
+        let (v, dv) = self.velocity_and_rate(t_s);
         Ok(CurrentSample {
-            velocity_ned_mps: self.velocity_at(t_s),
-            rate_ned_mps2: self.rate_at(t_s),
+            velocity_ned_mps: v,
+            rate_ned_mps2: dv,
         })
     }
 }
@@ -204,8 +217,11 @@ mod tests {
             let h = 1e-2;
             let fd = (tide.velocity_at(t + h) - tide.velocity_at(t - h)) / (2.0 * h);
             let rate = tide.rate_at(t);
+            let (v, r2) = tide.velocity_and_rate(t);
             for i in 0..3 {
                 assert_relative_eq!(rate[i], fd[i], epsilon = 1e-10);
+                assert_relative_eq!(r2[i], rate[i], epsilon = 1e-15);
+                assert_relative_eq!(v[i], tide.velocity_at(t)[i], epsilon = 1e-15);
             }
         }
         assert_relative_eq!(

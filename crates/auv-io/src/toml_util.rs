@@ -47,7 +47,10 @@ fn toml_error(source_name: &str, text: &str, e: &toml::de::Error) -> InputError 
 /// The `[table]` header in force at `span`, if any.
 fn enclosing_table(text: &str, span: Option<std::ops::Range<usize>>) -> Option<String> {
     let span = span?;
-    let before = &text[..span.start.min(text.len())];
+    // Up to the end of the line where the span starts (a span may start at a header).
+    let start = span.start.min(text.len());
+    let end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let before = &text[..end];
     before.lines().rev().find_map(|l| {
         let l = l.trim();
         (l.starts_with('[') && !l.starts_with("[["))

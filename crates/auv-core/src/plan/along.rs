@@ -117,44 +117,55 @@ impl PathCurrent {
         Ok(split(&v, &path.tangent(leg)))
     }
 
-    /// Time derivative of the components at `(s, t)`: analytic for tides, a central
+    /// The components at `(s, t)` and their time derivative: analytic for tides, a central
     /// difference of 1 s for fields, zero for piecewise-constant kinds.
-    pub fn components_rate(
+    pub fn components_with_rate(
         &self,
         path: &Path,
         leg: usize,
         s_m: f64,
         t_s: f64,
-    ) -> Result<PathComponents, CurrentError> {
+    ) -> Result<(PathComponents, PathComponents), CurrentError> {
         let tan = path.tangent(leg);
         match &self.kind {
             CurrentKind::Tidal(tide) => {
-                let t = t_s + self.launch_time_s;
-                let v = tide.velocity_at(t);
-                let dv = tide.rate_at(t);
+                let (v, dv) = tide.velocity_and_rate(t_s + self.launch_time_s);
                 let along = v.dot(&tan);
                 let cross_v = v - tan * along;
                 let cross = cross_v.norm();
                 let d_along = dv.dot(&tan);
+                let d_cross_v = dv - tan * d_along;
                 let d_cross = if cross > 1e-12 {
-                    cross_v.dot(&(dv - tan * d_along)) / cross
+                    cross_v.dot(&d_cross_v) / cross
                 } else {
-                    (dv - tan * d_along).norm()
+                    d_cross_v.norm()
                 };
-                Ok(PathComponents {
-                    along_mps: d_along,
-                    cross_mps: d_cross,
-                })
+                Ok((
+                    PathComponents {
+                        along_mps: along,
+                        cross_mps: cross,
+                    },
+                    PathComponents {
+                        along_mps: d_along,
+                        cross_mps: d_cross,
+                    },
+                ))
             }
             CurrentKind::Field(_) => {
                 let a = self.components(path, leg, s_m, t_s - 0.5)?;
                 let b = self.components(path, leg, s_m, t_s + 0.5)?;
-                Ok(PathComponents {
-                    along_mps: b.along_mps - a.along_mps,
-                    cross_mps: b.cross_mps - a.cross_mps,
-                })
+                Ok((
+                    self.components(path, leg, s_m, t_s)?,
+                    PathComponents {
+                        along_mps: b.along_mps - a.along_mps,
+                        cross_mps: b.cross_mps - a.cross_mps,
+                    },
+                ))
             }
-            _ => Ok(PathComponents::default()),
+            _ => Ok((
+                self.components(path, leg, s_m, t_s)?,
+                PathComponents::default(),
+            )),
         }
     }
 

@@ -189,38 +189,7 @@ pub fn best_speed<P: PowerModel + ?Sized>(
         Some(k) if c.cross_mps == 0.0 => {
             along_current_speed(power.hotel_w() + extra_w, k, c.along_mps).clamp(u_lo, u_max)
         }
-        _ => {
-            // d/du (g/P) has the sign of h(u) = g'(u) P(u) - g(u) P'(u).
-            let h = |u: f64| {
-                let s = (u * u - c.cross_mps * c.cross_mps).max(0.0).sqrt();
-                let g = c.along_mps + s;
-                let dg = if s > 0.0 { u / s } else { f64::INFINITY };
-                let p = power.power_w(u) + extra_w;
-                let dp = power_slope(power, u);
-                if dg.is_infinite() {
-                    1.0
-                } else {
-                    dg * p - g * dp
-                }
-            };
-            if h(u_max) >= 0.0 {
-                u_max
-            } else {
-                let (mut lo, mut hi) = (u_lo, u_max);
-                for _ in 0..200 {
-                    let mid = 0.5 * (lo + hi);
-                    if mid <= lo || mid >= hi {
-                        break;
-                    }
-                    if h(mid) > 0.0 {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                0.5 * (lo + hi)
-            }
-        }
+        _ => optimum_by_derivative(power, extra_w, c, u_lo, u_max),
     };
     let ch = choice(u);
     if ch.ground_speed_mps > 0.0 {
@@ -228,6 +197,58 @@ pub fn best_speed<P: PowerModel + ?Sized>(
     } else {
         Err(no_headway)
     }
+}
+
+/// The maximum of `g/(P + extra)` on `(u_lo, u_max]`, where `d(g/P)/du` has the sign of
+/// `h(u) = g'(u) (P(u) + extra) - g(u) P'(u)`, positive then negative (quasi-concavity).
+/// A Newton iteration on `h` (with `h' = g'' P - g P''`) kept inside a shrinking bracket,
+/// bisecting whenever a step would leave it.
+fn optimum_by_derivative<P: PowerModel + ?Sized>(
+    power: &P,
+    extra_w: f64,
+    c: PathComponents,
+    u_lo: f64,
+    u_max: f64,
+) -> f64 {
+    let cc = c.cross_mps * c.cross_mps;
+    let h_and_dh = |u: f64| {
+        let s = (u * u - cc).max(0.0).sqrt();
+        if s <= 0.0 {
+            return (f64::INFINITY, 0.0);
+        }
+        let g = c.along_mps + s;
+        let dg = u / s;
+        let ddg = -cc / (s * s * s);
+        let p = power.power_w(u) + extra_w;
+        let dp = power.slope_w_per_mps(u);
+        (dg * p - g * dp, ddg * p - g * power.curvature(u))
+    };
+    if h_and_dh(u_max).0 >= 0.0 {
+        return u_max;
+    }
+    let (mut lo, mut hi) = (u_lo, u_max);
+    let mut u = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (h, dh) = h_and_dh(u);
+        if h > 0.0 {
+            lo = u;
+        } else if h < 0.0 {
+            hi = u;
+        } else {
+            return u;
+        }
+        let newton = u - h / dh;
+        let next = if dh < 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - u).abs() <= 2.0 * f64::EPSILON * u || hi - lo <= 2.0 * f64::EPSILON * hi {
+            return next;
+        }
+        u = next;
+    }
+    u
 }
 
 /// The extra load `x` (W, on top of `power`) for which `u` is the range-optimal water speed:

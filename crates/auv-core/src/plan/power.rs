@@ -26,6 +26,13 @@ pub trait PowerModel: Send + Sync {
         let a = b - h;
         (self.power_w(b) - self.power_w(a)) / h
     }
+    /// `d^2P/du^2` at `u` (W per (m/s)^2), for Newton steps; zero where the curve is
+    /// piecewise linear. The default differences [`Self::slope_w_per_mps`] over 1e-5 m/s.
+    fn curvature(&self, u: f64) -> f64 {
+        let h = 1e-5;
+        let b = (u + h).min(self.max_speed_mps());
+        (self.slope_w_per_mps(b) - self.slope_w_per_mps(b - h)) / h
+    }
 }
 
 /// `P(u) = hotel + c u^3` (the paper's eq. 24, `c` lumping hull drag and propulsive efficiency).
@@ -55,6 +62,9 @@ impl PowerModel for Cubic {
     }
     fn slope_w_per_mps(&self, u: f64) -> f64 {
         3.0 * self.coefficient * u * u
+    }
+    fn curvature(&self, u: f64) -> f64 {
+        6.0 * self.coefficient * u
     }
 }
 
@@ -213,6 +223,9 @@ impl PowerModel for Table {
         let i = s.partition_point(|v| *v <= u).clamp(1, n - 1);
         (self.powers_w[i] - self.powers_w[i - 1]) / (s[i] - s[i - 1])
     }
+    fn curvature(&self, _u: f64) -> f64 {
+        0.0
+    }
 }
 
 /// A power model plus a constant extra load: the battery's leakage `alpha_b` (eq. 13 as
@@ -241,6 +254,9 @@ impl<P: PowerModel + ?Sized> PowerModel for WithLeakage<'_, P> {
     }
     fn slope_w_per_mps(&self, u: f64) -> f64 {
         self.inner.slope_w_per_mps(u)
+    }
+    fn curvature(&self, u: f64) -> f64 {
+        self.inner.curvature(u)
     }
 }
 

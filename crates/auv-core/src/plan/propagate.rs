@@ -352,15 +352,22 @@ fn rates(
     s: f64,
     y: &State,
 ) -> Result<Result<([f64; 3], Choice), NoHeadway>, PlanError> {
-    let comps = m.current.components(&m.path, leg, s, y.t)?;
+    let extremal = matches!(policy, Policy::Extremal { .. });
+    let (comps, r) = if extremal {
+        m.current.components_with_rate(&m.path, leg, s, y.t)?
+    } else {
+        (
+            m.current.components(&m.path, leg, s, y.t)?,
+            PathComponents::default(),
+        )
+    };
     let ch = match choose(m, policy, y.mu, comps) {
         Ok(c) => c,
         Err(e) => return Ok(Err(e)),
     };
     let dt = 1.0 / ch.g;
     let de = -ch.p / ch.g;
-    let dmu = if let Policy::Extremal { .. } = policy {
-        let r = m.current.components_rate(&m.path, leg, s, y.t)?;
+    let dmu = if extremal {
         let root = (ch.u * ch.u - comps.cross_mps * comps.cross_mps)
             .max(1e-300)
             .sqrt();
