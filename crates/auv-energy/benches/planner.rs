@@ -45,7 +45,7 @@ fn tidal_zigzag() -> Mission {
     // 10 legs of 5 km, alternating 30 deg either side of north.
     let mut pts = vec![Vector3::zeros()];
     for k in 0..10 {
-        let a: f64 = if k % 2 == 0 { 0.5236 } else { -0.5236 };
+        let a = if k % 2 == 0 { 1.0 } else { -1.0 } * std::f64::consts::FRAC_PI_6;
         let last = pts[pts.len() - 1];
         pts.push(last + Vector3::new(a.cos(), a.sin(), 0.0) * 5000.0);
     }
