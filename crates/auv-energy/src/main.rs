@@ -3,6 +3,7 @@
 //! (0 ok, 2 bad input, 1 anything else).
 
 mod args;
+mod case_study;
 mod choose;
 mod open_loop;
 mod plan;
@@ -26,6 +27,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Compare mission choices: direction, start point, launch time.
     Choose(choose::ChooseArgs),
+    /// The paper's case study (Section 4.1): nine cases, its rule against the optimal planner.
+    CaseStudy(case_study::CaseStudyArgs),
 }
 
 /// Bad input from the user (a flag's value): exit code 2. File errors are
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
         Command::OpenLoop(a) => open_loop::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Choose(a) => choose::run(a),
+        Command::CaseStudy(a) => case_study::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

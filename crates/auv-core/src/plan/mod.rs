@@ -16,6 +16,7 @@
 //! [`optimal`] (the optimal planner), [`choose`] (mission choices).
 
 pub mod along;
+pub mod case_study;
 pub mod choose;
 pub mod optimal;
 pub mod optimum;

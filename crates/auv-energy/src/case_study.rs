@@ -1,0 +1,43 @@
+//! `auv-energy case-study`: the paper's Section 4.1, nine cases, by its rule and by the
+//! optimal planner.
+
+use crate::{args, emit, BadInput};
+use anyhow::{Context, Result};
+use auv_core::plan::case_study::cases;
+use auv_core::plan::optimal::{plan, Settings};
+use auv_core::plan::{Mode, Objective};
+use auv_io::case_study_report::{csv, json, table, CaseRow};
+use std::path::PathBuf;
+
+/// Flags of `case-study`.
+#[derive(clap::Args, Debug)]
+pub struct CaseStudyArgs {
+    /// Write case_study.json and case_study.csv into this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Hours between reversals of the current in the reversing cases.
+    #[arg(long, value_name = "H", default_value = "6", value_parser = args::positive, allow_hyphen_values = true)]
+    period_h: f64,
+}
+
+/// Runs `case-study`.
+pub fn run(a: CaseStudyArgs) -> Result<()> {
+    let settings = Settings::default();
+    let mut rows = Vec::new();
+    for c in cases(a.period_h * 3600.0) {
+        let paper = plan(&c.mission, c.mode, Objective::MaxRange, &settings)?;
+        let optimal = plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?;
+        rows.push(CaseRow::new(c.number, c.label, &paper, &optimal));
+    }
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
+        let write = |name: &str, text: String| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
+        };
+        write("case_study.json", json(&rows, a.period_h))?;
+        write("case_study.csv", csv(&rows))?;
+    }
+    emit(&table(&rows, a.period_h))
+}

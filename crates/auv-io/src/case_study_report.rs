@@ -1,0 +1,151 @@
+//! What `case-study` writes: `case_study.json`, `case_study.csv` and the table.
+
+use auv_core::plan::optimal::PlanReport;
+use serde::Serialize;
+use std::fmt::Write;
+
+/// One case, planned by the paper's rule (or the kept speed) and by the optimal planner.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseRow {
+    /// Case number 1-9.
+    pub case: u8,
+    /// Description.
+    pub label: String,
+    /// Range by the paper's rule or the kept speed (m).
+    pub range_m: f64,
+    /// Endurance by the paper's rule or the kept speed (s).
+    pub endurance_s: f64,
+    /// Range of the optimal planner (m).
+    pub optimal_range_m: f64,
+    /// Endurance of the optimal planner (s).
+    pub optimal_endurance_s: f64,
+    /// Water speeds of the paper's schedule, in order (m/s).
+    pub speeds_mps: Vec<f64>,
+    /// Water speeds of the optimal schedule, in order (m/s).
+    pub optimal_speeds_mps: Vec<f64>,
+    /// Transients paid by the paper's schedule.
+    pub transients: usize,
+    /// Transients paid by the optimal schedule.
+    pub optimal_transients: usize,
+}
+
+/// The distinct successive water speeds of a plan (zero-length transient rows left out).
+pub fn speeds(r: &PlanReport) -> Vec<f64> {
+    let mut v: Vec<f64> = Vec::new();
+    for s in &r.outcome.segments {
+        if s.end_s > s.start_s
+            && v.last()
+                .is_none_or(|l| (l - s.water_speed_mps).abs() > 1e-9)
+        {
+            v.push(s.water_speed_mps);
+        }
+    }
+    v
+}
+
+impl CaseRow {
+    /// A row from the two plans.
+    pub fn new(case: u8, label: &str, paper: &PlanReport, optimal: &PlanReport) -> Self {
+        Self {
+            case,
+            label: label.to_string(),
+            range_m: paper.outcome.range_m,
+            endurance_s: paper.outcome.endurance_s,
+            optimal_range_m: optimal.outcome.range_m,
+            optimal_endurance_s: optimal.outcome.endurance_s,
+            speeds_mps: speeds(paper),
+            optimal_speeds_mps: speeds(optimal),
+            transients: paper.outcome.transients,
+            optimal_transients: optimal.outcome.transients,
+        }
+    }
+
+    /// Gain of the optimal planner over the paper's schedule (%).
+    pub fn gain_percent(&self) -> f64 {
+        100.0 * (self.optimal_range_m - self.range_m) / self.range_m
+    }
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.4}"))
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
+/// The readable table.
+pub fn table(rows: &[CaseRow], period_h: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Case study (Section 4.1): E0 = 1728 kJ, p_ns = 20 W, c = 24 kg/m, v_c = 0.2 m/s, 50 kJ per change, reversal every {period_h} h"
+    );
+    let _ = writeln!(
+        s,
+        "{:>4}  {:<52} {:>22} {:>9} {:>10} {:>22} {:>9} {:>11} {:>7}",
+        "case",
+        "description",
+        "speed_mps",
+        "time_h",
+        "range_km",
+        "opt_speed_mps",
+        "opt_h",
+        "opt_km",
+        "gain_%"
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{:>4}  {:<52} {:>22} {:>9.3} {:>10.3} {:>22} {:>9.3} {:>11.3} {:>7.2}",
+            r.case,
+            r.label,
+            join(&r.speeds_mps),
+            r.endurance_s / 3600.0,
+            r.range_m / 1e3,
+            join(&r.optimal_speeds_mps),
+            r.optimal_endurance_s / 3600.0,
+            r.optimal_range_m / 1e3,
+            r.gain_percent()
+        );
+    }
+    s
+}
+
+/// The CSV file.
+pub fn csv(rows: &[CaseRow]) -> String {
+    let mut s = String::from(
+        "case,label,range_m,endurance_s,optimal_range_m,optimal_endurance_s,speeds_mps,optimal_speeds_mps,transients,optimal_transients\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},\"{}\",{},{},{},{},{},{},{},{}",
+            r.case,
+            r.label,
+            r.range_m,
+            r.endurance_s,
+            r.optimal_range_m,
+            r.optimal_endurance_s,
+            join(&r.speeds_mps),
+            join(&r.optimal_speeds_mps),
+            r.transients,
+            r.optimal_transients
+        );
+    }
+    s
+}
+
+/// The JSON file: `{"period_h": .., "cases": [..]}`.
+pub fn json(rows: &[CaseRow], period_h: f64) -> String {
+    #[derive(Serialize)]
+    struct File<'a> {
+        period_h: f64,
+        cases: &'a [CaseRow],
+    }
+    serde_json::to_string_pretty(&File {
+        period_h,
+        cases: rows,
+    })
+    .expect("finite numbers serialize")
+        + "\n"
+}
