@@ -7,7 +7,9 @@
 
 pub use nalgebra;
 
+pub mod control;
 pub mod current;
+pub mod energy;
 pub mod frames;
 pub mod integrate;
 pub mod plan;

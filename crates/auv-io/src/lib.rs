@@ -13,4 +13,4 @@ pub mod vehicle_file;
 
 pub use error::InputError;
 pub use scenario::{load_scenario, parse_scenario, Scenario};
-pub use vehicle_file::{load_vehicle, parse_vehicle, PRESETS};
+pub use vehicle_file::{load_vehicle, load_vehicle_file, parse_vehicle, VehicleFile, PRESETS};

@@ -52,10 +52,12 @@ fn enclosing_table(text: &str, span: Option<std::ops::Range<usize>>) -> Option<S
     let end = text[start..].find('\n').map_or(text.len(), |i| start + i);
     let before = &text[..end];
     before.lines().rev().find_map(|l| {
-        let l = l.trim();
-        (l.starts_with('[') && !l.starts_with("[["))
-            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
-            .filter(|t| !t.is_empty() && !t.contains('='))
+        let l = l.split('#').next().unwrap_or("").trim();
+        if !l.starts_with('[') || l.contains('=') {
+            return None;
+        }
+        let name = l.trim_matches(|c| c == '[' || c == ']').trim();
+        (!name.is_empty()).then(|| name.to_string())
     })
 }
 

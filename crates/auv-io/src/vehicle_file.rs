@@ -1,12 +1,15 @@
 //! Vehicle parameter files (`vehicle-model.md`, "Vehicle parameter file") and the shipped
 //! presets. A vehicle is named either by a preset name or by a path to such a file.
 
-use crate::toml_util::{fixed, parse_toml};
+use crate::toml_util::{finite, fixed, parse_toml};
 use crate::InputError;
-use auv_core::vehicle::VehicleParams;
+use auv_core::control::allocation::{Allocator, ThrusterGeometry};
+use auv_core::control::thruster::{BollardPoint, ThrusterModel};
+use auv_core::energy::{default_ocv, BatteryParams};
+use auv_core::sim::closed_loop::Vehicle6;
+use auv_core::vehicle::{VehicleModel, VehicleParams};
 use auv_core::{Matrix3, Vector3, Vector6};
 use serde::Deserialize;
-use std::path::Path;
 
 /// Shipped presets: name and file text.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -35,10 +38,74 @@ struct RawVehicle {
     added_mass: Vec<f64>,
     linear_damping: Vec<f64>,
     quadratic_damping: Vec<f64>,
+    hotel: Option<RawHotel>,
+    battery: Option<RawBattery>,
+    thrusters: Option<Vec<RawThruster>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHotel {
+    power_w: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBattery {
+    capacity_ah: f64,
+    internal_resistance_ohm: Option<f64>,
+    ocv_v: Option<Vec<Vec<f64>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawThruster {
+    position_m: Vec<f64>,
+    direction: Vec<f64>,
+    model: Option<String>,
+}
+
+/// A vehicle file: the 6-DOF parameters and, when given, what a closed-loop run needs.
+#[derive(Clone, Debug)]
+pub struct VehicleFile {
+    /// Rigid body and hydrodynamics.
+    pub params: VehicleParams,
+    /// Hotel load `[hotel] power_w` (W).
+    pub hotel_w: Option<f64>,
+    /// `[battery]`.
+    pub battery: Option<BatteryParams>,
+    /// `[[thrusters]]`.
+    pub thrusters: Option<Vec<ThrusterGeometry>>,
+    /// Where it came from (for errors).
+    pub source: String,
+}
+
+/// The T200 bollard data (Blue Robotics, 2019), 10-20 V.
+pub const T200_CSV: &str = include_str!("../data/t200_performance_2019.csv");
+
+/// The T200 thruster model from the shipped bollard data.
+pub fn t200() -> ThrusterModel {
+    let mut pts = Vec::new();
+    for line in T200_CSV.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        if f.len() == 8 {
+            pts.push(BollardPoint {
+                supply_voltage_v: f[0],
+                thrust_n: f[6] * 9.80665,
+                current_a: f[3],
+            });
+        }
+    }
+    ThrusterModel::from_bollard(&pts).expect("the shipped T200 data are valid")
 }
 
 /// Parses and validates a vehicle file's text; `source_name` is used in errors.
 pub fn parse_vehicle(source_name: &str, text: &str) -> Result<VehicleParams, InputError> {
+    parse_vehicle_file(source_name, text).map(|v| v.params)
+}
+
+/// Parses and validates a vehicle file with its optional tables.
+pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, InputError> {
     let raw: RawVehicle = parse_toml(source_name, text)?;
     let inertia = match raw.inertia_kgm2.len() {
         3 => {
@@ -75,16 +142,71 @@ pub fn parse_vehicle(source_name: &str, text: &str) -> Result<VehicleParams, Inp
     params
         .validate()
         .map_err(|e| InputError::key(source_name, e.key, e.reason))?;
-    Ok(params)
+    let src = source_name;
+    let hotel_w = match &raw.hotel {
+        Some(h) => {
+            let v = finite(src, "hotel.power_w", h.power_w)?;
+            if v < 0.0 {
+                return Err(InputError::key(src, "hotel.power_w", "must be >= 0"));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    let battery = match &raw.battery {
+        Some(b) => {
+            let ocv = match &b.ocv_v {
+                None => default_ocv(),
+                Some(rows) => rows
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| fixed::<2>(src, &format!("battery.ocv_v[{i}]"), r).map(|a| (a[0], a[1])))
+                    .collect::<Result<Vec<_>, _>>()?,
+            };
+            let p = BatteryParams {
+                capacity_ah: b.capacity_ah,
+                internal_resistance_ohm: b.internal_resistance_ohm.unwrap_or(0.02),
+                ocv_table: ocv,
+            };
+            p.validate().map_err(|e| InputError::key(src, e.key, e.reason))?;
+            Some(p)
+        }
+        None => None,
+    };
+    let thrusters = match &raw.thrusters {
+        Some(ts) => {
+            let mut out = Vec::with_capacity(ts.len());
+            for (i, t) in ts.iter().enumerate() {
+                if let Some(m) = &t.model {
+                    if m != "t200" {
+                        return Err(InputError::key(src, format!("thrusters[{i}].model"), format!("unknown thruster model `{m}` (only t200 has data)")));
+                    }
+                }
+                out.push(ThrusterGeometry {
+                    position_m: Vector3::from(fixed::<3>(src, &format!("thrusters[{i}].position_m"), &t.position_m)?),
+                    direction: Vector3::from(fixed::<3>(src, &format!("thrusters[{i}].direction"), &t.direction)?),
+                });
+            }
+            Allocator::new(&out).map_err(|e| InputError::key(src, "thrusters", e.to_string()))?;
+            Some(out)
+        }
+        None => None,
+    };
+    Ok(VehicleFile {
+        params,
+        hotel_w,
+        battery,
+        thrusters,
+        source: source_name.to_string(),
+    })
 }
 
-/// A vehicle by preset name or by file path. Preset names win over files of the same name.
-pub fn load_vehicle(name_or_path: &str) -> Result<VehicleParams, InputError> {
+/// A vehicle file by preset name or path, with its optional tables.
+pub fn load_vehicle_file(name_or_path: &str) -> Result<VehicleFile, InputError> {
     if let Some((name, text)) = PRESETS.iter().find(|(n, _)| *n == name_or_path) {
-        return parse_vehicle(&format!("preset {name}"), text);
+        return parse_vehicle_file(&format!("preset {name}"), text);
     }
-    let path = Path::new(name_or_path);
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let text = std::fs::read_to_string(name_or_path).map_err(|e| {
         let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
         InputError::file(
             name_or_path,
@@ -94,7 +216,28 @@ pub fn load_vehicle(name_or_path: &str) -> Result<VehicleParams, InputError> {
             ),
         )
     })?;
-    parse_vehicle(name_or_path, &text)
+    parse_vehicle_file(name_or_path, &text)
+}
+
+impl VehicleFile {
+    /// The vehicle for a closed-loop run: needs `[[thrusters]]`; the battery defaults to the
+    /// BlueROV2's.
+    pub fn vehicle6(&self) -> Result<Vehicle6, InputError> {
+        let th = self.thrusters.as_ref().ok_or_else(|| {
+            InputError::key(&self.source, "thrusters", "missing: a closed-loop run needs [[thrusters]] tables")
+        })?;
+        Ok(Vehicle6 {
+            model: VehicleModel::new(self.params.clone()).map_err(|e| InputError::key(&self.source, e.key, e.reason))?,
+            allocator: Allocator::new(th).map_err(|e| InputError::key(&self.source, "thrusters", e.to_string()))?,
+            thruster: t200(),
+            battery: self.battery.clone().unwrap_or_else(BatteryParams::bluerov2),
+        })
+    }
+}
+
+/// A vehicle by preset name or by file path. Preset names win over files of the same name.
+pub fn load_vehicle(name_or_path: &str) -> Result<VehicleParams, InputError> {
+    load_vehicle_file(name_or_path).map(|v| v.params)
 }
 
 #[cfg(test)]
@@ -129,8 +272,10 @@ mod tests {
         assert_eq!(e.key.as_deref(), Some("r_g_m"));
         let e = err_of(&GOOD.replace("added_mass = [6.36", "added_mass = [nan"));
         assert_eq!(e.key.as_deref(), Some("added_mass"));
-        let e = err_of(&format!("{GOOD}\nfoo_bar = 1\n"));
+        let e = err_of(&format!("foo_bar = 1\n{GOOD}"));
         assert_eq!(e.key.as_deref(), Some("foo_bar"));
+        let e = err_of(&format!("{GOOD}\nfoo_bar = 1\n"));
+        assert_eq!(e.key.as_deref(), Some("thrusters.foo_bar"));
         let e = err_of(&GOOD.replace("mass_kg = 13.5", "mass_kg = \"heavy\""));
         assert_eq!(e.key.as_deref(), Some("mass_kg"));
         let e = err_of(&GOOD.replace(
@@ -140,6 +285,34 @@ mod tests {
         assert_eq!(e.key.as_deref(), Some("inertia_kgm2"));
         assert!(e.reason.contains("symmetric"));
         assert!(e.to_string().starts_with("v.toml: key `inertia_kgm2`"));
+    }
+
+    #[test]
+    fn presets_carry_thrusters_battery_and_hotel() {
+        for (name, _) in PRESETS {
+            let v = load_vehicle_file(name).unwrap();
+            assert_eq!(v.thrusters.as_ref().unwrap().len(), 8);
+            assert_eq!(v.hotel_w, Some(20.0));
+            assert_eq!(v.battery.as_ref().unwrap().capacity_ah, 18.0);
+            v.vehicle6().unwrap();
+        }
+        // The T200 at 16 V: 5.25 kgf forward at 23.8 A, 4.07 kgf reverse at 24.3 A.
+        let t = t200();
+        let (f, r) = t.max_thrust_n(16.0);
+        assert!((f / 9.80665 - 5.25).abs() < 0.01 && (r / 9.80665 - 4.07).abs() < 0.01, "{f} {r}");
+        assert!((t.current_a(f, 16.0) - 23.83).abs() < 0.1);
+        assert!((t.current_a(-r, 16.0) - 24.3).abs() < 0.1);
+        assert_eq!(t.current_a(0.0, 16.0), 0.0);
+    }
+
+    #[test]
+    fn bad_tables_name_the_key() {
+        let e = err_of(&GOOD.replace("capacity_ah = 18.0", "capacity_ah = -1.0"));
+        assert_eq!(e.key.as_deref(), Some("battery.capacity_ah"));
+        let e = err_of(&GOOD.replacen("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0]", 1));
+        assert_eq!(e.key.as_deref(), Some("thrusters[4].direction"));
+        let e = err_of(&GOOD.replacen("position_m = [0.156, 0.111, 0.085]\n", "position_m = [0.156, 0.111, 0.085]\nmodel = \"t500\"\n", 1));
+        assert_eq!(e.key.as_deref(), Some("thrusters[0].model"));
     }
 
     #[test]

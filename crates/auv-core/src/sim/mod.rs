@@ -8,7 +8,11 @@
 //! M nu_dot = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r - g(eta) + M_A nu_c_dot
 //! ```
 //!
-//! [`run_open_loop`] integrates it under a constant body force/moment `tau`.
+//! [`run_open_loop`] integrates it under a constant body force/moment `tau`;
+//! [`closed_loop`] runs the paper's inner loop around it (reference, controller, allocation,
+//! thrusters, battery).
+
+pub mod closed_loop;
 
 use crate::current::{CurrentError, CurrentField};
 use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, EulerTrig};

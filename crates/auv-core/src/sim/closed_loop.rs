@@ -1,0 +1,382 @@
+//! The closed loop of the paper's Fig. 1 on a fully actuated vehicle: the true current acts on
+//! the 6-DOF plant (integrated by RK4 at `dt`); at the control rate (default 50 Hz, zero-order
+//! hold) the reference generator advances the timing law towards the scheduled speed, the
+//! tracking controller computes `tau`, the allocator spreads it over the thrusters within
+//! their limits at the present battery voltage, the thrusters draw their current, and the
+//! battery and the ledger book the energy. The run stops at the end of the path, at
+//! `E_b <= E_e`, or on a fault, and says which.
+
+use super::{Plant, PlantError};
+use crate::control::allocation::{Allocator, Forces, N_THRUSTERS};
+use crate::control::reference::{reference, SmoothPath, TimingLaw};
+use crate::control::thruster::ThrusterModel;
+use crate::control::tracking::{Gains, Tracker};
+use crate::current::CurrentField;
+use crate::energy::{Battery, BatteryParams, Electrical, Ledger, Transient, TransientDetector};
+use crate::frames::{rotation_body_to_ned, EulerTrig};
+use crate::integrate::{rk4_step, StepError};
+use crate::plan::along::split;
+use crate::vehicle::{stack, VehicleModel};
+use crate::{Vector12, Vector3, Vector6};
+
+/// Everything physical about the vehicle.
+#[derive(Clone, Debug)]
+pub struct Vehicle6 {
+    /// Rigid body and hydrodynamics.
+    pub model: VehicleModel,
+    /// Thruster layout.
+    pub allocator: Allocator,
+    /// Thrust to current.
+    pub thruster: ThrusterModel,
+    /// The battery.
+    pub battery: BatteryParams,
+}
+
+/// Loads and limits of a run's energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergySetup {
+    /// Stored energy at launch `E_0` (J).
+    pub initial_energy_j: f64,
+    /// Reserve `E_e` (J): the run stops when the battery reaches it.
+    pub final_energy_j: f64,
+    /// Hotel load `p_ns` (W).
+    pub hotel_w: f64,
+    /// Leakage `alpha_b` (W).
+    pub leakage_w: f64,
+}
+
+/// Settings of the loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopConfig {
+    /// Dynamics step (s).
+    pub dt_s: f64,
+    /// Dynamics steps per controller tick (50 Hz at dt = 0.01 s: 2).
+    pub steps_per_tick: usize,
+    /// Controller gains.
+    pub gains: Gains,
+    /// Bandwidth of the timing law (rad/s).
+    pub timing_omega_rad_s: f64,
+    /// Longest the thrusters may stay saturated before the run stops (s).
+    pub saturation_limit_s: f64,
+    /// Largest position error before the run stops as lost (m).
+    pub max_position_error_m: f64,
+    /// Longest run (s).
+    pub max_duration_s: f64,
+    /// Ticks between output samples.
+    pub ticks_per_sample: usize,
+}
+
+impl Default for LoopConfig {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.01,
+            steps_per_tick: 2,
+            gains: Gains::default(),
+            timing_omega_rad_s: 0.2,
+            saturation_limit_s: 30.0,
+            max_position_error_m: 10.0,
+            max_duration_s: 7.0 * 86400.0,
+            ticks_per_sample: 50,
+        }
+    }
+}
+
+/// The water speed to sail at, by mission time and reference arc length.
+pub trait SpeedSchedule {
+    /// Water speed (m/s) at mission time `t_s` with the reference at `s_m`.
+    fn water_speed_mps(&self, t_s: f64, s_m: f64) -> f64;
+}
+
+/// One water speed throughout.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstantSpeed(pub f64);
+
+impl SpeedSchedule for ConstantSpeed {
+    fn water_speed_mps(&self, _: f64, _: f64) -> f64 {
+        self.0
+    }
+}
+
+/// Why a closed-loop run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoopStop {
+    /// The reference reached the end of the path.
+    EndOfPath,
+    /// The battery reached its reserve.
+    Battery,
+    /// The current is too strong to make headway at the scheduled speed.
+    NoHeadway,
+    /// The thrusters stayed saturated too long (a path too sharp, a current too strong).
+    Saturation,
+    /// The vehicle fell too far from its reference.
+    TrackingLost,
+    /// Pitch reached +-90 deg.
+    EulerSingularity,
+    /// The state became non-finite.
+    NonFinite,
+    /// No current data where the vehicle is.
+    CurrentData,
+    /// The longest run allowed.
+    Timeout,
+}
+
+impl LoopStop {
+    /// The name used in `summary.json`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::EndOfPath => "end_of_path",
+            Self::Battery => "battery",
+            Self::NoHeadway => "no_headway",
+            Self::Saturation => "saturation",
+            Self::TrackingLost => "tracking_lost",
+            Self::EulerSingularity => "euler_singularity",
+            Self::NonFinite => "non_finite_state",
+            Self::CurrentData => "no_current_data",
+            Self::Timeout => "timeout",
+        }
+    }
+}
+
+/// One output sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time (s).
+    pub t_s: f64,
+    /// State `[eta; nu]` (nu over ground).
+    pub x: Vector12,
+    /// Reference pose.
+    pub eta_ref: Vector6,
+    /// Reference arc length (m) and speed (m/s).
+    pub s_ref_m: f64,
+    /// Reference speed over ground along the path (m/s).
+    pub speed_ref_mps: f64,
+    /// Scheduled water speed (m/s).
+    pub water_speed_mps: f64,
+    /// Cross-track error (m).
+    pub cross_track_m: f64,
+    /// Along-track error (m, positive ahead of the reference).
+    pub along_track_m: f64,
+    /// Whether the reference is on a straight leg.
+    pub on_straight: bool,
+    /// Force and moment applied.
+    pub tau: Vector6,
+    /// Whether the thrusters were saturated.
+    pub saturated: bool,
+    /// Battery electrical state.
+    pub electrical: Electrical,
+    /// Stored energy (J).
+    pub energy_j: f64,
+    /// The ledger so far.
+    pub ledger: Ledger,
+}
+
+/// What a run achieved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Arc length reached by the reference (m).
+    pub distance_m: f64,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// `E_0 - E_b` (J).
+    pub energy_used_j: f64,
+    /// Why it stopped.
+    pub stop_reason: LoopStop,
+    /// A message for faults.
+    pub fault: Option<String>,
+    /// Largest cross-track error (m).
+    pub max_cross_track_m: f64,
+    /// RMS cross-track error (m).
+    pub rms_cross_track_m: f64,
+    /// Largest cross-track error on straight legs after the first `settle_s` (m).
+    pub max_cross_track_straight_m: f64,
+    /// Time with saturated thrusters (s).
+    pub saturation_s: f64,
+    /// Where the energy went.
+    pub ledger: Ledger,
+    /// Transients (eq. 22).
+    pub transients: Vec<Transient>,
+    /// Mean total electrical power (W).
+    pub mean_power_w: f64,
+}
+
+/// Relative velocity `nu_r` of state `x` in `current` at `t`.
+fn relative_velocity<C: CurrentField>(x: &Vector12, current: &C, t: f64) -> Result<Vector6, PlantError> {
+    let e = EulerTrig::new(x[3], x[4], x[5]);
+    let r = rotation_body_to_ned(&e);
+    let nu = x.fixed_rows::<6>(6).into_owned();
+    let c = current.sample(&Vector3::new(x[0], x[1], x[2]), t, &Vector3::zeros())?;
+    Ok(nu - stack(&(r.transpose() * c.velocity_ned_mps), &Vector3::zeros()))
+}
+
+/// Runs the closed loop along `path` from its start, at rest, heading along it.
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
+    vehicle: &Vehicle6,
+    current: &C,
+    forecast: &F,
+    path: &SmoothPath,
+    schedule: &S,
+    energy: &EnergySetup,
+    cfg: &LoopConfig,
+    mut on_sample: impl FnMut(&Sample),
+) -> Summary {
+    let model = &vehicle.model;
+    let tick_s = cfg.dt_s * cfg.steps_per_tick as f64;
+    let start = path.at(0.0);
+    let mut x = Vector12::zeros();
+    x[0] = start.position_m.x;
+    x[1] = start.position_m.y;
+    x[2] = start.position_m.z;
+    x[5] = start.heading_rad;
+    let mut law = TimingLaw::at_rest(cfg.timing_omega_rad_s);
+    let mut tracker = Tracker::new(cfg.gains);
+    let mut battery = Battery::with_energy(vehicle.battery.clone(), energy.initial_energy_j);
+    let mut ledger = Ledger::default();
+    let mut detector = TransientDetector::new();
+    let mut transients = Vec::new();
+    let (mut ct_max, mut ct_sq, mut ct_n, mut ct_straight) = (0.0f64, 0.0f64, 0usize, 0.0f64);
+    let (mut sat_time, mut sat_run) = (0.0, 0.0);
+    let mut saturated = false;
+    let mut fault = None;
+    let settle_s = 120.0;
+    let mut tick = 0usize;
+    let stop = loop {
+        let t = tick as f64 * tick_s;
+        if t >= cfg.max_duration_s {
+            break LoopStop::Timeout;
+        }
+        if law.s_m >= path.length_m() {
+            break LoopStop::EndOfPath;
+        }
+        if battery.energy_j <= energy.final_energy_j {
+            break LoopStop::Battery;
+        }
+        let (r, pt) = reference(path, &law);
+        // Target ground speed: the scheduled water speed through the forecast current.
+        let u = schedule.water_speed_mps(t, law.s_m);
+        let target = match forecast.sample(&pt.position_m, t, &Vector3::zeros()) {
+            Ok(c) => split(&c.velocity_ned_mps, &pt.tangent).ground_speed(u),
+            Err(e) => {
+                fault = Some(e.to_string());
+                break LoopStop::CurrentData;
+            }
+        };
+        let Some(target) = target.filter(|g| *g > 0.0) else {
+            break LoopStop::NoHeadway;
+        };
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        let nu = x.fixed_rows::<6>(6).into_owned();
+        let cmd = match tracker.update(model, &eta, &nu, &r, tick_s, !saturated) {
+            Ok(c) => c,
+            Err(e) => {
+                fault = Some(e.to_string());
+                break LoopStop::EulerSingularity;
+            }
+        };
+        let (fwd, rev) = vehicle.thruster.max_thrust_n(battery.terminal_v);
+        let alloc = vehicle
+            .allocator
+            .allocate(&cmd.tau, &Forces::repeat(fwd), &Forces::repeat(rev));
+        saturated = alloc.saturated;
+        let forces = alloc.forces;
+        let th = &vehicle.thruster;
+        let el = battery.solve(energy.hotel_w, |v| (0..N_THRUSTERS).map(|i| th.current_a(forces[i], v)).sum());
+        // Integrate the plant over the tick, the mechanical power by the trapezoidal rule.
+        let plant = Plant {
+            model,
+            current,
+            tau: alloc.tau,
+        };
+        let mut mech = 0.0;
+        let mut p_prev = match relative_velocity(&x, current, t) {
+            Ok(nr) => alloc.tau.dot(&nr),
+            Err(e) => {
+                fault = Some(e.to_string());
+                break LoopStop::CurrentData;
+            }
+        };
+        let mut failed = None;
+        for k in 0..cfg.steps_per_tick {
+            let ts = t + k as f64 * cfg.dt_s;
+            if let Err(e) = rk4_step(&plant, ts, &mut x, cfg.dt_s) {
+                failed = Some(e);
+                break;
+            }
+            let p_next = relative_velocity(&x, current, ts + cfg.dt_s).map_or(p_prev, |nr| alloc.tau.dot(&nr));
+            mech += 0.5 * (p_prev + p_next) * cfg.dt_s;
+            p_prev = p_next;
+        }
+        if let Some(e) = failed {
+            fault = Some(e.to_string());
+            break match e {
+                StepError::NonFinite { .. } => LoopStop::NonFinite,
+                StepError::Model { source: PlantError::Euler(_), .. } => LoopStop::EulerSingularity,
+                StepError::Model { source: PlantError::Current(_), .. } => LoopStop::CurrentData,
+            };
+        }
+        battery.drain(&el, energy.hotel_w, energy.leakage_w, mech, tick_s, &mut ledger);
+        if let Some(ev) = detector.update(t, el.terminal_v * el.thrusters_a, tick_s) {
+            transients.push(ev);
+        }
+        // Tracking errors against the reference point.
+        let e_pos = Vector3::new(eta[0], eta[1], eta[2]) - pt.position_m;
+        let along = e_pos.dot(&pt.tangent);
+        let ct = (e_pos - pt.tangent * along).norm();
+        ct_max = ct_max.max(ct);
+        ct_sq += ct * ct;
+        ct_n += 1;
+        if t > settle_s && path.is_straight(law.s_m, 2.0) {
+            ct_straight = ct_straight.max(ct);
+        }
+        if saturated {
+            sat_time += tick_s;
+            sat_run += tick_s;
+        } else {
+            sat_run = 0.0;
+        }
+        if tick % cfg.ticks_per_sample.max(1) == 0 {
+            on_sample(&Sample {
+                t_s: t,
+                x,
+                eta_ref: r.eta,
+                s_ref_m: law.s_m,
+                speed_ref_mps: law.speed_mps,
+                water_speed_mps: u,
+                cross_track_m: ct,
+                along_track_m: along,
+                on_straight: pt.on_straight,
+                tau: alloc.tau,
+                saturated,
+                electrical: el,
+                energy_j: battery.energy_j,
+                ledger,
+            });
+        }
+        if sat_run > cfg.saturation_limit_s {
+            fault = Some(format!("thrusters saturated for {sat_run:.1} s"));
+            break LoopStop::Saturation;
+        }
+        if e_pos.norm() > cfg.max_position_error_m {
+            fault = Some(format!("position error {:.2} m", e_pos.norm()));
+            break LoopStop::TrackingLost;
+        }
+        law.step(target, tick_s);
+        tick += 1;
+    };
+    let duration = tick as f64 * tick_s;
+    let used = energy.initial_energy_j - battery.energy_j;
+    Summary {
+        distance_m: law.s_m.min(path.length_m()),
+        duration_s: duration,
+        energy_used_j: used,
+        stop_reason: stop,
+        fault,
+        max_cross_track_m: ct_max,
+        rms_cross_track_m: if ct_n > 0 { (ct_sq / ct_n as f64).sqrt() } else { 0.0 },
+        max_cross_track_straight_m: ct_straight,
+        saturation_s: sat_time,
+        ledger,
+        transients,
+        mean_power_w: if duration > 0.0 { used / duration } else { 0.0 },
+    }
+}
