@@ -3,10 +3,12 @@
 //! (0 ok, 2 bad input, 1 anything else).
 
 mod args;
+mod calibrate;
 mod case_study;
 mod choose;
 mod open_loop;
 mod plan;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +31,10 @@ enum Command {
     Choose(choose::ChooseArgs),
     /// The paper's case study (Section 4.1): nine cases, its rule against the optimal planner.
     CaseStudy(case_study::CaseStudyArgs),
+    /// Simulate the 6-DOF closed loop (controller, thrusters, battery) along a scenario.
+    Simulate(simulate::SimulateArgs),
+    /// Calibrate a vehicle's power against speed from the closed loop; fit P = hotel + c u^3.
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Bad input from the user (a flag's value): exit code 2. File errors are
@@ -51,6 +57,8 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::run(a),
         Command::Choose(a) => choose::run(a),
         Command::CaseStudy(a) => case_study::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

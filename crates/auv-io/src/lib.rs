@@ -7,6 +7,7 @@ pub mod error;
 pub mod plan_report;
 pub mod power_table;
 pub mod scenario;
+pub mod simulate_out;
 pub mod toml_util;
 pub mod trajectory;
 pub mod vehicle_file;

@@ -3,13 +3,14 @@
 //! [`auv_core::plan::Mission`]; every error names the file, the dotted key and the reason.
 
 use crate::toml_util::{finite, fixed, parse_toml};
+use crate::vehicle_file::VehicleFile;
 use crate::InputError;
 use auv_core::current::{Alternating, Constituent, Tidal};
 use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
 use auv_core::plan::path::Path;
-use auv_core::plan::power::{Cubic, PowerModel};
+use auv_core::plan::power::{Cubic, PowerModel, Table};
 use auv_core::plan::{Mission, Mode, Objective};
-use auv_core::vehicle::VehicleParams;
+use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationSettings};
 use auv_core::Vector3;
 use serde::Deserialize;
 use std::path::{Path as FsPath, PathBuf};
@@ -25,6 +26,35 @@ struct RawScenario {
     path: RawPath,
     current: Option<RawCurrent>,
     planner: Option<RawPlanner>,
+    simulation: Option<RawSimulation>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSimulation {
+    dt_s: Option<f64>,
+    control_rate_hz: Option<f64>,
+    output_every_s: Option<f64>,
+    corner_blend_m: Option<f64>,
+    saturation_limit_s: Option<f64>,
+    max_duration_s: Option<f64>,
+}
+
+/// Settings of a 6-DOF closed-loop simulation (`[simulation]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationSettings {
+    /// Dynamics step (s), default 0.01.
+    pub dt_s: f64,
+    /// Dynamics steps per controller tick (from `control_rate_hz`, default 50 Hz).
+    pub steps_per_tick: usize,
+    /// Controller ticks per output row (from `output_every_s`, default 1 s).
+    pub ticks_per_sample: usize,
+    /// Corner blend distance along each leg (m), default 5.
+    pub corner_blend_m: f64,
+    /// Longest saturation before the run stops (s), default 30.
+    pub saturation_limit_s: f64,
+    /// Longest run (s), default 7 days.
+    pub max_duration_s: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -112,7 +142,13 @@ pub struct Scenario {
     /// What `optimal` optimizes.
     pub objective: Objective,
     /// The 6-DOF vehicle, when the scenario names one.
-    pub vehicle: Option<VehicleParams>,
+    pub vehicle: Option<VehicleFile>,
+    /// Hotel load for simulation (W): `power.hotel_w`, else the vehicle's `[hotel]`, else 20.
+    pub hotel_w: f64,
+    /// The calibration behind the power curve, when it came from the vehicle.
+    pub calibration: Option<Calibration>,
+    /// Closed-loop settings.
+    pub simulation: SimulationSettings,
     /// `return_to_start` was set: the path is an out-and-back.
     pub out_and_back: bool,
     /// The path as given (before `return_to_start` doubled it).
@@ -176,11 +212,11 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
     let vehicle = match &raw.vehicle {
         None => None,
         Some(v) => Some(match (&v.preset, &v.file) {
-            (Some(p), None) => crate::load_vehicle(p)
+            (Some(p), None) => crate::load_vehicle_file(p)
                 .map_err(|e| InputError::key(src, "vehicle.preset", e.to_string()))?,
             (None, Some(f)) => {
                 let p = resolve(dir, f);
-                crate::load_vehicle(&p.display().to_string())
+                crate::load_vehicle_file(&p.display().to_string())
                     .map_err(|e| InputError::key(src, "vehicle.file", e.to_string()))?
             }
             (Some(_), Some(_)) => {
@@ -193,7 +229,13 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
             (None, None) => return Err(InputError::key(src, "vehicle", "needs preset or file")),
         }),
     };
-    let power = parse_power(src, raw.power.as_ref(), vehicle.is_some(), dir)?;
+    let hotel_w = match &raw.power {
+        Some(p) => non_negative(src, "power.hotel_w", p.hotel_w)?,
+        None => vehicle.as_ref().and_then(|v| v.hotel_w).unwrap_or(20.0),
+    };
+    let (power, calibration) =
+        parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel_w, dir)?;
+    let simulation = parse_simulation(src, raw.simulation.as_ref())?;
     let b = &raw.battery;
     let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
     let ee = non_negative(
@@ -240,8 +282,60 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
         mode,
         objective,
         vehicle,
+        hotel_w,
+        calibration,
+        simulation,
         out_and_back,
         base_path,
+    })
+}
+
+fn parse_simulation(
+    src: &str,
+    raw: Option<&RawSimulation>,
+) -> Result<SimulationSettings, InputError> {
+    let get = |v: Option<f64>, key: &str, default: f64| -> Result<f64, InputError> {
+        match v {
+            None => Ok(default),
+            Some(x) => positive(src, &format!("simulation.{key}"), x),
+        }
+    };
+    let r = raw.unwrap_or(&RawSimulation {
+        dt_s: None,
+        control_rate_hz: None,
+        output_every_s: None,
+        corner_blend_m: None,
+        saturation_limit_s: None,
+        max_duration_s: None,
+    });
+    let dt = get(r.dt_s, "dt_s", 0.01)?;
+    let rate = get(r.control_rate_hz, "control_rate_hz", 50.0)?;
+    let steps = 1.0 / (rate * dt);
+    if steps < 0.999 || (steps - steps.round()).abs() > 1e-6 * steps {
+        return Err(InputError::key(
+            src,
+            "simulation.control_rate_hz",
+            format!("the control period 1/{rate} s must be a whole number of dt = {dt} s steps"),
+        ));
+    }
+    let steps = steps.round() as usize;
+    let every = get(r.output_every_s, "output_every_s", 1.0)?;
+    let tick = dt * steps as f64;
+    let ticks = every / tick;
+    if ticks < 0.999 || (ticks - ticks.round()).abs() > 1e-6 * ticks {
+        return Err(InputError::key(
+            src,
+            "simulation.output_every_s",
+            format!("must be a whole number of control periods ({tick} s)"),
+        ));
+    }
+    Ok(SimulationSettings {
+        dt_s: dt,
+        steps_per_tick: steps,
+        ticks_per_sample: ticks.round() as usize,
+        corner_blend_m: get(r.corner_blend_m, "corner_blend_m", 5.0)?,
+        saturation_limit_s: get(r.saturation_limit_s, "saturation_limit_s", 30.0)?,
+        max_duration_s: get(r.max_duration_s, "max_duration_s", 7.0 * 86400.0)?,
     })
 }
 
@@ -254,20 +348,61 @@ fn resolve(dir: &FsPath, file: &str) -> PathBuf {
     }
 }
 
+type PowerCurve = (Arc<dyn PowerModel>, Option<Calibration>);
+
 fn parse_power(
     src: &str,
     raw: Option<&RawPower>,
-    has_vehicle: bool,
+    vehicle: Option<&VehicleFile>,
+    hotel: f64,
+    dir: &FsPath,
+) -> Result<PowerCurve, InputError> {
+    let curve_given = raw.is_some_and(|p| p.propulsion_coefficient.is_some() || p.table.is_some());
+    if !curve_given {
+        // The power curve comes from calibrating the 6-DOF vehicle.
+        let Some(v) = vehicle else {
+            return Err(InputError::key(
+                src,
+                if raw.is_some() { "power.propulsion_coefficient" } else { "power" },
+                "missing: give propulsion_coefficient (with max_speed_mps) or table, or a [vehicle] to calibrate",
+            ));
+        };
+        let v6 = v
+            .vehicle6()
+            .map_err(|e| InputError::key(src, "vehicle", e.to_string()))?;
+        let cal = calibrate(&v6, hotel, &CalibrationSettings::default());
+        let rows: Vec<(f64, f64)> = cal
+            .points
+            .iter()
+            .map(|p| (p.speed_mps, p.power_w))
+            .collect();
+        let table = Table::new(&rows)
+            .map_err(|e| InputError::key(src, "vehicle", format!("calibration failed: {e}")))?;
+        if let Some(m) = raw.and_then(|p| p.max_speed_mps) {
+            let m = positive(src, "power.max_speed_mps", m)?;
+            if m < table.max_speed_mps() {
+                return Ok((
+                    Arc::new(Capped {
+                        inner: table,
+                        max_speed_mps: m,
+                    }),
+                    Some(cal),
+                ));
+            }
+        }
+        return Ok((Arc::new(table), Some(cal)));
+    }
+    let p = raw.expect("a curve was given");
+    let r = parse_given_power(src, p, hotel, dir)?;
+    Ok((r, None))
+}
+
+fn parse_given_power(
+    src: &str,
+    p: &RawPower,
+    hotel: f64,
     dir: &FsPath,
 ) -> Result<Arc<dyn PowerModel>, InputError> {
-    let Some(p) = raw else {
-        return Err(InputError::key(
-            src,
-            "power",
-            "missing: give [power] with hotel_w and propulsion_coefficient (or table)",
-        ));
-    };
-    let hotel = non_negative(src, "power.hotel_w", p.hotel_w)?;
     match (p.propulsion_coefficient, &p.table) {
         (Some(_), Some(_)) => Err(InputError::key(
             src,
@@ -325,15 +460,7 @@ fn parse_power(
                 }
             }
         }
-        (None, None) => Err(InputError::key(
-            src,
-            "power.propulsion_coefficient",
-            if has_vehicle {
-                "missing: a power curve calibrated from the 6-DOF vehicle is not available yet; give propulsion_coefficient or table"
-            } else {
-                "missing: give propulsion_coefficient (with max_speed_mps) or table"
-            },
-        )),
+        (None, None) => unreachable!("checked by the caller"),
     }
 }
 

@@ -87,7 +87,10 @@ pub const T200_CSV: &str = include_str!("../data/t200_performance_2019.csv");
 pub fn t200() -> ThrusterModel {
     let mut pts = Vec::new();
     for line in T200_CSV.lines().skip(1) {
-        let f: Vec<f64> = line.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        let f: Vec<f64> = line
+            .split(',')
+            .filter_map(|x| x.trim().parse().ok())
+            .collect();
         if f.len() == 8 {
             pts.push(BollardPoint {
                 supply_voltage_v: f[0],
@@ -160,7 +163,9 @@ pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, 
                 Some(rows) => rows
                     .iter()
                     .enumerate()
-                    .map(|(i, r)| fixed::<2>(src, &format!("battery.ocv_v[{i}]"), r).map(|a| (a[0], a[1])))
+                    .map(|(i, r)| {
+                        fixed::<2>(src, &format!("battery.ocv_v[{i}]"), r).map(|a| (a[0], a[1]))
+                    })
                     .collect::<Result<Vec<_>, _>>()?,
             };
             let p = BatteryParams {
@@ -168,7 +173,8 @@ pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, 
                 internal_resistance_ohm: b.internal_resistance_ohm.unwrap_or(0.02),
                 ocv_table: ocv,
             };
-            p.validate().map_err(|e| InputError::key(src, e.key, e.reason))?;
+            p.validate()
+                .map_err(|e| InputError::key(src, e.key, e.reason))?;
             Some(p)
         }
         None => None,
@@ -179,12 +185,24 @@ pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, 
             for (i, t) in ts.iter().enumerate() {
                 if let Some(m) = &t.model {
                     if m != "t200" {
-                        return Err(InputError::key(src, format!("thrusters[{i}].model"), format!("unknown thruster model `{m}` (only t200 has data)")));
+                        return Err(InputError::key(
+                            src,
+                            format!("thrusters[{i}].model"),
+                            format!("unknown thruster model `{m}` (only t200 has data)"),
+                        ));
                     }
                 }
                 out.push(ThrusterGeometry {
-                    position_m: Vector3::from(fixed::<3>(src, &format!("thrusters[{i}].position_m"), &t.position_m)?),
-                    direction: Vector3::from(fixed::<3>(src, &format!("thrusters[{i}].direction"), &t.direction)?),
+                    position_m: Vector3::from(fixed::<3>(
+                        src,
+                        &format!("thrusters[{i}].position_m"),
+                        &t.position_m,
+                    )?),
+                    direction: Vector3::from(fixed::<3>(
+                        src,
+                        &format!("thrusters[{i}].direction"),
+                        &t.direction,
+                    )?),
                 });
             }
             Allocator::new(&out).map_err(|e| InputError::key(src, "thrusters", e.to_string()))?;
@@ -224,11 +242,17 @@ impl VehicleFile {
     /// BlueROV2's.
     pub fn vehicle6(&self) -> Result<Vehicle6, InputError> {
         let th = self.thrusters.as_ref().ok_or_else(|| {
-            InputError::key(&self.source, "thrusters", "missing: a closed-loop run needs [[thrusters]] tables")
+            InputError::key(
+                &self.source,
+                "thrusters",
+                "missing: a closed-loop run needs [[thrusters]] tables",
+            )
         })?;
         Ok(Vehicle6 {
-            model: VehicleModel::new(self.params.clone()).map_err(|e| InputError::key(&self.source, e.key, e.reason))?,
-            allocator: Allocator::new(th).map_err(|e| InputError::key(&self.source, "thrusters", e.to_string()))?,
+            model: VehicleModel::new(self.params.clone())
+                .map_err(|e| InputError::key(&self.source, e.key, e.reason))?,
+            allocator: Allocator::new(th)
+                .map_err(|e| InputError::key(&self.source, "thrusters", e.to_string()))?,
             thruster: t200(),
             battery: self.battery.clone().unwrap_or_else(BatteryParams::bluerov2),
         })
@@ -299,7 +323,10 @@ mod tests {
         // The T200 at 16 V: 5.25 kgf forward at 23.8 A, 4.07 kgf reverse at 24.3 A.
         let t = t200();
         let (f, r) = t.max_thrust_n(16.0);
-        assert!((f / 9.80665 - 5.25).abs() < 0.01 && (r / 9.80665 - 4.07).abs() < 0.01, "{f} {r}");
+        assert!(
+            (f / 9.80665 - 5.25).abs() < 0.01 && (r / 9.80665 - 4.07).abs() < 0.01,
+            "{f} {r}"
+        );
         assert!((t.current_a(f, 16.0) - 23.83).abs() < 0.1);
         assert!((t.current_a(-r, 16.0) - 24.3).abs() < 0.1);
         assert_eq!(t.current_a(0.0, 16.0), 0.0);
@@ -311,7 +338,11 @@ mod tests {
         assert_eq!(e.key.as_deref(), Some("battery.capacity_ah"));
         let e = err_of(&GOOD.replacen("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0]", 1));
         assert_eq!(e.key.as_deref(), Some("thrusters[4].direction"));
-        let e = err_of(&GOOD.replacen("position_m = [0.156, 0.111, 0.085]\n", "position_m = [0.156, 0.111, 0.085]\nmodel = \"t500\"\n", 1));
+        let e = err_of(&GOOD.replacen(
+            "position_m = [0.156, 0.111, 0.085]\n",
+            "position_m = [0.156, 0.111, 0.085]\nmodel = \"t500\"\n",
+            1,
+        ));
         assert_eq!(e.key.as_deref(), Some("thrusters[0].model"));
     }
 

@@ -3,7 +3,9 @@
 
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::sim::closed_loop::{run_closed_loop, ConstantSpeed, EnergySetup, LoopConfig, LoopStop, Summary};
+use auv_core::sim::closed_loop::{
+    run_closed_loop, ConstantSpeed, EnergySetup, LoopConfig, LoopStop, Summary,
+};
 use auv_core::Vector3;
 
 fn energy() -> EnergySetup {
@@ -15,13 +17,34 @@ fn energy() -> EnergySetup {
     }
 }
 
-fn run(path: &SmoothPath, current: Vector3, speed: f64, cfg: &LoopConfig) -> (Summary, Vec<(f64, f64, bool)>) {
-    let v = auv_io::load_vehicle_file("bluerov2-heavy").unwrap().vehicle6().unwrap();
+fn run(
+    path: &SmoothPath,
+    current: Vector3,
+    speed: f64,
+    cfg: &LoopConfig,
+) -> (Summary, Vec<(f64, f64, bool)>) {
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
     let mut ct = Vec::new();
     let field = Uniform::new(current);
-    let s = run_closed_loop(&v, &field, &field, path, &ConstantSpeed(speed), &energy(), cfg, |smp| {
-        ct.push((smp.t_s, smp.cross_track_m, path.is_straight(smp.s_ref_m, 2.0)));
-    });
+    let s = run_closed_loop(
+        &v,
+        &field,
+        &field,
+        path,
+        &ConstantSpeed(speed),
+        &energy(),
+        cfg,
+        |smp| {
+            ct.push((
+                smp.t_s,
+                smp.cross_track_m,
+                path.is_straight(smp.s_ref_m, 2.0),
+            ));
+        },
+    );
     (s, ct)
 }
 
@@ -57,22 +80,168 @@ fn tracks_a_3d_path_in_an_unknown_current() {
             on_since = None;
         }
     }
-    assert!(worst < 0.05, "worst settled cross-track on straights {worst}");
+    assert!(
+        worst < 0.05,
+        "worst settled cross-track on straights {worst}"
+    );
     let used = s.energy_used_j;
-    assert!((s.ledger.parts_sum_j() - used).abs() <= 1e-9 * used, "{} vs {used}", s.ledger.parts_sum_j());
+    assert!(
+        (s.ledger.parts_sum_j() - used).abs() <= 1e-9 * used,
+        "{} vs {used}",
+        s.ledger.parts_sum_j()
+    );
 }
 
+/// The calibrated power curve of the BlueROV2 Heavy rises with speed; the cubic fit is
+/// reported with its error.
 #[test]
-#[ignore]
-fn debug_straight() {
-    let path = SmoothPath::new(&[Vector3::new(0.0, 0.0, 2.0), Vector3::new(120.0, 0.0, 2.0), Vector3::new(120.0, 80.0, 8.0)], 4.0).unwrap();
-    let v = auv_io::load_vehicle_file("bluerov2-heavy").unwrap().vehicle6().unwrap();
-    let field = Uniform::new(Vector3::new(0.25, -0.15, 0.05));
-    let cfg = LoopConfig { ticks_per_sample: 25, ..LoopConfig::default() };
-    let s = run_closed_loop(&v, &field, &field, &path, &ConstantSpeed(0.5), &energy(), &cfg, |smp| {
-        if (smp.t_s as i64) % 5 == 0 && smp.t_s.fract() == 0.0 {
-            println!("t {:.1} x {:.3} y {:.4} z {:.4} psi {:.4} psiref {:.4} u {:.3} ct {:.3} at {:.3} s {:.1} vref {:.3} tau {:.2?} P {:.1} sat {}", smp.t_s, smp.x[0], smp.x[1], smp.x[2], smp.x[5], smp.eta_ref[5], smp.x[6], smp.cross_track_m, smp.along_track_m, smp.s_ref_m, smp.speed_ref_mps, smp.tau.as_slice(), smp.electrical.terminal_v * smp.electrical.battery_a, smp.saturated);
-        }
-    });
-    println!("{:?} {:?} mean {}", s.stop_reason, s.fault, s.mean_power_w);
+fn calibration_is_monotone_and_fitted() {
+    use auv_core::sim::calibrate::{calibrate, CalibrationSettings};
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
+    let c = calibrate(&v, 20.0, &CalibrationSettings::default());
+    println!("{c:?}");
+    assert!(c.points.len() >= 10);
+    assert!(
+        c.points.windows(2).all(|w| w[1].power_w > w[0].power_w),
+        "{:?}",
+        c.points
+    );
+    // At rest the vehicle only pays hotel and holds its small buoyancy offset.
+    assert!(
+        c.points[0].speed_mps == 0.0 && c.points[0].power_w > 20.0 && c.points[0].power_w < 60.0
+    );
+    // Surge capacity of four T200 at 45 deg against 141 N/(m/s)^2 of drag: about 0.9 m/s.
+    assert!(
+        c.max_speed_mps > 0.6 && c.max_speed_mps < 1.2,
+        "{}",
+        c.max_speed_mps
+    );
+    assert!(c.fit_coefficient > 0.0 && c.fit_rms_w.is_finite());
+}
+
+/// Without a current the tracking error converges exponentially (the closed loop of eq. 7-8).
+#[test]
+fn converges_exponentially_without_current() {
+    let path = SmoothPath::new(
+        &[Vector3::new(0.0, 0.0, 3.0), Vector3::new(400.0, 0.0, 3.0)],
+        4.0,
+    )
+    .unwrap();
+    let cfg = LoopConfig {
+        initial_offset_m: Vector3::new(0.0, 1.5, 0.5),
+        ticks_per_sample: 1,
+        ..LoopConfig::default()
+    };
+    let (s, ct) = run(&path, Vector3::zeros(), 0.4, &cfg);
+    assert_eq!(s.stop_reason, LoopStop::EndOfPath);
+    let at = |t: f64| ct.iter().find(|c| c.0 >= t).unwrap().1;
+    let (e10, e20, e30, e40) = (at(10.0), at(20.0), at(30.0), at(40.0));
+    assert!(
+        e10 < 1.6 && e20 < e10 && e30 < e20 && e40 < e30,
+        "{e10} {e20} {e30} {e40}"
+    );
+    // A constant decay rate: successive ratios agree, and are well below one.
+    let (r1, r2) = (e30 / e20, e40 / e30);
+    assert!(r1 < 0.6 && r2 < 0.6, "{r1} {r2}");
+    assert!((r1 - r2).abs() < 0.25 * r1.max(r2), "{r1} {r2}");
+    assert!(at(120.0) < 1e-3);
+}
+
+/// The ledger's parts add up to E_0 - E_b within 1e-9 over a long run, and stored energy
+/// never rises.
+#[test]
+fn ledger_balances_over_a_long_run() {
+    let path = SmoothPath::new(
+        &[
+            Vector3::new(0.0, 0.0, 3.0),
+            Vector3::new(600.0, 0.0, 3.0),
+            Vector3::new(600.0, 400.0, 3.0),
+            Vector3::new(0.0, 0.0, 3.0),
+        ],
+        5.0,
+    )
+    .unwrap();
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
+    let field = Uniform::new(Vector3::new(-0.1, 0.2, 0.0));
+    let mut last_e = f64::INFINITY;
+    let mut rising = 0;
+    let s = run_closed_loop(
+        &v,
+        &field,
+        &field,
+        &path,
+        &ConstantSpeed(0.4),
+        &energy(),
+        &LoopConfig::default(),
+        |smp| {
+            if smp.energy_j > last_e {
+                rising += 1;
+            }
+            last_e = smp.energy_j;
+        },
+    );
+    assert!(s.duration_s > 3000.0, "{s:?}");
+    assert_eq!(rising, 0);
+    let used = s.energy_used_j;
+    assert!((s.ledger.parts_sum_j() - used).abs() <= 1e-9 * used);
+    assert!((s.ledger.total.value() - used).abs() <= 1e-9 * used);
+    for part in [
+        s.ledger.propulsion_mechanical,
+        s.ledger.thruster_losses,
+        s.ledger.hotel,
+        s.ledger.leakage,
+        s.ledger.battery_losses,
+    ] {
+        assert!(part.value() > 0.0);
+    }
+}
+
+/// A current stronger than the vehicle, a speed it cannot hold, a corner too sharp: each ends
+/// the run with its reason, never NaN.
+#[test]
+fn faults_end_the_run_with_a_reason() {
+    let straight = SmoothPath::new(
+        &[Vector3::new(0.0, 0.0, 3.0), Vector3::new(400.0, 0.0, 3.0)],
+        4.0,
+    )
+    .unwrap();
+    let cfg = LoopConfig {
+        saturation_limit_s: 10.0,
+        ..LoopConfig::default()
+    };
+    // Against 1.2 m/s of current at 1.5 m/s through the water: the thrusters cannot.
+    let (s, _) = run(&straight, Vector3::new(-1.2, 0.0, 0.0), 1.5, &cfg);
+    assert!(
+        matches!(s.stop_reason, LoopStop::Saturation | LoopStop::TrackingLost),
+        "{s:?}"
+    );
+    assert!(s.fault.is_some() && s.energy_used_j.is_finite() && s.max_cross_track_m.is_finite());
+    // The schedule asks for less than the current: no headway.
+    let (s, _) = run(&straight, Vector3::new(-0.8, 0.0, 0.0), 0.5, &cfg);
+    assert_eq!(s.stop_reason, LoopStop::NoHeadway);
+    // A zig-zag of tight corners at speed.
+    let zig: Vec<Vector3> = (0..12)
+        .map(|k| Vector3::new(k as f64 * 3.0, if k % 2 == 0 { 0.0 } else { 3.0 }, 3.0))
+        .collect();
+    let sharp = SmoothPath::new(&zig, 0.3).unwrap();
+    let (s, _) = run(
+        &sharp,
+        Vector3::zeros(),
+        0.8,
+        &LoopConfig {
+            saturation_limit_s: 3.0,
+            max_position_error_m: 2.0,
+            ..LoopConfig::default()
+        },
+    );
+    assert!(
+        matches!(s.stop_reason, LoopStop::Saturation | LoopStop::TrackingLost),
+        "{s:?}"
+    );
 }

@@ -87,9 +87,16 @@ impl Allocator {
     }
 
     /// Forces for `tau` with each `f_i` in `[-reverse_max_i, forward_max_i]`.
-    pub fn allocate(&self, tau: &Vector6, forward_max: &Forces, reverse_max: &Forces) -> Allocation {
+    pub fn allocate(
+        &self,
+        tau: &Vector6,
+        forward_max: &Forces,
+        reverse_max: &Forces,
+    ) -> Allocation {
         let mut f = self.b_pinv * tau;
-        let within = |f: &Forces| (0..N_THRUSTERS).all(|i| f[i] <= forward_max[i] && f[i] >= -reverse_max[i]);
+        let within = |f: &Forces| {
+            (0..N_THRUSTERS).all(|i| f[i] <= forward_max[i] && f[i] >= -reverse_max[i])
+        };
         if within(&f) {
             return Allocation {
                 forces: f,
@@ -176,9 +183,16 @@ mod tests {
         let big = Vector6::new(400.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let r = a.allocate(&big, &lim, &Forces::repeat(40.0));
         assert!(r.saturated);
-        assert!(r.forces.iter().all(|f| *f <= 50.0 + 1e-12 && *f >= -40.0 - 1e-12));
+        assert!(r
+            .forces
+            .iter()
+            .all(|f| *f <= 50.0 + 1e-12 && *f >= -40.0 - 1e-12));
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        assert!((r.tau[0] - 2.0 * h * (50.0 + 40.0)).abs() < 1e-6, "{}", r.tau);
+        assert!(
+            (r.tau[0] - 2.0 * h * (50.0 + 40.0)).abs() < 1e-6,
+            "{}",
+            r.tau
+        );
         // Asking a little too much of one thruster: redistributed exactly.
         let tau = Vector6::new(60.0, 0.0, 0.0, 0.0, 0.0, 4.0);
         let r = a.allocate(&tau, &Forces::repeat(28.0), &Forces::repeat(28.0));

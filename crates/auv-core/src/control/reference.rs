@@ -60,8 +60,21 @@ const TABLE: usize = 257;
 
 fn bezier(c: &[Vector3; 6], u: f64) -> (Vector3, Vector3, Vector3) {
     let v = 1.0 - u;
-    let b5 = [v.powi(5), 5.0 * u * v.powi(4), 10.0 * u * u * v.powi(3), 10.0 * u.powi(3) * v * v, 5.0 * u.powi(4) * v, u.powi(5)];
-    let b4 = [v.powi(4), 4.0 * u * v.powi(3), 6.0 * u * u * v * v, 4.0 * u.powi(3) * v, u.powi(4)];
+    let b5 = [
+        v.powi(5),
+        5.0 * u * v.powi(4),
+        10.0 * u * u * v.powi(3),
+        10.0 * u.powi(3) * v * v,
+        5.0 * u.powi(4) * v,
+        u.powi(5),
+    ];
+    let b4 = [
+        v.powi(4),
+        4.0 * u * v.powi(3),
+        6.0 * u * u * v * v,
+        4.0 * u.powi(3) * v,
+        u.powi(4),
+    ];
     let b3 = [v.powi(3), 3.0 * u * v * v, 3.0 * u * u * v, u.powi(3)];
     let mut p = Vector3::zeros();
     let mut d1 = Vector3::zeros();
@@ -80,10 +93,25 @@ fn bezier(c: &[Vector3; 6], u: f64) -> (Vector3, Vector3, Vector3) {
 
 /// Arc length of the Bezier curve from `a` to `b` in `u` (5-point Gauss-Legendre).
 fn arc(c: &[Vector3; 6], a: f64, b: f64) -> f64 {
-    const X: [f64; 5] = [0.0, -0.538_469_310_105_683, 0.538_469_310_105_683, -0.906_179_845_938_664, 0.906_179_845_938_664];
-    const W: [f64; 5] = [0.568_888_888_888_889, 0.478_628_670_499_366, 0.478_628_670_499_366, 0.236_926_885_056_189, 0.236_926_885_056_189];
+    const X: [f64; 5] = [
+        0.0,
+        -0.538_469_310_105_683,
+        0.538_469_310_105_683,
+        -0.906_179_845_938_664,
+        0.906_179_845_938_664,
+    ];
+    const W: [f64; 5] = [
+        0.568_888_888_888_889,
+        0.478_628_670_499_366,
+        0.478_628_670_499_366,
+        0.236_926_885_056_189,
+        0.236_926_885_056_189,
+    ];
     let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    (0..5).map(|k| W[k] * bezier(c, m + h * X[k]).1.norm()).sum::<f64>() * h
+    (0..5)
+        .map(|k| W[k] * bezier(c, m + h * X[k]).1.norm())
+        .sum::<f64>()
+        * h
 }
 
 fn heading_of(t: &Vector3, fallback: f64) -> f64 {
@@ -103,7 +131,10 @@ impl SmoothPath {
             return Err(SmoothPathError::Degenerate);
         }
         let n = points.len();
-        let dirs: Vec<Vector3> = points.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();
+        let dirs: Vec<Vector3> = points
+            .windows(2)
+            .map(|w| (w[1] - w[0]).normalize())
+            .collect();
         let lens: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
         // Blend distance at each interior waypoint (0 where the legs are collinear).
         let mut d = vec![0.0; n];
@@ -120,7 +151,15 @@ impl SmoothPath {
             let len = lens[k] - d[k] - d[k + 1];
             last_heading = heading_of(&dirs[k], last_heading);
             if len > 1e-9 {
-                pieces.push((s, len, Piece::Line { start, dir: dirs[k], heading: last_heading }));
+                pieces.push((
+                    s,
+                    len,
+                    Piece::Line {
+                        start,
+                        dir: dirs[k],
+                        heading: last_heading,
+                    },
+                ));
                 s += len;
             }
             if k + 1 < n - 1 && d[k + 1] > 0.0 {
@@ -128,7 +167,11 @@ impl SmoothPath {
                 // Sideways bulge for sharp turns, in the horizontal plane.
                 let side = {
                     let h = Vector3::new(-a.y, a.x, 0.0);
-                    if h.norm() > 1e-9 { h.normalize() } else { Vector3::new(0.0, 1.0, 0.0) }
+                    if h.norm() > 1e-9 {
+                        h.normalize()
+                    } else {
+                        Vector3::new(0.0, 1.0, 0.0)
+                    }
                 };
                 let bulge = side * (0.5 * dd * (-a.dot(&b)).max(0.0));
                 let ctrl = [
@@ -142,15 +185,29 @@ impl SmoothPath {
                 let mut table_s = Vec::with_capacity(TABLE);
                 table_s.push(0.0);
                 for i in 1..TABLE {
-                    let (u0, u1) = ((i - 1) as f64 / (TABLE - 1) as f64, i as f64 / (TABLE - 1) as f64);
+                    let (u0, u1) = (
+                        (i - 1) as f64 / (TABLE - 1) as f64,
+                        i as f64 / (TABLE - 1) as f64,
+                    );
                     table_s.push(table_s[i - 1] + arc(&ctrl, u0, u1));
                 }
                 let blen = *table_s.last().unwrap();
-                pieces.push((s, blen, Piece::Blend { ctrl, table_s, heading: last_heading }));
+                pieces.push((
+                    s,
+                    blen,
+                    Piece::Blend {
+                        ctrl,
+                        table_s,
+                        heading: last_heading,
+                    },
+                ));
                 s += blen;
             }
         }
-        Ok(Self { pieces, length_m: s })
+        Ok(Self {
+            pieces,
+            length_m: s,
+        })
     }
 
     /// Total arc length (m).
@@ -167,7 +224,9 @@ impl SmoothPath {
     }
 
     fn piece_at(&self, s: f64) -> usize {
-        self.pieces.partition_point(|(s0, _, _)| *s0 <= s).saturating_sub(1)
+        self.pieces
+            .partition_point(|(s0, _, _)| *s0 <= s)
+            .saturating_sub(1)
     }
 
     /// Position, tangent and curvature at `s` (clamped to the path).
@@ -176,12 +235,23 @@ impl SmoothPath {
         let (s0, len, piece) = &self.pieces[self.piece_at(s)];
         let ls = (s - s0).min(*len);
         match piece {
-            Piece::Line { start, dir, heading } => (start + dir * ls, *dir, Vector3::zeros(), *heading, true),
-            Piece::Blend { ctrl, table_s, heading } => {
+            Piece::Line {
+                start,
+                dir,
+                heading,
+            } => (start + dir * ls, *dir, Vector3::zeros(), *heading, true),
+            Piece::Blend {
+                ctrl,
+                table_s,
+                heading,
+            } => {
                 // Invert the arc-length table, then polish u by Newton on the exact arc.
                 let i = table_s.partition_point(|v| *v <= ls).clamp(1, TABLE - 1);
                 let (a, b) = (table_s[i - 1], table_s[i]);
-                let (ua, ub) = ((i - 1) as f64 / (TABLE - 1) as f64, i as f64 / (TABLE - 1) as f64);
+                let (ua, ub) = (
+                    (i - 1) as f64 / (TABLE - 1) as f64,
+                    i as f64 / (TABLE - 1) as f64,
+                );
                 let mut u = ua + (ub - ua) * ((ls - a) / (b - a)).clamp(0.0, 1.0);
                 for _ in 0..3 {
                     let err = a + arc(ctrl, ua, u) - ls;
@@ -260,12 +330,14 @@ impl TimingLaw {
         let w = self.omega_rad_s;
         let f = |x: [f64; 3]| [x[1], x[2], w * w * (target_mps - x[1]) - 2.0 * w * x[2]];
         let x = [self.s_m, self.speed_mps, self.accel_mps2];
-        let add = |x: [f64; 3], k: [f64; 3], h: f64| [x[0] + k[0] * h, x[1] + k[1] * h, x[2] + k[2] * h];
+        let add =
+            |x: [f64; 3], k: [f64; 3], h: f64| [x[0] + k[0] * h, x[1] + k[1] * h, x[2] + k[2] * h];
         let k1 = f(x);
         let k2 = f(add(x, k1, 0.5 * dt_s));
         let k3 = f(add(x, k2, 0.5 * dt_s));
         let k4 = f(add(x, k3, dt_s));
-        let n: [f64; 3] = std::array::from_fn(|i| x[i] + dt_s / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+        let n: [f64; 3] =
+            std::array::from_fn(|i| x[i] + dt_s / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
         self.s_m = n[0];
         self.speed_mps = n[1];
         self.accel_mps2 = n[2];
@@ -290,9 +362,30 @@ pub fn reference(path: &SmoothPath, law: &TimingLaw) -> (Reference, PathPoint) {
     let pos_dot = pt.tangent * v;
     let pos_ddot = pt.curvature * (v * v) + pt.tangent * a;
     let r = Reference {
-        eta: Vector6::new(pt.position_m.x, pt.position_m.y, pt.position_m.z, 0.0, 0.0, pt.heading_rad),
-        eta_dot: Vector6::new(pos_dot.x, pos_dot.y, pos_dot.z, 0.0, 0.0, pt.heading_rate * v),
-        eta_ddot: Vector6::new(pos_ddot.x, pos_ddot.y, pos_ddot.z, 0.0, 0.0, pt.heading_accel * v * v + pt.heading_rate * a),
+        eta: Vector6::new(
+            pt.position_m.x,
+            pt.position_m.y,
+            pt.position_m.z,
+            0.0,
+            0.0,
+            pt.heading_rad,
+        ),
+        eta_dot: Vector6::new(
+            pos_dot.x,
+            pos_dot.y,
+            pos_dot.z,
+            0.0,
+            0.0,
+            pt.heading_rate * v,
+        ),
+        eta_ddot: Vector6::new(
+            pos_ddot.x,
+            pos_ddot.y,
+            pos_ddot.z,
+            0.0,
+            0.0,
+            pt.heading_accel * v * v + pt.heading_rate * a,
+        ),
     };
     (r, pt)
 }
@@ -352,7 +445,15 @@ mod tests {
 
     #[test]
     fn out_and_back_turn_keeps_a_heading() {
-        let p = SmoothPath::new(&[Vector3::zeros(), Vector3::new(20.0, 0.0, 0.0), Vector3::zeros()], 3.0).unwrap();
+        let p = SmoothPath::new(
+            &[
+                Vector3::zeros(),
+                Vector3::new(20.0, 0.0, 0.0),
+                Vector3::zeros(),
+            ],
+            3.0,
+        )
+        .unwrap();
         for k in 0..=400 {
             let q = p.at(k as f64 * p.length_m() / 400.0);
             assert!(q.heading_rad.is_finite() && q.tangent.norm() > 0.99);

@@ -92,9 +92,20 @@ impl ThrusterModel {
         volts.dedup();
         let mut curves = Vec::with_capacity(volts.len());
         for v in volts {
-            let at: Vec<&BollardPoint> = points.iter().filter(|p| p.supply_voltage_v == v).collect();
-            let fwd = branch(at.iter().filter(|p| p.thrust_n > 0.0).map(|p| (p.thrust_n, p.current_a)).collect());
-            let rev = branch(at.iter().filter(|p| p.thrust_n < 0.0).map(|p| (-p.thrust_n, p.current_a)).collect());
+            let at: Vec<&BollardPoint> =
+                points.iter().filter(|p| p.supply_voltage_v == v).collect();
+            let fwd = branch(
+                at.iter()
+                    .filter(|p| p.thrust_n > 0.0)
+                    .map(|p| (p.thrust_n, p.current_a))
+                    .collect(),
+            );
+            let rev = branch(
+                at.iter()
+                    .filter(|p| p.thrust_n < 0.0)
+                    .map(|p| (-p.thrust_n, p.current_a))
+                    .collect(),
+            );
             if fwd.len() < 2 || rev.len() < 2 {
                 return Err(ThrusterError::OneSided(v));
             }

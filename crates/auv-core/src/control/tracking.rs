@@ -61,7 +61,17 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// singular.
 #[inline]
 fn t_inv(e: &EulerTrig) -> Matrix3 {
-    Matrix3::new(1.0, 0.0, -e.sth, 0.0, e.cphi, e.cth * e.sphi, 0.0, -e.sphi, e.cth * e.cphi)
+    Matrix3::new(
+        1.0,
+        0.0,
+        -e.sth,
+        0.0,
+        e.cphi,
+        e.cth * e.sphi,
+        0.0,
+        -e.sphi,
+        e.cth * e.cphi,
+    )
 }
 
 /// `d/dt T^-1` for Euler rates `phi_dot, theta_dot`.
@@ -180,7 +190,10 @@ impl Tracker {
                 self.integral[i] = self.integral[i].clamp(-l, l);
             }
         }
-        Ok(Command { tau, eta_error: err })
+        Ok(Command {
+            tau,
+            eta_error: err,
+        })
     }
 }
 

@@ -90,17 +90,31 @@ impl BatteryParams {
     pub fn validate(&self) -> Result<(), crate::vehicle::ParamError> {
         use crate::vehicle::ParamError;
         if !(self.capacity_ah.is_finite() && self.capacity_ah > 0.0) {
-            return Err(ParamError::new("battery.capacity_ah", "must be a finite number > 0"));
+            return Err(ParamError::new(
+                "battery.capacity_ah",
+                "must be a finite number > 0",
+            ));
         }
         if !(self.internal_resistance_ohm.is_finite() && self.internal_resistance_ohm >= 0.0) {
-            return Err(ParamError::new("battery.internal_resistance_ohm", "must be a finite number >= 0"));
+            return Err(ParamError::new(
+                "battery.internal_resistance_ohm",
+                "must be a finite number >= 0",
+            ));
         }
         let t = &self.ocv_table;
         if t.len() < 2 || t[0].0 != 0.0 || t[t.len() - 1].0 != 1.0 {
-            return Err(ParamError::new("battery.ocv_v", "needs at least 2 points [soc, volts] from soc 0 to soc 1"));
+            return Err(ParamError::new(
+                "battery.ocv_v",
+                "needs at least 2 points [soc, volts] from soc 0 to soc 1",
+            ));
         }
-        if t.windows(2).any(|w| !(w[1].0 > w[0].0 && w[1].1 >= w[0].1)) || t.iter().any(|p| !(p.1.is_finite() && p.1 > 0.0)) {
-            return Err(ParamError::new("battery.ocv_v", "soc must increase, volts must be > 0 and not fall"));
+        if t.windows(2).any(|w| !(w[1].0 > w[0].0 && w[1].1 >= w[0].1))
+            || t.iter().any(|p| !(p.1.is_finite() && p.1 > 0.0))
+        {
+            return Err(ParamError::new(
+                "battery.ocv_v",
+                "soc must increase, volts must be > 0 and not fall",
+            ));
         }
         Ok(())
     }
@@ -108,7 +122,15 @@ impl BatteryParams {
 
 /// 4S Li-ion open-circuit voltage (12.0 V empty, 14.8 V nominal, 16.8 V full).
 pub fn default_ocv() -> Vec<(f64, f64)> {
-    vec![(0.0, 12.0), (0.05, 13.2), (0.2, 14.2), (0.5, 14.8), (0.8, 15.6), (0.95, 16.4), (1.0, 16.8)]
+    vec![
+        (0.0, 12.0),
+        (0.05, 13.2),
+        (0.2, 14.2),
+        (0.5, 14.8),
+        (0.8, 15.6),
+        (0.95, 16.4),
+        (1.0, 16.8),
+    ]
 }
 
 /// A running sum with Kahan compensation, so millions of small parts add up to 1e-15.
@@ -208,15 +230,20 @@ impl Battery {
     }
 
     /// Solves `V_b = V_oc - R (i_thr(V_b) + p_ns / V_b)` for the terminal voltage, given the
-    /// thrusters' current as a function of voltage.
+    /// thrusters' current as a function of voltage: fixed-point iteration from the last
+    /// solution (it contracts by `R di/dV`, about 1e-3 here, so two passes reach 1e-6 V).
     pub fn solve(&mut self, hotel_w: f64, thrusters_a: impl Fn(f64) -> f64) -> Electrical {
         let ocv = self.params.ocv_v(self.soc());
         let r = self.params.internal_resistance_ohm;
         let mut v = self.terminal_v.clamp(0.5 * ocv, ocv);
         let mut it = thrusters_a(v);
-        for _ in 0..4 {
+        for _ in 0..2 {
             let ib = it + hotel_w / v;
-            v = (ocv - r * ib).max(0.3 * ocv);
+            let next = (ocv - r * ib).max(0.3 * ocv);
+            if (next - v).abs() < 1e-9 {
+                break;
+            }
+            v = next;
             it = thrusters_a(v);
         }
         self.terminal_v = v;
@@ -230,7 +257,15 @@ impl Battery {
 
     /// Books `dt_s` of drain at the electrical state `el`, with `mechanical_j` of it delivered
     /// as propulsion work, into `ledger`.
-    pub fn drain(&mut self, el: &Electrical, hotel_w: f64, leakage_w: f64, mechanical_j: f64, dt_s: f64, ledger: &mut Ledger) {
+    pub fn drain(
+        &mut self,
+        el: &Electrical,
+        hotel_w: f64,
+        leakage_w: f64,
+        mechanical_j: f64,
+        dt_s: f64,
+        ledger: &mut Ledger,
+    ) {
         let r = self.params.internal_resistance_ohm;
         let thr_elec = el.terminal_v * el.thrusters_a * dt_s;
         let hotel = hotel_w * dt_s;
@@ -307,7 +342,10 @@ impl TransientDetector {
             Some((start, base, e)) => {
                 *e += (p_w - *base) * dt_s;
                 if (self.fast - self.slow).abs() <= 0.1 * self.slow.max(self.threshold_w) {
-                    done = Some(Transient { t_s: *start, energy_j: *e });
+                    done = Some(Transient {
+                        t_s: *start,
+                        energy_j: *e,
+                    });
                 }
             }
         }
@@ -350,10 +388,21 @@ mod tests {
         let e0 = bat.energy_j;
         for k in 0..100_000 {
             let el = bat.solve(20.0, |v| 3.0 + 0.1 * v + (k % 7) as f64);
-            bat.drain(&el, 20.0, 0.5, 0.3 * el.terminal_v * el.thrusters_a * 0.02, 0.02, &mut l);
+            bat.drain(
+                &el,
+                20.0,
+                0.5,
+                0.3 * el.terminal_v * el.thrusters_a * 0.02,
+                0.02,
+                &mut l,
+            );
         }
         let used = e0 - bat.energy_j;
-        assert!((l.parts_sum_j() - used).abs() <= 1e-9 * used, "{} vs {used}", l.parts_sum_j());
+        assert!(
+            (l.parts_sum_j() - used).abs() <= 1e-9 * used,
+            "{} vs {used}",
+            l.parts_sum_j()
+        );
         assert!(l.battery_losses.value() > 0.0 && l.thruster_losses.value() > 0.0);
     }
 
@@ -364,7 +413,13 @@ mod tests {
         for k in 0..20_000 {
             let t = k as f64 * 0.02;
             // 20 W, then at 100 s a 5 s burst to 80 W, then back to 30 W.
-            let p = if t < 100.0 { 20.0 } else if t < 105.0 { 80.0 } else { 30.0 };
+            let p = if t < 100.0 {
+                20.0
+            } else if t < 105.0 {
+                80.0
+            } else {
+                30.0
+            };
             if let Some(e) = d.update(t, p, 0.02) {
                 events.push(e);
             }

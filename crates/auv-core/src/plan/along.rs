@@ -253,6 +253,101 @@ impl PathCurrent {
     }
 }
 
+/// Stretches as a field in space: the current of the stretch holding the point of the path
+/// nearest to the position (still water outside every stretch).
+#[derive(Clone, Debug)]
+pub struct StretchField {
+    /// The path the stretches are measured along.
+    pub path: Path,
+    /// The stretches.
+    pub stretches: Vec<Stretch>,
+}
+
+impl StretchField {
+    /// Arc length of the point of the path nearest to `p`.
+    pub fn project(&self, p: &Vector3) -> f64 {
+        let pts = self.path.points();
+        let mut best = (f64::INFINITY, 0.0);
+        let mut s0 = 0.0;
+        for w in pts.windows(2) {
+            let d = w[1] - w[0];
+            let len = d.norm();
+            let x = ((p - w[0]).dot(&d) / (len * len)).clamp(0.0, 1.0);
+            let dist = (w[0] + d * x - p).norm();
+            if dist < best.0 {
+                best = (dist, s0 + x * len);
+            }
+            s0 += len;
+        }
+        best.1
+    }
+}
+
+impl CurrentField for StretchField {
+    fn sample(
+        &self,
+        p: &Vector3,
+        _: f64,
+        _: &Vector3,
+    ) -> Result<crate::current::CurrentSample, CurrentError> {
+        let s = self.project(p);
+        let v = self
+            .stretches
+            .iter()
+            .find(|x| s >= x.from_m && s < x.to_m)
+            .map_or(Vector3::zeros(), |x| x.velocity_ned_mps);
+        Ok(crate::current::CurrentSample {
+            velocity_ned_mps: v,
+            rate_ned_mps2: Vector3::zeros(),
+        })
+    }
+}
+
+/// A field read `offset_s` later in its own time axis.
+#[derive(Clone)]
+pub struct Shifted {
+    /// The field.
+    pub inner: Arc<dyn CurrentField>,
+    /// Mission time 0 is this time of the field (s).
+    pub offset_s: f64,
+}
+
+impl CurrentField for Shifted {
+    fn sample(
+        &self,
+        p: &Vector3,
+        t: f64,
+        m: &Vector3,
+    ) -> Result<crate::current::CurrentSample, CurrentError> {
+        self.inner.sample(p, t + self.offset_s, m)
+    }
+}
+
+impl PathCurrent {
+    /// The current as a field in space and time for the 6-DOF simulation along `path`
+    /// (mission time 0 at the launch time).
+    pub fn field(&self, path: &Path) -> Arc<dyn CurrentField> {
+        let inner: Arc<dyn CurrentField> = match &self.kind {
+            CurrentKind::Uniform(v) => Arc::new(crate::current::Uniform::new(*v)),
+            CurrentKind::Alternating(a) => Arc::new(a.clone()),
+            CurrentKind::Tidal(t) => Arc::new(t.clone()),
+            CurrentKind::Stretches(st) => Arc::new(StretchField {
+                path: path.clone(),
+                stretches: st.clone(),
+            }),
+            CurrentKind::Field(f) => f.clone(),
+        };
+        if self.launch_time_s == 0.0 {
+            inner
+        } else {
+            Arc::new(Shifted {
+                inner,
+                offset_s: self.launch_time_s,
+            })
+        }
+    }
+}
+
 /// Components of `v` along and across the unit tangent `tan`.
 #[inline]
 pub fn split(v: &Vector3, tan: &Vector3) -> PathComponents {

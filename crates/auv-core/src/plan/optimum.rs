@@ -275,7 +275,7 @@ mod tests {
 
     /// Brute force, independent of the analytic derivative: a scan of the range per joule
     /// `g/P` for the best point, then bisection on the sign of its central difference
-    /// (width 1e-5 m/s), which locates the maximum to about 1e-11 m/s.
+    /// (width 1e-6 m/s), which locates the maximum to about 1e-10 m/s.
     fn brute<P: PowerModel>(power: &P, c: PathComponents) -> f64 {
         let lo = c.min_headway_speed();
         let hi = power.max_speed_mps();
@@ -296,7 +296,7 @@ mod tests {
         }
         let step = (hi - lo) / n as f64;
         let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
-        let h = 1e-5;
+        let h = 1e-6;
         let rising = |u: f64| rate((u + h).min(hi)) > rate((u - h).max(lo + 1e-300));
         if rising(b) {
             return b;

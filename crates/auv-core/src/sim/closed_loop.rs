@@ -64,6 +64,8 @@ pub struct LoopConfig {
     pub max_duration_s: f64,
     /// Ticks between output samples.
     pub ticks_per_sample: usize,
+    /// Where the vehicle starts relative to the path's start (NED, m).
+    pub initial_offset_m: Vector3,
 }
 
 impl Default for LoopConfig {
@@ -77,6 +79,7 @@ impl Default for LoopConfig {
             max_position_error_m: 10.0,
             max_duration_s: 7.0 * 86400.0,
             ticks_per_sample: 50,
+            initial_offset_m: Vector3::zeros(),
         }
     }
 }
@@ -94,6 +97,35 @@ pub struct ConstantSpeed(pub f64);
 impl SpeedSchedule for ConstantSpeed {
     fn water_speed_mps(&self, _: f64, _: f64) -> f64 {
         self.0
+    }
+}
+
+/// The water speeds of a plan's segments, by mission time (the first before it starts, the
+/// last after it ends).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSchedule {
+    starts: Vec<(f64, f64)>,
+}
+
+impl PlanSchedule {
+    /// From `plan` segments; `fallback_mps` if there are none.
+    pub fn new(segments: &[crate::plan::Segment], fallback_mps: f64) -> Self {
+        let mut starts: Vec<(f64, f64)> = segments
+            .iter()
+            .filter(|s| s.end_s > s.start_s)
+            .map(|s| (s.start_s, s.water_speed_mps))
+            .collect();
+        if starts.is_empty() {
+            starts.push((0.0, fallback_mps));
+        }
+        Self { starts }
+    }
+}
+
+impl SpeedSchedule for PlanSchedule {
+    fn water_speed_mps(&self, t_s: f64, _: f64) -> f64 {
+        let i = self.starts.partition_point(|s| s.0 <= t_s);
+        self.starts[i.saturating_sub(1)].1
     }
 }
 
@@ -200,7 +232,11 @@ pub struct Summary {
 }
 
 /// Relative velocity `nu_r` of state `x` in `current` at `t`.
-fn relative_velocity<C: CurrentField>(x: &Vector12, current: &C, t: f64) -> Result<Vector6, PlantError> {
+fn relative_velocity<C: CurrentField + ?Sized>(
+    x: &Vector12,
+    current: &C,
+    t: f64,
+) -> Result<Vector6, PlantError> {
     let e = EulerTrig::new(x[3], x[4], x[5]);
     let r = rotation_body_to_ned(&e);
     let nu = x.fixed_rows::<6>(6).into_owned();
@@ -210,7 +246,7 @@ fn relative_velocity<C: CurrentField>(x: &Vector12, current: &C, t: f64) -> Resu
 
 /// Runs the closed loop along `path` from its start, at rest, heading along it.
 #[allow(clippy::too_many_arguments)]
-pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
+pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentField + ?Sized>(
     vehicle: &Vehicle6,
     current: &C,
     forecast: &F,
@@ -224,9 +260,10 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
     let tick_s = cfg.dt_s * cfg.steps_per_tick as f64;
     let start = path.at(0.0);
     let mut x = Vector12::zeros();
-    x[0] = start.position_m.x;
-    x[1] = start.position_m.y;
-    x[2] = start.position_m.z;
+    let p0 = start.position_m + cfg.initial_offset_m;
+    x[0] = p0.x;
+    x[1] = p0.y;
+    x[2] = p0.z;
     x[5] = start.heading_rad;
     let mut law = TimingLaw::at_rest(cfg.timing_omega_rad_s);
     let mut tracker = Tracker::new(cfg.gains);
@@ -252,16 +289,20 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
             break LoopStop::Battery;
         }
         let (r, pt) = reference(path, &law);
-        // Target ground speed: the scheduled water speed through the forecast current.
+        // Target ground speed: the scheduled water speed through the forecast current (zero
+        // water speed: hold station).
         let u = schedule.water_speed_mps(t, law.s_m);
         let target = match forecast.sample(&pt.position_m, t, &Vector3::zeros()) {
-            Ok(c) => split(&c.velocity_ned_mps, &pt.tangent).ground_speed(u),
+            Ok(_) if u == 0.0 => Some(0.0),
+            Ok(c) => split(&c.velocity_ned_mps, &pt.tangent)
+                .ground_speed(u)
+                .filter(|g| *g > 0.0),
             Err(e) => {
                 fault = Some(e.to_string());
                 break LoopStop::CurrentData;
             }
         };
-        let Some(target) = target.filter(|g| *g > 0.0) else {
+        let Some(target) = target else {
             break LoopStop::NoHeadway;
         };
         let eta = x.fixed_rows::<6>(0).into_owned();
@@ -274,13 +315,16 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
             }
         };
         let (fwd, rev) = vehicle.thruster.max_thrust_n(battery.terminal_v);
-        let alloc = vehicle
-            .allocator
-            .allocate(&cmd.tau, &Forces::repeat(fwd), &Forces::repeat(rev));
+        let alloc =
+            vehicle
+                .allocator
+                .allocate(&cmd.tau, &Forces::repeat(fwd), &Forces::repeat(rev));
         saturated = alloc.saturated;
         let forces = alloc.forces;
         let th = &vehicle.thruster;
-        let el = battery.solve(energy.hotel_w, |v| (0..N_THRUSTERS).map(|i| th.current_a(forces[i], v)).sum());
+        let el = battery.solve(energy.hotel_w, |v| {
+            (0..N_THRUSTERS).map(|i| th.current_a(forces[i], v)).sum()
+        });
         // Integrate the plant over the tick, the mechanical power by the trapezoidal rule.
         let plant = Plant {
             model,
@@ -302,7 +346,8 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
                 failed = Some(e);
                 break;
             }
-            let p_next = relative_velocity(&x, current, ts + cfg.dt_s).map_or(p_prev, |nr| alloc.tau.dot(&nr));
+            let p_next = relative_velocity(&x, current, ts + cfg.dt_s)
+                .map_or(p_prev, |nr| alloc.tau.dot(&nr));
             mech += 0.5 * (p_prev + p_next) * cfg.dt_s;
             p_prev = p_next;
         }
@@ -310,11 +355,24 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
             fault = Some(e.to_string());
             break match e {
                 StepError::NonFinite { .. } => LoopStop::NonFinite,
-                StepError::Model { source: PlantError::Euler(_), .. } => LoopStop::EulerSingularity,
-                StepError::Model { source: PlantError::Current(_), .. } => LoopStop::CurrentData,
+                StepError::Model {
+                    source: PlantError::Euler(_),
+                    ..
+                } => LoopStop::EulerSingularity,
+                StepError::Model {
+                    source: PlantError::Current(_),
+                    ..
+                } => LoopStop::CurrentData,
             };
         }
-        battery.drain(&el, energy.hotel_w, energy.leakage_w, mech, tick_s, &mut ledger);
+        battery.drain(
+            &el,
+            energy.hotel_w,
+            energy.leakage_w,
+            mech,
+            tick_s,
+            &mut ledger,
+        );
         if let Some(ev) = detector.update(t, el.terminal_v * el.thrusters_a, tick_s) {
             transients.push(ev);
         }
@@ -372,7 +430,11 @@ pub fn run_closed_loop<C: CurrentField, S: SpeedSchedule, F: CurrentField>(
         stop_reason: stop,
         fault,
         max_cross_track_m: ct_max,
-        rms_cross_track_m: if ct_n > 0 { (ct_sq / ct_n as f64).sqrt() } else { 0.0 },
+        rms_cross_track_m: if ct_n > 0 {
+            (ct_sq / ct_n as f64).sqrt()
+        } else {
+            0.0
+        },
         max_cross_track_straight_m: ct_straight,
         saturation_s: sat_time,
         ledger,

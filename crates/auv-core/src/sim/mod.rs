@@ -12,6 +12,7 @@
 //! [`closed_loop`] runs the paper's inner loop around it (reference, controller, allocation,
 //! thrusters, battery).
 
+pub mod calibrate;
 pub mod closed_loop;
 
 use crate::current::{CurrentError, CurrentField};

@@ -1,0 +1,142 @@
+//! `auv-energy simulate`: the 6-DOF closed loop along the scenario's path, following the
+//! planner's speed schedule, in the scenario's current.
+
+use crate::{emit, BadInput};
+use anyhow::{Context, Result};
+use auv_core::control::reference::SmoothPath;
+use auv_core::plan::optimal::{plan, Settings};
+use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig, PlanSchedule};
+use auv_io::simulate_out::{write_sample, SummaryJson, TIMESERIES_HEADER};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// Flags of `simulate`.
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// The scenario file (TOML), with a [vehicle].
+    scenario: PathBuf,
+    /// Write timeseries.csv and summary.json into this directory (otherwise print the
+    /// summary).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Runs `simulate`.
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let sc = auv_io::load_scenario(&a.scenario)?;
+    let src = a.scenario.display().to_string();
+    let vf = sc.vehicle.as_ref().ok_or_else(|| {
+        BadInput(format!(
+            "{src}: key `vehicle`: missing: simulate needs a [vehicle] (preset or file)"
+        ))
+    })?;
+    let vehicle = vf.vehicle6().map_err(|e| BadInput(e.to_string()))?;
+    let full = vehicle.battery.full_energy_j();
+    let m = &sc.mission;
+    if m.initial_energy_j > full * (1.0 + 1e-9) {
+        return Err(BadInput(format!(
+            "{src}: key `battery.initial_energy_j`: {} J is more than the vehicle's battery holds when full ({full:.0} J)",
+            m.initial_energy_j
+        ))
+        .into());
+    }
+    // The schedule: the planner's, on the scenario's current.
+    let report = plan(m, sc.mode, sc.objective, &Settings::default())
+        .map_err(|e| BadInput(format!("{src}: {e}")))?;
+    let schedule = PlanSchedule::new(&report.outcome.segments, 0.0);
+    let path = SmoothPath::new(m.path.points(), sc.simulation.corner_blend_m)
+        .map_err(|e| BadInput(format!("{src}: key `path`: {e}")))?;
+    let field = m.current.field(&m.path);
+    let energy = EnergySetup {
+        initial_energy_j: m.initial_energy_j,
+        final_energy_j: m.final_energy_j,
+        hotel_w: sc.hotel_w,
+        leakage_w: m.leakage_w,
+    };
+    let st = &sc.simulation;
+    let cfg = LoopConfig {
+        dt_s: st.dt_s,
+        steps_per_tick: st.steps_per_tick,
+        ticks_per_sample: st.ticks_per_sample,
+        saturation_limit_s: st.saturation_limit_s,
+        max_duration_s: st.max_duration_s,
+        ..LoopConfig::default()
+    };
+    let mut series = match &a.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
+            let f = std::fs::File::create(dir.join("timeseries.csv"))
+                .context("creating timeseries.csv")?;
+            let mut w = std::io::BufWriter::new(f);
+            writeln!(w, "{TIMESERIES_HEADER}")?;
+            Some(w)
+        }
+        None => None,
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(path.length_m().ceil() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} m  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut io_err = None;
+    let summary = run_closed_loop(
+        &vehicle,
+        &*field,
+        &*field,
+        &path,
+        &schedule,
+        &energy,
+        &cfg,
+        |s| {
+            if let Some(w) = series.as_mut() {
+                if io_err.is_none() {
+                    io_err = write_sample(w, s).err();
+                }
+            }
+            if let Some(b) = &bar {
+                b.set_position(s.s_ref_m as u64);
+                b.set_message(format!(
+                    "{:.1} h, {:.0} kJ",
+                    s.t_s / 3600.0,
+                    s.energy_j / 1e3
+                ));
+            }
+        },
+    );
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(e) = io_err {
+        return Err(e).context("writing timeseries.csv");
+    }
+    let json = SummaryJson::new(
+        &sc.name,
+        &vf.params.name,
+        m.initial_energy_j,
+        &summary,
+        &report,
+    );
+    let text = serde_json::to_string_pretty(&json)? + "\n";
+    match &a.out {
+        Some(dir) => {
+            if let Some(mut w) = series {
+                w.flush().context("writing timeseries.csv")?;
+            }
+            std::fs::write(dir.join("summary.json"), &text).context("writing summary.json")?;
+            emit(&format!(
+                "{}: {:.1} m in {:.1} s, {:.0} J used, stop: {}; wrote {}\n",
+                sc.name,
+                summary.distance_m,
+                summary.duration_s,
+                summary.energy_used_j,
+                summary.stop_reason.as_str(),
+                dir.display()
+            ))
+        }
+        None => emit(&text),
+    }
+}

@@ -1,0 +1,193 @@
+//! `auv-energy simulate` and `calibrate` through the binary.
+
+mod common;
+use common::*;
+use serde_json::Value;
+
+fn scenario(extra: &str) -> String {
+    format!(
+        r#"
+name = "sim test"
+[vehicle]
+preset = "bluerov2-heavy"
+[power]
+hotel_w = 20.0
+propulsion_coefficient = 2000.0
+max_speed_mps = 0.8
+[battery]
+initial_energy_j = 5.0e5
+final_energy_j = 1.0e5
+[path]
+waypoints_ned_m = [[0, 0, 2], [60, 0, 2], [60, 40, 5]]
+[current]
+kind = "uniform"
+velocity_ned_mps = [0.1, 0.05, 0.0]
+[planner]
+mode = "constant"
+speed_mps = 0.4
+{extra}
+"#
+    )
+}
+
+#[test]
+fn writes_timeseries_and_summary() {
+    let dir = temp_dir("sim-out");
+    let f = dir.join("s.toml");
+    std::fs::write(&f, scenario("")).unwrap();
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    for k in [
+        "distance_m",
+        "duration_s",
+        "energy_used_j",
+        "stop_reason",
+        "max_cross_track_m",
+        "rms_cross_track_m",
+        "saturation_s",
+        "ledger",
+        "transients",
+    ] {
+        assert!(s.get(k).is_some(), "summary lacks {k}");
+    }
+    for k in [
+        "propulsion_mechanical_j",
+        "thruster_losses_j",
+        "hotel_j",
+        "leakage_j",
+        "battery_losses_j",
+    ] {
+        assert!(s["ledger"][k].as_f64().unwrap() >= 0.0, "{k}");
+    }
+    assert_eq!(s["stop_reason"], "end_of_path");
+    let parts: f64 = [
+        "propulsion_mechanical_j",
+        "thruster_losses_j",
+        "hotel_j",
+        "leakage_j",
+        "battery_losses_j",
+    ]
+    .iter()
+    .map(|k| s["ledger"][k].as_f64().unwrap())
+    .sum();
+    let used = s["energy_used_j"].as_f64().unwrap();
+    assert!((parts - used).abs() <= 1e-9 * used);
+    let ts = std::fs::read_to_string(out_dir.join("timeseries.csv")).unwrap();
+    let header = ts.lines().next().unwrap();
+    for col in [
+        "t_s",
+        "x_m",
+        "cross_track_m",
+        "battery_v",
+        "energy_j",
+        "hotel_j",
+        "tau_x_n",
+    ] {
+        assert!(header.split(',').any(|c| c == col), "{col}");
+    }
+    let rows = ts.lines().count() - 1;
+    assert!(
+        rows as f64 >= s["duration_s"].as_f64().unwrap() - 2.0,
+        "one row a second: {rows}"
+    );
+    assert!(!ts.to_lowercase().contains("nan"));
+    // Same input, same bytes.
+    let out2 = dir.join("out2");
+    assert!(run(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap()
+    ])
+    .status
+    .success());
+    assert_eq!(
+        std::fs::read(out_dir.join("timeseries.csv")).unwrap(),
+        std::fs::read(out2.join("timeseries.csv")).unwrap()
+    );
+    // Without --out the summary goes to standard output.
+    let out = run(&["simulate", f.to_str().unwrap()]);
+    let j: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(j["distance_m"], s["distance_m"]);
+}
+
+#[test]
+fn bad_simulation_input_exits_2() {
+    let dir = temp_dir("sim-bad");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            scenario("").replace("[vehicle]\npreset = \"bluerov2-heavy\"\n", ""),
+            "vehicle",
+        ),
+        (
+            scenario("").replace("initial_energy_j = 5.0e5", "initial_energy_j = 5.0e7"),
+            "battery.initial_energy_j",
+        ),
+        (
+            scenario("[simulation]\ncontrol_rate_hz = 33.0"),
+            "simulation.control_rate_hz",
+        ),
+        (scenario("[simulation]\ndt_s = -0.01"), "simulation.dt_s"),
+        (scenario("[simulation]\nturbo = true"), "turbo"),
+    ];
+    for (i, (text, key)) in cases.iter().enumerate() {
+        let f = dir.join(format!("s{i}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let out = run(&["simulate", f.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{key}: {}", stderr(&out));
+        assert!(stderr(&out).contains(key), "{key}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn calibrate_writes_a_monotone_power_table_and_the_fit() {
+    let dir = temp_dir("calibrate");
+    let csv = dir.join("power.csv");
+    let out = run(&[
+        "calibrate",
+        "--vehicle",
+        "bluerov2-heavy",
+        "--hotel-w",
+        "25",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("hotel =") && text.contains("c =") && text.contains("RMS error"),
+        "{text}"
+    );
+    let rows: Vec<(f64, f64)> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (a, b) = l.split_once(',').unwrap();
+            (a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect();
+    assert!(rows.len() >= 10);
+    assert!(rows.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1));
+    assert!(rows[0].1 > 25.0);
+    // The table plans: a scenario can use it as its power curve.
+    let sc = format!(
+        "[power]\nhotel_w = {}\ntable = \"power.csv\"\n[battery]\ninitial_energy_j = 5e5\n[path]\nstraight_m = 1e6\n",
+        rows[0].1
+    );
+    let f = dir.join("p.toml");
+    std::fs::write(&f, sc).unwrap();
+    let out = run(&["plan", f.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = run(&["calibrate", "--vehicle", "no-such"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,93 @@
+//! The closed loop's per-tick work (reference, controller, allocation, thrusters, battery,
+//! ledger, transient detection, RK4 steps) does not allocate: a counting global allocator
+//! watches a thousand ticks.
+
+use auv_core::control::allocation::{Forces, N_THRUSTERS};
+use auv_core::control::reference::{reference, SmoothPath, TimingLaw};
+use auv_core::control::tracking::{Gains, Tracker};
+use auv_core::current::Uniform;
+use auv_core::energy::{Battery, Ledger, TransientDetector};
+use auv_core::integrate::rk4_step;
+use auv_core::sim::Plant;
+use auv_core::{Vector12, Vector3};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn a_control_tick_does_not_allocate() {
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
+    let path = SmoothPath::new(
+        &[
+            Vector3::new(0.0, 0.0, 2.0),
+            Vector3::new(100.0, 0.0, 2.0),
+            Vector3::new(100.0, 80.0, 4.0),
+        ],
+        5.0,
+    )
+    .unwrap();
+    let water = Uniform::new(Vector3::new(0.1, 0.2, 0.0));
+    let mut law = TimingLaw::at_rest(0.2);
+    let mut tracker = Tracker::new(Gains::default());
+    let mut battery = Battery::with_energy(v.battery.clone(), 5e5);
+    let mut ledger = Ledger::default();
+    let mut detector = TransientDetector::new();
+    let mut x = Vector12::zeros();
+    x[2] = 2.0;
+    let mut tick = |k: usize, count: bool| {
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let t = k as f64 * 0.02;
+        let (r, _) = reference(&path, &law);
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        let nu = x.fixed_rows::<6>(6).into_owned();
+        let cmd = tracker.update(&v.model, &eta, &nu, &r, 0.02, true).unwrap();
+        let (f, rv) = v.thruster.max_thrust_n(battery.terminal_v);
+        let a = v
+            .allocator
+            .allocate(&cmd.tau, &Forces::repeat(f), &Forces::repeat(rv));
+        let el = battery.solve(20.0, |volts| {
+            (0..N_THRUSTERS)
+                .map(|i| v.thruster.current_a(a.forces[i], volts))
+                .sum()
+        });
+        let plant = Plant {
+            model: &v.model,
+            current: water,
+            tau: a.tau,
+        };
+        rk4_step(&plant, t, &mut x, 0.01).unwrap();
+        rk4_step(&plant, t + 0.01, &mut x, 0.01).unwrap();
+        battery.drain(&el, 20.0, 0.1, 0.0, 0.02, &mut ledger);
+        let _ = detector.update(t, el.terminal_v * el.thrusters_a, 0.02);
+        law.step(0.5, 0.02);
+        let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        assert!(!count || n == 0, "tick {k} allocated {n} times");
+    };
+    tick(0, false);
+    for k in 1..15000 {
+        tick(k, true);
+    }
+    assert!(law.s_m > 100.0, "the run went round the corner");
+}
