@@ -60,6 +60,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ticks_per_sample: st.ticks_per_sample,
         saturation_limit_s: st.saturation_limit_s,
         max_duration_s: st.max_duration_s,
+        gains: st.gains,
+        timing_omega_rad_s: st.timing_bandwidth_rad_s,
         ..LoopConfig::default()
     };
     let mut series = match &a.out {

@@ -138,6 +138,8 @@ fn bad_simulation_input_exits_2() {
         ),
         (scenario("[simulation]\ndt_s = -0.01"), "simulation.dt_s"),
         (scenario("[simulation]\nturbo = true"), "turbo"),
+        (scenario("[controller]\nkp = [1, 1, 1, 1, 1]"), "controller.kp"),
+        (scenario("[controller]\nkv = [1, 1, 1, 1, 1, -1]"), "controller.kv"),
     ];
     for (i, (text, key)) in cases.iter().enumerate() {
         let f = dir.join(format!("s{i}.toml"));

@@ -11,7 +11,8 @@ use auv_core::plan::path::Path;
 use auv_core::plan::power::{Cubic, PowerModel, Table};
 use auv_core::plan::{Mission, Mode, Objective};
 use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationSettings};
-use auv_core::Vector3;
+use auv_core::control::tracking::Gains;
+use auv_core::{Vector3, Vector6};
 use serde::Deserialize;
 use std::path::{Path as FsPath, PathBuf};
 use std::sync::Arc;
@@ -27,6 +28,16 @@ struct RawScenario {
     current: Option<RawCurrent>,
     planner: Option<RawPlanner>,
     simulation: Option<RawSimulation>,
+    controller: Option<RawController>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawController {
+    kp: Option<Vec<f64>>,
+    kv: Option<Vec<f64>>,
+    ki: Option<Vec<f64>>,
+    timing_bandwidth_rad_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -55,6 +66,10 @@ pub struct SimulationSettings {
     pub saturation_limit_s: f64,
     /// Longest run (s), default 7 days.
     pub max_duration_s: f64,
+    /// Controller gains (`[controller]` kp, kv, ki; defaults tuned for the BlueROV2 Heavy).
+    pub gains: Gains,
+    /// Bandwidth of the timing law (rad/s), default 0.2.
+    pub timing_bandwidth_rad_s: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -235,7 +250,7 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
     };
     let (power, calibration) =
         parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel_w, dir)?;
-    let simulation = parse_simulation(src, raw.simulation.as_ref())?;
+    let simulation = parse_simulation(src, raw.simulation.as_ref(), raw.controller.as_ref())?;
     let b = &raw.battery;
     let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
     let ee = non_negative(
@@ -293,6 +308,7 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
 fn parse_simulation(
     src: &str,
     raw: Option<&RawSimulation>,
+    ctrl: Option<&RawController>,
 ) -> Result<SimulationSettings, InputError> {
     let get = |v: Option<f64>, key: &str, default: f64| -> Result<f64, InputError> {
         match v {
@@ -336,6 +352,34 @@ fn parse_simulation(
         corner_blend_m: get(r.corner_blend_m, "corner_blend_m", 5.0)?,
         saturation_limit_s: get(r.saturation_limit_s, "saturation_limit_s", 30.0)?,
         max_duration_s: get(r.max_duration_s, "max_duration_s", 7.0 * 86400.0)?,
+        gains: parse_gains(src, ctrl)?,
+        timing_bandwidth_rad_s: match ctrl.and_then(|c| c.timing_bandwidth_rad_s) {
+            Some(w) => positive(src, "controller.timing_bandwidth_rad_s", w)?,
+            None => 0.2,
+        },
+    })
+}
+
+fn parse_gains(src: &str, c: Option<&RawController>) -> Result<Gains, InputError> {
+    let d = Gains::default();
+    let Some(c) = c else { return Ok(d) };
+    let one = |v: &Option<Vec<f64>>, key: &str, default: Vector6, zero_ok: bool| -> Result<Vector6, InputError> {
+        let Some(v) = v else { return Ok(default) };
+        let k = format!("controller.{key}");
+        let a = fixed::<6>(src, &k, v)?;
+        if let Some(i) = a.iter().position(|x| if zero_ok { *x < 0.0 } else { *x <= 0.0 }) {
+            return Err(InputError::key(
+                src,
+                k,
+                format!("element {i} must be {} 0, got {}", if zero_ok { ">=" } else { ">" }, a[i]),
+            ));
+        }
+        Ok(Vector6::from(a))
+    };
+    Ok(Gains {
+        kp: one(&c.kp, "kp", d.kp, false)?,
+        kv: one(&c.kv, "kv", d.kv, false)?,
+        ki: one(&c.ki, "ki", d.ki, true)?,
     })
 }
 
