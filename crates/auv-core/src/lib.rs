@@ -10,6 +10,7 @@ pub use nalgebra;
 pub mod control;
 pub mod current;
 pub mod energy;
+pub mod estimate;
 pub mod frames;
 pub mod integrate;
 pub mod plan;

@@ -49,7 +49,7 @@ fn mission(v: &Vehicle6, seconds: f64) -> Summary {
         &water,
         &water,
         &path,
-        &ConstantSpeed(0.12),
+        &mut ConstantSpeed(0.12),
         &energy,
         &cfg,
         |_| {},

@@ -5,7 +5,9 @@ use crate::{emit, BadInput};
 use anyhow::{Context, Result};
 use auv_core::control::reference::SmoothPath;
 use auv_core::plan::optimal::{plan, Settings};
-use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig, PlanSchedule};
+use auv_core::plan::Mission;
+use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig};
+use auv_core::sim::optimizer::Optimizer;
 use auv_io::simulate_out::{write_sample, SummaryJson, TIMESERIES_HEADER};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -40,10 +42,22 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ))
         .into());
     }
-    // The schedule: the planner's, on the scenario's current.
-    let report = plan(m, sc.mode, sc.objective, &Settings::default())
+    // The planner and the outer loop believe the forecast; the vehicle meets the current.
+    let planning = Mission {
+        current: sc.forecast.clone().unwrap_or_else(|| m.current.clone()),
+        ..m.clone()
+    };
+    let report = plan(&planning, sc.mode, sc.objective, &Settings::default())
         .map_err(|e| BadInput(format!("{src}: {e}")))?;
-    let schedule = PlanSchedule::new(&report.outcome.segments, 0.0);
+    let mut schedule = Optimizer::new(
+        vehicle.clone(),
+        planning.clone(),
+        sc.mode,
+        sc.objective,
+        sc.hotel_w,
+        sc.estimator,
+    );
+    let forecast_field = planning.current.field(&planning.path);
     let path = SmoothPath::new(m.path.points(), sc.simulation.corner_blend_m)
         .map_err(|e| BadInput(format!("{src}: key `path`: {e}")))?;
     let field = m.current.field(&m.path);
@@ -62,6 +76,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         max_duration_s: st.max_duration_s,
         gains: st.gains,
         timing_omega_rad_s: st.timing_bandwidth_rad_s,
+        sensors: sc.sensors,
+        feed_forward_estimate: sc.feed_forward,
         ..LoopConfig::default()
     };
     let mut series = match &a.out {
@@ -88,9 +104,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let summary = run_closed_loop(
         &vehicle,
         &*field,
-        &*field,
+        &*forecast_field,
         &path,
-        &schedule,
+        &mut schedule,
         &energy,
         &cfg,
         |s| {
@@ -121,6 +137,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         m.initial_energy_j,
         &summary,
         &report,
+        &schedule.replans_s,
+        &schedule.changes_s,
     );
     let text = serde_json::to_string_pretty(&json)? + "\n";
     match &a.out {

@@ -138,8 +138,14 @@ fn bad_simulation_input_exits_2() {
         ),
         (scenario("[simulation]\ndt_s = -0.01"), "simulation.dt_s"),
         (scenario("[simulation]\nturbo = true"), "turbo"),
-        (scenario("[controller]\nkp = [1, 1, 1, 1, 1]"), "controller.kp"),
-        (scenario("[controller]\nkv = [1, 1, 1, 1, 1, -1]"), "controller.kv"),
+        (
+            scenario("[controller]\nkp = [1, 1, 1, 1, 1]"),
+            "controller.kp",
+        ),
+        (
+            scenario("[controller]\nkv = [1, 1, 1, 1, 1, -1]"),
+            "controller.kv",
+        ),
     ];
     for (i, (text, key)) in cases.iter().enumerate() {
         let f = dir.join(format!("s{i}.toml"));
@@ -192,4 +198,71 @@ fn calibrate_writes_a_monotone_power_table_and_the_fit() {
     assert!(out.status.success(), "{}", stderr(&out));
     let out = run(&["calibrate", "--vehicle", "no-such"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// The outer loop in the scenario file: a forecast that differs from the truth, estimators,
+/// sensor noise and seed; the summary reports re-plans and the estimate's error.
+#[test]
+fn forecast_and_estimator_tables() {
+    let dir = temp_dir("sim-est");
+    let text = scenario(
+        r#"[forecast]
+kind = "uniform"
+velocity_ned_mps = [0.0, 0.0, 0.0]
+[estimator]
+estimators = ["thrust", "dvl"]
+seed = 7
+dvl_sigma_mps = 0.02
+"#,
+    )
+    .replace("mode = \"constant\"\nspeed_mps = 0.4", "mode = \"paper\"");
+    let f = dir.join("e.toml");
+    std::fs::write(&f, &text).unwrap();
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert!(s["replans"].as_u64().unwrap() >= 1);
+    assert!(s["planned_range_m"].as_f64().unwrap() > 0.0);
+    assert!(
+        s["final_estimate_error_mps"].as_f64().unwrap() < 0.03,
+        "{}",
+        s["final_estimate_error_mps"]
+    );
+    let ts = std::fs::read_to_string(out_dir.join("timeseries.csv")).unwrap();
+    assert!(ts
+        .lines()
+        .next()
+        .unwrap()
+        .contains("est_current_n_mps,est_current_e_mps,est_current_d_mps,est_sigma_mps,replans"));
+    // Bad estimator keys.
+    for (bad, key) in [
+        ("estimators = [\"sonar\"]", "estimator.estimators"),
+        ("rate_hz = 0.0", "estimator.rate_hz"),
+        ("dvl = false\nestimators = [\"dvl\"]", "estimator.dvl"),
+    ] {
+        let t = scenario(&format!("[estimator]\n{bad}\n"));
+        let g = dir.join("bad.toml");
+        std::fs::write(&g, t).unwrap();
+        let out = run(&["simulate", g.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{key}: {}", stderr(&out));
+        assert!(stderr(&out).contains(key), "{key}: {}", stderr(&out));
+    }
+    let t = scenario("[forecast]\nkind = \"uniform\"\nvelocity_ned_mps = [0.0, 0.0]\n");
+    let g = dir.join("badf.toml");
+    std::fs::write(&g, t).unwrap();
+    let out = run(&["simulate", g.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("forecast.velocity_ned_mps"),
+        "{}",
+        stderr(&out)
+    );
 }

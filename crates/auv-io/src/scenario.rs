@@ -5,13 +5,15 @@
 use crate::toml_util::{finite, fixed, parse_toml};
 use crate::vehicle_file::VehicleFile;
 use crate::InputError;
+use auv_core::control::tracking::Gains;
 use auv_core::current::{Alternating, Constituent, Tidal};
 use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::{Cubic, PowerModel, Table};
 use auv_core::plan::{Mission, Mode, Objective};
 use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationSettings};
-use auv_core::control::tracking::Gains;
+use auv_core::sim::closed_loop::SensorNoise;
+use auv_core::sim::optimizer::EstimatorSettings;
 use auv_core::{Vector3, Vector6};
 use serde::Deserialize;
 use std::path::{Path as FsPath, PathBuf};
@@ -29,6 +31,26 @@ struct RawScenario {
     planner: Option<RawPlanner>,
     simulation: Option<RawSimulation>,
     controller: Option<RawController>,
+    forecast: Option<RawCurrent>,
+    estimator: Option<RawEstimator>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEstimator {
+    estimators: Option<Vec<String>>,
+    rate_hz: Option<f64>,
+    seed: Option<u64>,
+    dvl: Option<bool>,
+    feed_forward: Option<bool>,
+    voltage_sigma_v: Option<f64>,
+    current_sigma_a: Option<f64>,
+    position_sigma_m: Option<f64>,
+    velocity_sigma_mps: Option<f64>,
+    dvl_sigma_mps: Option<f64>,
+    process_noise_m2ps3: Option<f64>,
+    cusum_drift: Option<f64>,
+    cusum_threshold: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -164,6 +186,15 @@ pub struct Scenario {
     pub calibration: Option<Calibration>,
     /// Closed-loop settings.
     pub simulation: SimulationSettings,
+    /// `[forecast]`: the current the planner and the outer loop believe in (the true
+    /// `[current]` when absent).
+    pub forecast: Option<PathCurrent>,
+    /// `[estimator]`: which estimators, their tuning.
+    pub estimator: EstimatorSettings,
+    /// `[estimator]`: sensor noise and seed.
+    pub sensors: SensorNoise,
+    /// `[estimator] feed_forward`: the controller uses the estimate.
+    pub feed_forward: bool,
     /// `return_to_start` was set: the path is an out-and-back.
     pub out_and_back: bool,
     /// The path as given (before `return_to_start` doubled it).
@@ -278,6 +309,15 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
         Some(c) => parse_current(src, c)?,
     };
     let (mode, objective) = parse_planner(src, raw.planner.as_ref(), power.max_speed_mps())?;
+    let forecast = match &raw.forecast {
+        None => None,
+        Some(c) => Some(PathCurrent::new(
+            parse_current(src, c)
+                .map_err(|e| rename(e, "current.", "forecast."))?
+                .0,
+        )),
+    };
+    let (estimator, sensors, feed_forward) = parse_estimator(src, raw.estimator.as_ref())?;
     let name = raw.name.clone().unwrap_or_else(|| {
         FsPath::new(src)
             .file_stem()
@@ -300,9 +340,98 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
         hotel_w,
         calibration,
         simulation,
+        forecast,
+        estimator,
+        sensors,
+        feed_forward,
         out_and_back,
         base_path,
     })
+}
+
+/// The same error for a table parsed under another name.
+fn rename(mut e: InputError, from: &str, to: &str) -> InputError {
+    if let Some(k) = &e.key {
+        if let Some(rest) = k.strip_prefix(from) {
+            e.key = Some(format!("{to}{rest}"));
+        }
+    }
+    e
+}
+
+fn parse_estimator(
+    src: &str,
+    raw: Option<&RawEstimator>,
+) -> Result<(EstimatorSettings, SensorNoise, bool), InputError> {
+    let mut est = EstimatorSettings::default();
+    let mut sen = SensorNoise::default();
+    let Some(r) = raw else {
+        return Ok((est, sen, true));
+    };
+    if let Some(list) = &r.estimators {
+        if list.is_empty() {
+            return Err(InputError::key(
+                src,
+                "estimator.estimators",
+                "needs at least one of power, thrust, dvl",
+            ));
+        }
+        est.use_power = false;
+        est.use_thrust = false;
+        est.use_dvl = false;
+        for name in list {
+            match name.as_str() {
+                "power" => est.use_power = true,
+                "thrust" => est.use_thrust = true,
+                "dvl" => est.use_dvl = true,
+                other => {
+                    return Err(InputError::key(
+                        src,
+                        "estimator.estimators",
+                        format!("unknown estimator `{other}`: expected power, thrust or dvl"),
+                    ))
+                }
+            }
+        }
+    }
+    let pos = |v: Option<f64>, key: &str, d: f64| -> Result<f64, InputError> {
+        v.map_or(Ok(d), |x| positive(src, &format!("estimator.{key}"), x))
+    };
+    let nonneg = |v: Option<f64>, key: &str, d: f64| -> Result<f64, InputError> {
+        v.map_or(Ok(d), |x| non_negative(src, &format!("estimator.{key}"), x))
+    };
+    est.rate_hz = pos(r.rate_hz, "rate_hz", est.rate_hz)?;
+    est.process_noise = pos(
+        r.process_noise_m2ps3,
+        "process_noise_m2ps3",
+        est.process_noise,
+    )?;
+    est.cusum_drift = nonneg(r.cusum_drift, "cusum_drift", est.cusum_drift)?;
+    est.cusum_threshold = pos(r.cusum_threshold, "cusum_threshold", est.cusum_threshold)?;
+    sen.seed = r.seed.unwrap_or(sen.seed);
+    sen.voltage_sigma_v = nonneg(r.voltage_sigma_v, "voltage_sigma_v", sen.voltage_sigma_v)?;
+    sen.current_sigma_a = nonneg(r.current_sigma_a, "current_sigma_a", sen.current_sigma_a)?;
+    sen.position_sigma_m = nonneg(r.position_sigma_m, "position_sigma_m", sen.position_sigma_m)?;
+    sen.velocity_sigma_mps = nonneg(
+        r.velocity_sigma_mps,
+        "velocity_sigma_mps",
+        sen.velocity_sigma_mps,
+    )?;
+    let dvl_sigma = nonneg(
+        r.dvl_sigma_mps,
+        "dvl_sigma_mps",
+        sen.dvl_sigma_mps.unwrap_or(0.01),
+    )?;
+    sen.dvl_sigma_mps = r.dvl.unwrap_or(true).then_some(dvl_sigma);
+    if sen.dvl_sigma_mps.is_none() && est.use_dvl && r.estimators.is_some() {
+        return Err(InputError::key(
+            src,
+            "estimator.dvl",
+            "the dvl estimator needs dvl = true",
+        ));
+    }
+    est.use_dvl &= sen.dvl_sigma_mps.is_some();
+    Ok((est, sen, r.feed_forward.unwrap_or(true)))
 }
 
 fn parse_simulation(
@@ -363,15 +492,26 @@ fn parse_simulation(
 fn parse_gains(src: &str, c: Option<&RawController>) -> Result<Gains, InputError> {
     let d = Gains::default();
     let Some(c) = c else { return Ok(d) };
-    let one = |v: &Option<Vec<f64>>, key: &str, default: Vector6, zero_ok: bool| -> Result<Vector6, InputError> {
+    let one = |v: &Option<Vec<f64>>,
+               key: &str,
+               default: Vector6,
+               zero_ok: bool|
+     -> Result<Vector6, InputError> {
         let Some(v) = v else { return Ok(default) };
         let k = format!("controller.{key}");
         let a = fixed::<6>(src, &k, v)?;
-        if let Some(i) = a.iter().position(|x| if zero_ok { *x < 0.0 } else { *x <= 0.0 }) {
+        if let Some(i) = a
+            .iter()
+            .position(|x| if zero_ok { *x < 0.0 } else { *x <= 0.0 })
+        {
             return Err(InputError::key(
                 src,
                 k,
-                format!("element {i} must be {} 0, got {}", if zero_ok { ">=" } else { ">" }, a[i]),
+                format!(
+                    "element {i} must be {} 0, got {}",
+                    if zero_ok { ">=" } else { ">" },
+                    a[i]
+                ),
             ));
         }
         Ok(Vector6::from(a))

@@ -11,7 +11,8 @@ use std::io::{self, Write};
 pub const TIMESERIES_HEADER: &str = "t_s,x_m,y_m,z_m,phi_rad,theta_rad,psi_rad,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,\
 x_ref_m,y_ref_m,z_ref_m,psi_ref_rad,s_ref_m,speed_ref_mps,water_speed_cmd_mps,cross_track_m,along_track_m,on_straight,\
 tau_x_n,tau_y_n,tau_z_n,tau_k_nm,tau_m_nm,tau_n_nm,saturated,battery_v,battery_a,thrusters_a,energy_j,\
-propulsion_mechanical_j,thruster_losses_j,hotel_j,leakage_j,battery_losses_j";
+propulsion_mechanical_j,thruster_losses_j,hotel_j,leakage_j,battery_losses_j,\
+est_current_n_mps,est_current_e_mps,est_current_d_mps,est_sigma_mps,replans";
 
 /// Writes one row of `timeseries.csv`.
 pub fn write_sample<W: Write>(w: &mut W, s: &Sample) -> io::Result<()> {
@@ -38,7 +39,7 @@ pub fn write_sample<W: Write>(w: &mut W, s: &Sample) -> io::Result<()> {
         write!(w, ",{:.6e}", v)?;
     }
     let l = &s.ledger;
-    writeln!(
+    write!(
         w,
         ",{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         u8::from(s.saturated),
@@ -51,7 +52,19 @@ pub fn write_sample<W: Write>(w: &mut W, s: &Sample) -> io::Result<()> {
         l.hotel.value(),
         l.leakage.value(),
         l.battery_losses.value()
-    )
+    )?;
+    let (e, sig) = s
+        .estimate
+        .unwrap_or((auv_core::Vector3::zeros(), f64::INFINITY));
+    if sig.is_finite() {
+        writeln!(
+            w,
+            ",{:.6e},{:.6e},{:.6e},{:.6e},{}",
+            e.x, e.y, e.z, sig, s.replans
+        )
+    } else {
+        writeln!(w, ",,,,,{}", s.replans)
+    }
 }
 
 #[derive(Serialize)]
@@ -98,6 +111,12 @@ pub struct SummaryJson {
     ledger: LedgerJson,
     transients: Vec<TransientJson>,
     planned: PlannedJson,
+    planned_range_m: f64,
+    replans: usize,
+    replan_times_s: Vec<f64>,
+    detected_changes_s: Vec<f64>,
+    final_estimate_ned_mps: Option<[f64; 3]>,
+    final_estimate_error_mps: Option<f64>,
 }
 
 impl SummaryJson {
@@ -108,6 +127,8 @@ impl SummaryJson {
         initial_energy_j: f64,
         s: &Summary,
         plan: &PlanReport,
+        replans_s: &[f64],
+        changes_s: &[f64],
     ) -> Self {
         let l = &s.ledger;
         let o = &plan.outcome;
@@ -148,6 +169,12 @@ impl SummaryJson {
                 reached_end: o.reached_end,
                 stop_reason: o.stop_reason.as_str(),
             },
+            planned_range_m: o.range_m,
+            replans: s.replans,
+            replan_times_s: replans_s.to_vec(),
+            detected_changes_s: changes_s.to_vec(),
+            final_estimate_ned_mps: s.final_estimate.map(|(e, _)| [e.x, e.y, e.z]),
+            final_estimate_error_mps: s.final_estimate.map(|(_, err)| err),
         }
     }
 }

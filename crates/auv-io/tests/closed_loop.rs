@@ -34,7 +34,7 @@ fn run(
         &field,
         &field,
         path,
-        &ConstantSpeed(speed),
+        &mut ConstantSpeed(speed),
         &energy(),
         cfg,
         |smp| {
@@ -176,7 +176,7 @@ fn ledger_balances_over_a_long_run() {
         &field,
         &field,
         &path,
-        &ConstantSpeed(0.4),
+        &mut ConstantSpeed(0.4),
         &energy(),
         &LoopConfig::default(),
         |smp| {

@@ -33,8 +33,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn a_control_tick_does_not_allocate() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let v = auv_io::load_vehicle_file("bluerov2-heavy")
         .unwrap()
         .vehicle6()
@@ -90,4 +94,77 @@ fn a_control_tick_does_not_allocate() {
         tick(k, true);
     }
     assert!(law.s_m > 100.0, "the run went round the corner");
+}
+
+/// A tick of the outer loop (sensor bookkeeping, the three estimators, the filter, the change
+/// test, the paper's speed) does not allocate either.
+#[test]
+fn an_outer_loop_tick_does_not_allocate() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    use auv_core::plan::along::{CurrentKind, PathCurrent};
+    use auv_core::plan::path::Path;
+    use auv_core::plan::power::Cubic;
+    use auv_core::plan::{Mission, Mode, Objective};
+    use auv_core::sim::closed_loop::{Observation, SpeedSchedule};
+    use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
+    use auv_core::Vector6;
+    use std::sync::Arc;
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
+    let m = Mission {
+        path: Path::straight(5000.0).unwrap(),
+        current: PathCurrent::new(CurrentKind::Uniform(Vector3::new(0.2, 0.0, 0.0))),
+        power: Arc::new(Cubic {
+            hotel_w: 20.0,
+            coefficient: 2900.0,
+            max_speed_mps: 0.8,
+        }),
+        leakage_w: 0.0,
+        initial_energy_j: 5e5,
+        final_energy_j: 0.0,
+        transient_j: 0.0,
+    };
+    let settings = EstimatorSettings {
+        rate_hz: 50.0,
+        quiet_s: 0.0,
+        ..EstimatorSettings::default()
+    };
+    let mut opt = Optimizer::new(
+        v.clone(),
+        m,
+        Mode::Paper,
+        Objective::MaxRange,
+        20.0,
+        settings,
+    );
+    let mut tau = Vector6::zeros();
+    tau[0] = 30.0;
+    let mut nu = Vector6::zeros();
+    nu[0] = 0.6;
+    let obs = |k: usize| Observation {
+        t_s: k as f64 * 0.02,
+        dt_s: 0.02,
+        s_ref_m: k as f64 * 0.012,
+        ref_accel_mps2: 0.0,
+        ref_heading_rate_rad_s: 0.0,
+        tangent: Vector3::x(),
+        eta: Vector6::zeros(),
+        nu,
+        tau,
+        battery_v: 15.8,
+        battery_a: 12.0 + 0.01 * (k % 5) as f64,
+        dvl_water_body: Some(Vector3::new(0.4, 0.0, 0.0)),
+    };
+    for k in 0..50 {
+        opt.observe(&obs(k));
+    }
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 50..1050 {
+        opt.observe(&obs(k));
+    }
+    let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    assert_eq!(n, 0, "1000 outer-loop ticks allocated {n} times");
+    assert!(opt.changes_s.is_empty());
 }

@@ -217,6 +217,43 @@ impl PathCurrent {
         out
     }
 
+    /// The same water for what is left of the path from `offset_m` on, `offset_s` later:
+    /// stretches move back by `offset_m` (those behind are dropped), the clock moves on.
+    pub fn for_suffix(&self, offset_m: f64, offset_s: f64) -> Self {
+        let mut out = self.clone();
+        out.launch_time_s += offset_s;
+        if let CurrentKind::Stretches(st) = &mut out.kind {
+            *st = st
+                .iter()
+                .filter(|x| x.to_m > offset_m)
+                .map(|x| Stretch {
+                    from_m: (x.from_m - offset_m).max(0.0),
+                    to_m: x.to_m - offset_m,
+                    ..*x
+                })
+                .collect();
+        }
+        out
+    }
+
+    /// The same current plus a constant `bias` (NED): a forecast corrected by an estimate.
+    pub fn with_bias(&self, bias: Vector3) -> Self {
+        let mut out = self.clone();
+        match &mut out.kind {
+            CurrentKind::Uniform(v) => *v += bias,
+            CurrentKind::Alternating(a) => a.velocities_ned_mps.iter_mut().for_each(|v| *v += bias),
+            CurrentKind::Tidal(t) => t.mean_ned_mps += bias,
+            CurrentKind::Stretches(st) => st.iter_mut().for_each(|x| x.velocity_ned_mps += bias),
+            CurrentKind::Field(f) => {
+                out.kind = CurrentKind::Field(Arc::new(Biased {
+                    inner: f.clone(),
+                    bias,
+                }));
+            }
+        }
+        out
+    }
+
     /// The same water for a closed loop of length `length_m` started `offset_m` further on
     /// (`s -> (s - offset) mod L`); a stretch that wraps around is split in two.
     pub fn for_rotated_loop(&self, offset_m: f64, length_m: f64) -> Self {
@@ -300,6 +337,26 @@ impl CurrentField for StretchField {
             velocity_ned_mps: v,
             rate_ned_mps2: Vector3::zeros(),
         })
+    }
+}
+
+/// A field plus a constant bias.
+#[derive(Clone)]
+struct Biased {
+    inner: Arc<dyn CurrentField>,
+    bias: Vector3,
+}
+
+impl CurrentField for Biased {
+    fn sample(
+        &self,
+        p: &Vector3,
+        t: f64,
+        m: &Vector3,
+    ) -> Result<crate::current::CurrentSample, CurrentError> {
+        let mut s = self.inner.sample(p, t, m)?;
+        s.velocity_ned_mps += self.bias;
+        Ok(s)
     }
 }
 

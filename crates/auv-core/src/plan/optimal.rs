@@ -40,6 +40,9 @@ pub struct Settings {
     pub target_relative_error: f64,
     /// Halvings of the integration step allowed to reach the target.
     pub max_halvings: usize,
+    /// Also search constant speeds (so the result is never worse than any); off for the
+    /// outer loop's real-time re-plans.
+    pub baselines: bool,
 }
 
 impl Default for Settings {
@@ -51,6 +54,7 @@ impl Default for Settings {
             options: Options::default(),
             target_relative_error: 1e-3,
             max_halvings: 4,
+            baselines: true,
         }
     }
 }
@@ -273,10 +277,12 @@ fn search(
         return Ok((best.1, best.2));
     }
     // Constant speeds: scan then golden section.
-    let const_policy = |x: f64| Policy::Constant(u_lo + (u_max - u_lo) * x.clamp(1e-9, 1.0));
-    let const_best = maximize(&mut eval, &const_policy, 0.0, 1.0, 24, 1, 40)?;
-    if const_best.0 > best.0 {
-        best = const_best;
+    if settings.baselines {
+        let const_policy = |x: f64| Policy::Constant(u_lo + (u_max - u_lo) * x.clamp(1e-9, 1.0));
+        let const_best = maximize(&mut eval, &const_policy, 0.0, 1.0, 24, 1, 40)?;
+        if const_best.0 > best.0 {
+            best = const_best;
+        }
     }
     // The extremal family.
     let fam = Family {

@@ -109,6 +109,18 @@ impl Path {
         self.position_on(self.leg_at(s), s)
     }
 
+    /// What is left of the path from arc length `s` on, or `None` at the end.
+    pub fn suffix(&self, s_m: f64) -> Option<Self> {
+        if s_m >= self.length_m() - 1e-6 {
+            return None;
+        }
+        let s = s_m.max(0.0);
+        let leg = self.leg_at(s);
+        let mut pts = vec![self.position_on(leg, s)];
+        pts.extend(self.points[leg + 1..].iter().copied());
+        Self::new(pts).ok()
+    }
+
     /// The same path run backwards.
     pub fn reversed(&self) -> Self {
         let mut p = self.points.clone();

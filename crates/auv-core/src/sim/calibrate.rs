@@ -51,9 +51,9 @@ pub struct CalibrationSettings {
 impl Default for CalibrationSettings {
     fn default() -> Self {
         Self {
-            settle_s: 90.0,
-            measure_s: 60.0,
-            speeds: 12,
+            settle_s: 75.0,
+            measure_s: 45.0,
+            speeds: 24,
             loop_config: LoopConfig::default(),
         }
     }
@@ -89,7 +89,7 @@ fn measure(vehicle: &Vehicle6, hotel_w: f64, speed: f64, s: &CalibrationSettings
         &water,
         &water,
         &path,
-        &ConstantSpeed(speed),
+        &mut ConstantSpeed(speed),
         &energy,
         &cfg,
         |smp| {

@@ -66,6 +66,10 @@ pub struct LoopConfig {
     pub ticks_per_sample: usize,
     /// Where the vehicle starts relative to the path's start (NED, m).
     pub initial_offset_m: Vector3,
+    /// Sensor noise of the outer loop's observations.
+    pub sensors: SensorNoise,
+    /// Give the controller the outer loop's current estimate as feed-forward.
+    pub feed_forward_estimate: bool,
 }
 
 impl Default for LoopConfig {
@@ -80,14 +84,113 @@ impl Default for LoopConfig {
             max_duration_s: 7.0 * 86400.0,
             ticks_per_sample: 50,
             initial_offset_m: Vector3::zeros(),
+            sensors: SensorNoise::default(),
+            feed_forward_estimate: true,
         }
     }
 }
 
-/// The water speed to sail at, by mission time and reference arc length.
+/// What the sensors tell the outer loop at a control tick (noisy, quantized).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Mission time (s).
+    pub t_s: f64,
+    /// Control period (s).
+    pub dt_s: f64,
+    /// Reference arc length (m).
+    pub s_ref_m: f64,
+    /// Reference acceleration along the path (m/s^2).
+    pub ref_accel_mps2: f64,
+    /// Reference heading rate (rad/s).
+    pub ref_heading_rate_rad_s: f64,
+    /// Path tangent at the reference.
+    pub tangent: Vector3,
+    /// Navigation: pose.
+    pub eta: Vector6,
+    /// Navigation: body velocity over ground.
+    pub nu: Vector6,
+    /// Force and moment applied (known to the controller).
+    pub tau: Vector6,
+    /// Battery voltage sensor (V).
+    pub battery_v: f64,
+    /// Battery current sensor (A).
+    pub battery_a: f64,
+    /// DVL water-track velocity, body frame (m/s), when the vehicle has one.
+    pub dvl_water_body: Option<Vector3>,
+}
+
+/// The water speed to sail at, by mission time and reference arc length; an outer loop (the
+/// paper's energy optimizer, Fig. 4) may watch the sensors and change it.
 pub trait SpeedSchedule {
     /// Water speed (m/s) at mission time `t_s` with the reference at `s_m`.
     fn water_speed_mps(&self, t_s: f64, s_m: f64) -> f64;
+    /// The ground speed along the path the reference should move at (m/s, `None`: no
+    /// headway): the scheduled water speed through `forecast_ned_mps`, the current the loop
+    /// was given as known. An outer loop uses its own estimate instead.
+    fn ground_speed_mps(
+        &self,
+        t_s: f64,
+        s_m: f64,
+        tangent: &Vector3,
+        forecast_ned_mps: &Vector3,
+    ) -> Option<f64> {
+        let u = self.water_speed_mps(t_s, s_m);
+        if u == 0.0 {
+            return Some(0.0);
+        }
+        split(forecast_ned_mps, tangent)
+            .ground_speed(u)
+            .filter(|g| *g > 0.0)
+    }
+    /// Sees the sensors at every control tick.
+    fn observe(&mut self, _obs: &Observation) {}
+    /// The current estimate (NED, m/s) and its one-sigma uncertainty, if it keeps one.
+    fn estimate(&self) -> Option<(Vector3, f64)> {
+        None
+    }
+    /// How many times it has re-planned.
+    fn replans(&self) -> usize {
+        0
+    }
+}
+
+/// Sensor noise for the outer loop's observations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorNoise {
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Battery voltage noise (V, one sigma) and quantum (V).
+    pub voltage_sigma_v: f64,
+    /// Battery voltage quantization step (V).
+    pub voltage_step_v: f64,
+    /// Battery current noise (A) and quantum (A).
+    pub current_sigma_a: f64,
+    /// Battery current quantization step (A).
+    pub current_step_a: f64,
+    /// Position noise (m).
+    pub position_sigma_m: f64,
+    /// Attitude noise (rad).
+    pub attitude_sigma_rad: f64,
+    /// Velocity-over-ground noise (m/s).
+    pub velocity_sigma_mps: f64,
+    /// DVL water-track noise (m/s); `None`: no DVL.
+    pub dvl_sigma_mps: Option<f64>,
+}
+
+impl Default for SensorNoise {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            voltage_sigma_v: 0.02,
+            voltage_step_v: 0.01,
+            current_sigma_a: 0.05,
+            current_step_a: 0.01,
+            position_sigma_m: 0.1,
+            attitude_sigma_rad: 0.002,
+            velocity_sigma_mps: 0.005,
+            dvl_sigma_mps: Some(0.01),
+        }
+    }
 }
 
 /// One water speed throughout.
@@ -200,6 +303,10 @@ pub struct Sample {
     pub energy_j: f64,
     /// The ledger so far.
     pub ledger: Ledger,
+    /// The outer loop's current estimate and its one-sigma uncertainty.
+    pub estimate: Option<(Vector3, f64)>,
+    /// Re-plans so far.
+    pub replans: usize,
 }
 
 /// What a run achieved.
@@ -229,6 +336,11 @@ pub struct Summary {
     pub transients: Vec<Transient>,
     /// Mean total electrical power (W).
     pub mean_power_w: f64,
+    /// The outer loop's last estimate and its error against the true current where the
+    /// vehicle ended (m/s).
+    pub final_estimate: Option<(Vector3, f64)>,
+    /// Re-plans.
+    pub replans: usize,
 }
 
 /// Relative velocity `nu_r` of state `x` in `current` at `t`.
@@ -251,7 +363,7 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
     current: &C,
     forecast: &F,
     path: &SmoothPath,
-    schedule: &S,
+    schedule: &mut S,
     energy: &EnergySetup,
     cfg: &LoopConfig,
     mut on_sample: impl FnMut(&Sample),
@@ -277,6 +389,7 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
     let mut fault = None;
     let settle_s = 120.0;
     let mut tick = 0usize;
+    let mut rng = crate::estimate::Rng::new(cfg.sensors.seed);
     let stop = loop {
         let t = tick as f64 * tick_s;
         if t >= cfg.max_duration_s {
@@ -289,14 +402,11 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
             break LoopStop::Battery;
         }
         let (r, pt) = reference(path, &law);
-        // Target ground speed: the scheduled water speed through the forecast current (zero
-        // water speed: hold station).
+        // Target ground speed: the scheduled water speed through the current the schedule
+        // believes in (zero water speed: hold station).
         let u = schedule.water_speed_mps(t, law.s_m);
         let target = match forecast.sample(&pt.position_m, t, &Vector3::zeros()) {
-            Ok(_) if u == 0.0 => Some(0.0),
-            Ok(c) => split(&c.velocity_ned_mps, &pt.tangent)
-                .ground_speed(u)
-                .filter(|g| *g > 0.0),
+            Ok(c) => schedule.ground_speed_mps(t, law.s_m, &pt.tangent, &c.velocity_ned_mps),
             Err(e) => {
                 fault = Some(e.to_string());
                 break LoopStop::CurrentData;
@@ -307,6 +417,11 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
         };
         let eta = x.fixed_rows::<6>(0).into_owned();
         let nu = x.fixed_rows::<6>(6).into_owned();
+        if cfg.feed_forward_estimate {
+            if let Some((e, _)) = schedule.estimate() {
+                tracker.current_estimate_ned_mps = e;
+            }
+        }
         let cmd = match tracker.update(model, &eta, &nu, &r, tick_s, !saturated) {
             Ok(c) => c,
             Err(e) => {
@@ -376,6 +491,20 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
         if let Some(ev) = detector.update(t, el.terminal_v * el.thrusters_a, tick_s) {
             transients.push(ev);
         }
+        // The outer loop sees the sensors.
+        let obs = observe(
+            &mut rng,
+            &cfg.sensors,
+            &x,
+            current,
+            t + tick_s,
+            tick_s,
+            &alloc.tau,
+            &el,
+            &law,
+            &pt,
+        );
+        schedule.observe(&obs);
         // Tracking errors against the reference point.
         let e_pos = Vector3::new(eta[0], eta[1], eta[2]) - pt.position_m;
         let along = e_pos.dot(&pt.tangent);
@@ -408,6 +537,8 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
                 electrical: el,
                 energy_j: battery.energy_j,
                 ledger,
+                estimate: schedule.estimate(),
+                replans: schedule.replans(),
             });
         }
         if sat_run > cfg.saturation_limit_s {
@@ -423,6 +554,12 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
     };
     let duration = tick as f64 * tick_s;
     let used = energy.initial_energy_j - battery.energy_j;
+    let final_estimate = schedule.estimate().map(|(e, _)| {
+        let truth = current
+            .sample(&Vector3::new(x[0], x[1], x[2]), duration, &Vector3::zeros())
+            .map_or(e, |c| c.velocity_ned_mps);
+        (e, (e - truth).norm())
+    });
     Summary {
         distance_m: law.s_m.min(path.length_m()),
         duration_s: duration,
@@ -440,5 +577,67 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
         ledger,
         transients,
         mean_power_w: if duration > 0.0 { used / duration } else { 0.0 },
+        final_estimate,
+        replans: schedule.replans(),
+    }
+}
+
+/// Rounds `x` to a multiple of `step` (no rounding for a zero step).
+#[inline]
+fn quantize(x: f64, step: f64) -> f64 {
+    if step > 0.0 {
+        (x / step).round() * step
+    } else {
+        x
+    }
+}
+
+/// The sensors' view of the state after a tick.
+#[allow(clippy::too_many_arguments)]
+fn observe<C: CurrentField + ?Sized>(
+    rng: &mut crate::estimate::Rng,
+    n: &SensorNoise,
+    x: &Vector12,
+    current: &C,
+    t: f64,
+    dt: f64,
+    tau: &Vector6,
+    el: &Electrical,
+    law: &TimingLaw,
+    pt: &crate::control::reference::PathPoint,
+) -> Observation {
+    let mut eta = x.fixed_rows::<6>(0).into_owned();
+    let mut nu = x.fixed_rows::<6>(6).into_owned();
+    for i in 0..3 {
+        eta[i] += n.position_sigma_m * rng.normal();
+        eta[i + 3] += n.attitude_sigma_rad * rng.normal();
+        nu[i] += n.velocity_sigma_mps * rng.normal();
+        nu[i + 3] += 0.1 * n.attitude_sigma_rad * rng.normal();
+    }
+    let dvl = n.dvl_sigma_mps.and_then(|sig| {
+        relative_velocity(x, current, t).ok().map(|nr| {
+            Vector3::new(nr[0], nr[1], nr[2])
+                + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * sig
+        })
+    });
+    Observation {
+        t_s: t,
+        dt_s: dt,
+        s_ref_m: law.s_m,
+        ref_accel_mps2: law.accel_mps2,
+        ref_heading_rate_rad_s: pt.heading_rate * law.speed_mps,
+        tangent: pt.tangent,
+        eta,
+        nu,
+        tau: *tau,
+        battery_v: quantize(
+            el.terminal_v + n.voltage_sigma_v * rng.normal(),
+            n.voltage_step_v,
+        ),
+        battery_a: quantize(
+            el.battery_a + n.current_sigma_a * rng.normal(),
+            n.current_step_a,
+        ),
+        dvl_water_body: dvl,
     }
 }

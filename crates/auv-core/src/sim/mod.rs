@@ -14,6 +14,7 @@
 
 pub mod calibrate;
 pub mod closed_loop;
+pub mod optimizer;
 
 use crate::current::{CurrentError, CurrentField};
 use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, EulerTrig};
