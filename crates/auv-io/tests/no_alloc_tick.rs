@@ -11,21 +11,41 @@ use auv_core::integrate::rk4_step;
 use auv_core::sim::Plant;
 use auv_core::{Vector12, Vector3};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::Ordering;
 
+/// Counts allocations per thread, so the test harness's own threads do not count.
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Allocations made so far by this thread.
+struct Allocations;
+
+impl Allocations {
+    fn load(&self, _: Ordering) -> usize {
+        COUNT.with(|c| c.get())
+    }
+}
+
+static ALLOCATIONS: Allocations = Allocations;
+
+fn bump() {
+    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        bump();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        bump();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -33,12 +53,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The counter is global: the tests take turns.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 #[test]
 fn a_control_tick_does_not_allocate() {
-    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let v = auv_io::load_vehicle_file("bluerov2-heavy")
         .unwrap()
         .vehicle6()
@@ -100,7 +116,6 @@ fn a_control_tick_does_not_allocate() {
 /// test, the paper's speed) does not allocate either.
 #[test]
 fn an_outer_loop_tick_does_not_allocate() {
-    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     use auv_core::plan::along::{CurrentKind, PathCurrent};
     use auv_core::plan::path::Path;
     use auv_core::plan::power::Cubic;
