@@ -15,6 +15,8 @@ pub struct CaseStudyArgs {
     /// Write case_study.json and case_study.csv into this directory.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: crate::report::Outputs,
     /// Hours between reversals of the current in the reversing cases.
     #[arg(long, value_name = "H", default_value = "6", value_parser = args::positive, allow_hyphen_values = true)]
     period_h: f64,
@@ -24,11 +26,20 @@ pub struct CaseStudyArgs {
 pub fn run(a: CaseStudyArgs) -> Result<()> {
     let settings = Settings::default();
     let mut rows = Vec::new();
+    let mut curves = Vec::new();
     for c in cases(a.period_h * 3600.0) {
         let paper = plan(&c.mission, c.mode, Objective::MaxRange, &settings)?;
         let optimal = plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?;
         rows.push(CaseRow::new(c.number, c.label, &paper, &optimal));
+        curves.push((
+            format!("{} {}", c.number, c.label),
+            c.mission.initial_energy_j,
+            paper.outcome.segments,
+            optimal.outcome.segments,
+        ));
     }
+    let charts = auv_io::figures::case_study_figures(&curves);
+    let text = table(&rows, a.period_h);
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
@@ -38,6 +49,31 @@ pub fn run(a: CaseStudyArgs) -> Result<()> {
         };
         write("case_study.json", json(&rows, a.period_h))?;
         write("case_study.csv", csv(&rows))?;
+        for c in &charts {
+            auv_io::plots::write(c, dir)?;
+        }
     }
-    emit(&table(&rows, a.period_h))
+    if a.outputs.any() {
+        let summary: Vec<(String, String)> = rows
+            .iter()
+            .map(|r| {
+                (
+                    format!("case {}: {}", r.case, r.label),
+                    format!(
+                        "{:.3} km by the paper's rule, {:.3} km optimal ({:+.2} %)",
+                        r.range_m / 1e3,
+                        r.optimal_range_m / 1e3,
+                        r.gain_percent()
+                    ),
+                )
+            })
+            .collect();
+        a.outputs.emit(
+            "The paper's case study (Section 4.1)",
+            &summary,
+            Some(&text),
+            &charts,
+        )?;
+    }
+    emit(&text)
 }

@@ -8,6 +8,7 @@ mod case_study;
 mod choose;
 mod open_loop;
 mod plan;
+mod report;
 mod simulate;
 
 use clap::{Parser, Subcommand};

@@ -15,6 +15,8 @@ pub struct PlanArgs {
     /// Print one JSON object (the scripting contract) instead of the table.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    outputs: crate::report::Outputs,
 }
 
 /// Runs `plan`.
@@ -23,6 +25,33 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let settings = Settings::default();
     let report = plan(&sc.mission, sc.mode, sc.objective, &settings)
         .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+    if a.outputs.any() {
+        let o = &report.outcome;
+        let rows = vec![
+            ("mode".to_string(), report.mode.as_str().to_string()),
+            (
+                "range".to_string(),
+                format!(
+                    "{:.3} km of {:.3} km",
+                    o.range_m / 1e3,
+                    sc.mission.path.length_m() / 1e3
+                ),
+            ),
+            (
+                "endurance".to_string(),
+                format!("{:.3} h", o.endurance_s / 3600.0),
+            ),
+            (
+                "energy used".to_string(),
+                format!("{:.1} kJ", o.energy_used_j / 1e3),
+            ),
+            ("stop".to_string(), o.stop_reason.as_str().to_string()),
+            ("transients".to_string(), o.transients.to_string()),
+        ];
+        let table = plan_table(&sc.name, &sc.mission, sc.objective, &report);
+        let charts = auv_io::figures::plan_figures(&sc.mission, &o.segments);
+        a.outputs.emit(&sc.name, &rows, Some(&table), &charts)?;
+    }
     if a.json {
         let j = PlanJson::new(&sc.name, &sc.mission, sc.objective, &report);
         return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));

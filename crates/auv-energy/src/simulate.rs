@@ -21,6 +21,8 @@ pub struct SimulateArgs {
     /// summary).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: crate::report::Outputs,
 }
 
 /// Runs `simulate`.
@@ -101,6 +103,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         b
     });
     let mut io_err = None;
+    let mut store = auv_io::figures::SampleStore::new(4000);
+    let keep = a.outputs.any();
     let summary = run_closed_loop(
         &vehicle,
         &*field,
@@ -110,6 +114,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         &energy,
         &cfg,
         |s| {
+            if keep {
+                store.push(s);
+            }
             if let Some(w) = series.as_mut() {
                 if io_err.is_none() {
                     io_err = write_sample(w, s).err();
@@ -141,6 +148,34 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         &schedule.changes_s,
     );
     let text = serde_json::to_string_pretty(&json)? + "\n";
+    if keep {
+        let rows = vec![
+            ("vehicle".to_string(), vf.params.name.clone()),
+            (
+                "distance".to_string(),
+                format!("{:.1} m", summary.distance_m),
+            ),
+            (
+                "duration".to_string(),
+                format!("{:.1} s", summary.duration_s),
+            ),
+            (
+                "energy used".to_string(),
+                format!("{:.0} J", summary.energy_used_j),
+            ),
+            ("stop".to_string(), summary.stop_reason.as_str().to_string()),
+            (
+                "cross-track, max / RMS".to_string(),
+                format!(
+                    "{:.3} m / {:.3} m",
+                    summary.max_cross_track_m, summary.rms_cross_track_m
+                ),
+            ),
+            ("re-plans".to_string(), summary.replans.to_string()),
+        ];
+        let charts = auv_io::figures::simulate_figures(m.path.points(), &store);
+        a.outputs.emit(&sc.name, &rows, Some(&text), &charts)?;
+    }
     match &a.out {
         Some(dir) => {
             if let Some(mut w) = series {

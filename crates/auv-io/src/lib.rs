@@ -4,7 +4,9 @@
 
 pub mod case_study_report;
 pub mod error;
+pub mod figures;
 pub mod plan_report;
+pub mod plots;
 pub mod power_table;
 pub mod scenario;
 pub mod simulate_out;

@@ -1,0 +1,281 @@
+//! Figures (PNG and SVG, drawn by `plotters` with a shipped DejaVu Sans font, no system
+//! libraries) and the self-contained HTML report.
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+
+/// A figure could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("plot {name}: {reason}")]
+pub struct PlotError {
+    /// Which figure.
+    pub name: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// One line of a chart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Points `(x, y)`, drawn joined in order.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Series {
+    /// A series named `label`.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+        }
+    }
+}
+
+/// A line chart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chart {
+    /// File stem and identifier (`energy_distance`).
+    pub name: String,
+    /// Title above the chart.
+    pub title: String,
+    /// X axis label with unit.
+    pub x_label: String,
+    /// Y axis label with unit.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Same scale on both axes (plan views).
+    pub equal_axes: bool,
+}
+
+const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn bounds(c: &Chart) -> ((f64, f64), (f64, f64)) {
+    let pts = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in pts {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    }
+    if !x0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |a: f64, b: f64| {
+        let span = (b - a).abs().max(1e-9 * a.abs().max(1.0)).max(1e-12);
+        (a - 0.04 * span, b + 0.04 * span)
+    };
+    let (mut x, mut y) = (pad(x0, x1), pad(y0, y1));
+    if c.equal_axes {
+        let (wx, wy) = (x.1 - x.0, y.1 - y.0);
+        let w = wx.max(wy * 1.5);
+        let h = w / 1.5;
+        let (cx, cy) = (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1));
+        x = (cx - 0.5 * w, cx + 0.5 * w);
+        y = (cy - 0.5 * h, cy + 0.5 * h);
+    }
+    (x, y)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &Chart,
+) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let ((x0, x1), (y0, y1)) = bounds(c);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&c.title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(&c.x_label)
+        .y_desc(&c.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(e)?;
+    for (i, s) in c.series.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label(&s.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
+            });
+    }
+    if c.series.len() > 1 || c.series.first().is_some_and(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 12))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Size of every figure (pixels).
+pub const SIZE: (u32, u32) = (960, 600);
+
+/// The chart as an SVG document.
+pub fn svg(c: &Chart) -> Result<String, PlotError> {
+    register_font();
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        draw(root, c).map_err(|reason| PlotError {
+            name: c.name.clone(),
+            reason,
+        })?;
+    }
+    Ok(out)
+}
+
+/// Writes `DIR/NAME.png` and `DIR/NAME.svg`; returns the SVG text.
+pub fn write(c: &Chart, dir: &Path) -> Result<String, PlotError> {
+    register_font();
+    let err = |reason: String| PlotError {
+        name: c.name.clone(),
+        reason,
+    };
+    let png = dir.join(format!("{}.png", c.name));
+    {
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        draw(root, c).map_err(err)?;
+    }
+    let text = svg(c)?;
+    std::fs::write(dir.join(format!("{}.svg", c.name)), &text).map_err(|e| err(e.to_string()))?;
+    Ok(text)
+}
+
+/// Escapes text for HTML.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A self-contained HTML report: a title, a table of `(quantity, value)` rows, an optional
+/// preformatted block, and the figures inline as SVG. Readable offline in any browser.
+pub fn html_report(
+    title: &str,
+    rows: &[(String, String)],
+    pre: Option<&str>,
+    figures: &[(String, String)],
+) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    h.push_str(&format!("<title>{}</title>\n", escape(title)));
+    h.push_str("<style>body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;margin:2em;max-width:1000px;color:#222}\
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 10px;text-align:left}\
+th{background:#eef}pre{background:#f6f6f6;padding:1em;overflow-x:auto;font-size:12px}\
+figure{margin:1.5em 0}figcaption{font-style:italic;margin-top:.3em}svg{max-width:100%;height:auto}</style>\n</head>\n<body>\n");
+    h.push_str(&format!(
+        "<h1>{}</h1>\n<table>\n<tr><th>quantity</th><th>value</th></tr>\n",
+        escape(title)
+    ));
+    for (k, v) in rows {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td></tr>\n",
+            escape(k),
+            escape(v)
+        ));
+    }
+    h.push_str("</table>\n");
+    if let Some(p) = pre {
+        h.push_str(&format!("<pre>{}</pre>\n", escape(p)));
+    }
+    for (caption, svg) in figures {
+        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        h.push_str(&format!(
+            "<figure>\n{body}\n<figcaption>{}</figcaption>\n</figure>\n",
+            escape(caption)
+        ));
+    }
+    h.push_str("<p>Made by auv-energy.</p>\n</body>\n</html>\n");
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_png_svg_and_html() {
+        let dir = std::env::temp_dir().join(format!("auv-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let c = Chart {
+            name: "test".into(),
+            title: "Battery energy".into(),
+            x_label: "distance (km)".into(),
+            y_label: "energy (kJ)".into(),
+            series: vec![
+                Series::new("a", vec![(0.0, 10.0), (1.0, 5.0), (2.0, 0.0)]),
+                Series::new("b", vec![(0.0, 10.0), (2.5, 0.0)]),
+            ],
+            equal_axes: false,
+        };
+        let svg = write(&c, &dir).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("Battery energy") && svg.contains("distance (km)")
+        );
+        let png = std::fs::read(dir.join("test.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let html = html_report(
+            "R & D",
+            &[("range".into(), "1 km".into())],
+            Some("a<b"),
+            &[("fig".into(), svg)],
+        );
+        assert!(html.contains("R &amp; D") && html.contains("a&lt;b") && html.contains("<svg"));
+        assert!(!html.contains("<?xml"));
+    }
+}
