@@ -10,6 +10,8 @@
 use crate::Vector3;
 use std::f64::consts::PI;
 
+pub mod grid;
+
 /// Current and its rate of change along the vehicle's motion, both in NED.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CurrentSample {

@@ -6,6 +6,7 @@ mod args;
 mod calibrate;
 mod case_study;
 mod choose;
+mod current_info;
 mod open_loop;
 mod plan;
 mod report;
@@ -36,6 +37,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Calibrate a vehicle's power against speed from the closed loop; fit P = hotel + c u^3.
     Calibrate(calibrate::CalibrateArgs),
+    /// Show what a current file (NetCDF or LRAUV CSV) holds.
+    CurrentInfo(current_info::CurrentInfoArgs),
 }
 
 /// Bad input from the user (a flag's value): exit code 2. File errors are
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::CaseStudy(a) => case_study::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(a) => calibrate::run(a),
+        Command::CurrentInfo(a) => current_info::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

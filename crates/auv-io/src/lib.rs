@@ -3,6 +3,7 @@
 //! into the typed values of `auv-core`; every error names the file, the key and the reason.
 
 pub mod case_study_report;
+pub mod current_file;
 pub mod error;
 pub mod figures;
 pub mod plan_report;

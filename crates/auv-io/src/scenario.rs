@@ -2,10 +2,12 @@
 //! and `simulate`. Parsed into raw serde structs, then validated into an
 //! [`auv_core::plan::Mission`]; every error names the file, the dotted key and the reason.
 
+use crate::current_file::DateTime;
 use crate::toml_util::{finite, fixed, parse_toml};
 use crate::vehicle_file::VehicleFile;
 use crate::InputError;
 use auv_core::control::tracking::Gains;
+use auv_core::current::grid::LocalTangentPlane;
 use auv_core::current::{Alternating, Constituent, Tidal};
 use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
 use auv_core::plan::path::Path;
@@ -123,6 +125,8 @@ struct RawBattery {
 struct RawPath {
     straight_m: Option<f64>,
     waypoints_ned_m: Option<Vec<Vec<f64>>>,
+    waypoints_geo: Option<Vec<Vec<f64>>>,
+    origin_geo: Option<Vec<f64>>,
     return_to_start: Option<bool>,
 }
 
@@ -304,15 +308,20 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
     } else {
         base_path.clone()
     };
+    let ctx = GridContext {
+        dir,
+        plane: parse_plane(src, &raw.path)?,
+        path: &path,
+    };
     let (kind, transient_j) = match &raw.current {
         None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
-        Some(c) => parse_current(src, c)?,
+        Some(c) => parse_current(src, c, &ctx)?,
     };
     let (mode, objective) = parse_planner(src, raw.planner.as_ref(), power.max_speed_mps())?;
     let forecast = match &raw.forecast {
         None => None,
         Some(c) => Some(PathCurrent::new(
-            parse_current(src, c)
+            parse_current(src, c, &ctx)
                 .map_err(|e| rename(e, "current.", "forecast."))?
                 .0,
         )),
@@ -648,7 +657,60 @@ fn parse_given_power(
     }
 }
 
+/// The local tangent plane of the path: `origin_geo`, else the first geographic waypoint.
+fn parse_plane(src: &str, p: &RawPath) -> Result<Option<LocalTangentPlane>, InputError> {
+    if let Some(o) = &p.origin_geo {
+        let [lat, lon] = fixed::<2>(src, "path.origin_geo", o)?;
+        if lat.abs() > 89.0 {
+            return Err(InputError::key(
+                src,
+                "path.origin_geo",
+                "latitude must be within +-89 deg",
+            ));
+        }
+        return Ok(Some(LocalTangentPlane::new(lat, lon)));
+    }
+    match &p.waypoints_geo {
+        Some(w) if !w.is_empty() => {
+            let a = fixed::<3>(src, "path.waypoints_geo[0]", &w[0])?;
+            Ok(Some(LocalTangentPlane::new(a[0], a[1])))
+        }
+        _ => Ok(None),
+    }
+}
+
 fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
+    if let Some(w) = &p.waypoints_geo {
+        if p.straight_m.is_some() || p.waypoints_ned_m.is_some() {
+            return Err(InputError::key(
+                src,
+                "path",
+                "give one of straight_m, waypoints_ned_m or waypoints_geo",
+            ));
+        }
+        let plane = parse_plane(src, p)?.ok_or_else(|| {
+            InputError::key(src, "path.waypoints_geo", "needs at least 2 waypoints")
+        })?;
+        let pts = w
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let k = format!("path.waypoints_geo[{i}]");
+                let [lat, lon, depth] = fixed::<3>(src, &k, q)?;
+                if lat.abs() > 89.0 || lon.abs() > 360.0 {
+                    return Err(InputError::key(
+                        src,
+                        k,
+                        "latitude within +-89 deg, longitude within +-360 deg",
+                    ));
+                }
+                let (n, e) = plane.to_ned(lat, lon);
+                Ok(Vector3::new(n, e, depth))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        return Path::new(pts)
+            .map_err(|e| InputError::key(src, "path.waypoints_geo", e.to_string()));
+    }
     match (p.straight_m, &p.waypoints_ned_m) {
         (Some(_), Some(_)) => Err(InputError::key(
             src,
@@ -670,12 +732,23 @@ fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
         (None, None) => Err(InputError::key(
             src,
             "path",
-            "needs straight_m or waypoints_ned_m",
+            "needs straight_m, waypoints_ned_m or waypoints_geo",
         )),
     }
 }
 
-fn parse_current(src: &str, c: &RawCurrent) -> Result<(CurrentKind, f64), InputError> {
+/// What a `grid` current needs from the rest of the scenario.
+struct GridContext<'a> {
+    dir: &'a FsPath,
+    plane: Option<LocalTangentPlane>,
+    path: &'a Path,
+}
+
+fn parse_current(
+    src: &str,
+    c: &RawCurrent,
+    ctx: &GridContext,
+) -> Result<(CurrentKind, f64), InputError> {
     let transient = non_negative(
         src,
         "current.transient_energy_j",
@@ -686,13 +759,7 @@ fn parse_current(src: &str, c: &RawCurrent) -> Result<(CurrentKind, f64), InputE
         "alternating" => &["period_s", "velocities_ned_mps"],
         "stretches" => &["stretches"],
         "tidal" => &["mean_ned_mps", "constituents"],
-        "grid" => {
-            return Err(InputError::key(
-                src,
-                "current.kind",
-                "gridded current data (kind = \"grid\") is not supported yet",
-            ))
-        }
+        "grid" => &["file", "start_time", "variables"],
         other => {
             return Err(InputError::key(
                 src,
@@ -819,6 +886,62 @@ fn parse_current(src: &str, c: &RawCurrent) -> Result<(CurrentKind, f64), InputE
                 mean_ned_mps: mean,
                 constituents: cs,
             })
+        }
+        "grid" => {
+            let file = c.file.as_ref().ok_or_else(|| missing("file"))?;
+            let st = c.start_time.as_ref().ok_or_else(|| missing("start_time"))?;
+            let start = DateTime::parse(st).ok_or_else(|| {
+                InputError::key(
+                    src,
+                    "current.start_time",
+                    format!("`{st}` is not a date and time like 2026-01-01T00:00:00Z"),
+                )
+            })?;
+            let plane = ctx.plane.ok_or_else(|| {
+                InputError::key(src, "path.origin_geo", "a grid current needs the path's geographic origin (origin_geo, or waypoints_geo)")
+            })?;
+            // The mission's area with a margin, and 60 days from the start.
+            let pts = ctx.path.points();
+            let geo: Vec<(f64, f64)> = pts.iter().map(|p| plane.to_geo(p.x, p.y)).collect();
+            let (mut la0, mut la1, mut lo0, mut lo1) = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for (la, lo) in &geo {
+                la0 = la0.min(*la);
+                la1 = la1.max(*la);
+                lo0 = lo0.min(*lo);
+                lo1 = lo1.max(*lo);
+            }
+            let window = crate::current_file::Window {
+                lat: (la0 - 0.05, la1 + 0.05),
+                lon: (lo0 - 0.05, lo1 + 0.05),
+                time: (-3600.0, 60.0 * 86400.0),
+            };
+            let path = resolve(ctx.dir, file);
+            let (g, _) = crate::current_file::load_grid(
+                &path,
+                &start,
+                c.variables.as_deref(),
+                plane,
+                Some(window),
+            )
+            .map_err(|e| {
+                InputError::key(
+                    src,
+                    e.key.map_or("current.file".to_string(), |k| {
+                        if k.starts_with("current.") {
+                            k
+                        } else {
+                            format!("current.file: {k}")
+                        }
+                    }),
+                    format!("{}: {}", e.source_name, e.reason),
+                )
+            })?;
+            CurrentKind::Field(Arc::new(g))
         }
         _ => unreachable!("kind checked above"),
     };

@@ -118,7 +118,8 @@ impl PathCurrent {
     }
 
     /// The components at `(s, t)` and their time derivative: analytic for tides, a central
-    /// difference of 1 s for fields, zero for piecewise-constant kinds.
+    /// difference of 1 s for fields (one-sided at the ends of their data), zero for
+    /// piecewise-constant kinds.
     pub fn components_with_rate(
         &self,
         path: &Path,
@@ -152,13 +153,21 @@ impl PathCurrent {
                 ))
             }
             CurrentKind::Field(_) => {
-                let a = self.components(path, leg, s_m, t_s - 0.5)?;
-                let b = self.components(path, leg, s_m, t_s + 0.5)?;
+                // Central difference of 1 s, one-sided at the ends of the data.
+                let now = self.components(path, leg, s_m, t_s)?;
+                let a = self.components(path, leg, s_m, t_s - 0.5).ok();
+                let b = self.components(path, leg, s_m, t_s + 0.5).ok();
+                let (lo, hi, h) = match (a, b) {
+                    (Some(a), Some(b)) => (a, b, 1.0),
+                    (None, Some(b)) => (now, b, 0.5),
+                    (Some(a), None) => (a, now, 0.5),
+                    (None, None) => (now, now, 1.0),
+                };
                 Ok((
-                    self.components(path, leg, s_m, t_s)?,
+                    now,
                     PathComponents {
-                        along_mps: b.along_mps - a.along_mps,
-                        cross_mps: b.cross_mps - a.cross_mps,
+                        along_mps: (hi.along_mps - lo.along_mps) / h,
+                        cross_mps: (hi.cross_mps - lo.cross_mps) / h,
                     },
                 ))
             }

@@ -259,10 +259,26 @@ fn search(
         record: false,
         ..*opt
     };
+    // A schedule that leaves the current's data (a forecast's time span, its area) is not a
+    // candidate; the paper's rule must stay inside it, or the plan fails.
     let mut eval = |p: Policy| -> Result<(f64, Outcome), PlanError> {
         *evaluations += 1;
-        let o = run(m, p, &inner)?;
-        Ok((score(m, objective, &o), o))
+        match run(m, p, &inner) {
+            Ok(o) => Ok((score(m, objective, &o), o)),
+            Err(PlanError::Current(_)) if p != Policy::Paper => Ok((
+                f64::NEG_INFINITY,
+                Outcome {
+                    range_m: 0.0,
+                    endurance_s: 0.0,
+                    energy_used_j: 0.0,
+                    reached_end: false,
+                    stop_reason: super::StopReason::NoHeadway,
+                    transients: 0,
+                    segments: Vec::new(),
+                },
+            )),
+            Err(e) => Err(e),
+        }
     };
     // Baselines: the paper's rule.
     let (s_paper, o_paper) = eval(Policy::Paper)?;

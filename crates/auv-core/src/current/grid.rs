@@ -1,0 +1,462 @@
+//! Gridded currents: velocity on a rectilinear (time, depth, latitude, longitude) grid, as
+//! ocean forecasts give it (HYCOM, Copernicus Marine, CF NetCDF, LRAUV CSV), interpolated
+//! linearly in each dimension (quadrilinear), with its time derivative along the motion for
+//! the dynamics' `nu_c_dot`. Missing or land cells are NaN: a position whose interpolation
+//! touches one is an error naming where and when, never a silent zero; so is a time outside
+//! the data or a depth below the deepest level (above the shallowest, the top level holds).
+//! NED positions map to
+//! latitude and longitude through a [`LocalTangentPlane`].
+
+use super::{CurrentError, CurrentField, CurrentSample};
+use crate::Vector3;
+
+/// The WGS-84 ellipsoid's semi-major axis (m).
+pub const WGS84_A: f64 = 6_378_137.0;
+/// The WGS-84 flattening.
+pub const WGS84_F: f64 = 1.0 / 298.257_223_563;
+
+/// A local tangent plane at a geodetic origin on the WGS-84 ellipsoid, in the flat-Earth
+/// approximation (Fossen 2021, "flat-Earth navigation"): north and east are the latitude and
+/// longitude offsets times the meridional and prime-vertical radii of curvature at the
+/// origin. Good to about 1e-4 relative within tens of kilometres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalTangentPlane {
+    /// Origin latitude (deg).
+    pub lat0_deg: f64,
+    /// Origin longitude (deg).
+    pub lon0_deg: f64,
+    m_per_deg_lat: f64,
+    m_per_deg_lon: f64,
+    deg_per_m_lat: f64,
+    deg_per_m_lon: f64,
+}
+
+impl LocalTangentPlane {
+    /// The plane at `(lat0, lon0)` (deg).
+    pub fn new(lat0_deg: f64, lon0_deg: f64) -> Self {
+        let e2 = WGS84_F * (2.0 - WGS84_F);
+        let s = lat0_deg.to_radians().sin();
+        let w = 1.0 - e2 * s * s;
+        let rn = WGS84_A / w.sqrt();
+        let rm = rn * (1.0 - e2) / w;
+        let k = std::f64::consts::PI / 180.0;
+        let (m_lat, m_lon) = (rm * k, rn * lat0_deg.to_radians().cos() * k);
+        Self {
+            lat0_deg,
+            lon0_deg,
+            m_per_deg_lat: m_lat,
+            m_per_deg_lon: m_lon,
+            deg_per_m_lat: 1.0 / m_lat,
+            deg_per_m_lon: 1.0 / m_lon,
+        }
+    }
+    /// NED north and east (m) of `(lat, lon)` (deg).
+    #[inline]
+    pub fn to_ned(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
+        let mut dlon = lon_deg - self.lon0_deg;
+        dlon = (dlon + 180.0).rem_euclid(360.0) - 180.0;
+        (
+            (lat_deg - self.lat0_deg) * self.m_per_deg_lat,
+            dlon * self.m_per_deg_lon,
+        )
+    }
+    /// Latitude and longitude (deg) of NED `(north, east)` (m).
+    #[inline]
+    pub fn to_geo(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        (
+            self.lat0_deg + north_m * self.deg_per_m_lat,
+            self.lon0_deg + east_m * self.deg_per_m_lon,
+        )
+    }
+    /// Metres per degree of latitude and of longitude at the origin.
+    pub fn metres_per_degree(&self) -> (f64, f64) {
+        (self.m_per_deg_lat, self.m_per_deg_lon)
+    }
+}
+
+/// Why a grid cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GridError {
+    /// An axis is empty, not finite or not strictly increasing.
+    #[error("axis {0}: needs at least one finite value, strictly increasing")]
+    Axis(&'static str),
+    /// A data array does not have the grid's size.
+    #[error("{0}: expected {1} values for the grid, got {2}")]
+    Size(&'static str, usize, usize),
+}
+
+/// A coordinate axis, increasing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    values: Vec<f64>,
+    /// First value and inverse step, when evenly spaced.
+    uniform: Option<(f64, f64)>,
+}
+
+impl Axis {
+    /// An axis of increasing `values` (one value: the field is constant along it).
+    pub fn new(name: &'static str, values: Vec<f64>) -> Result<Self, GridError> {
+        if values.is_empty()
+            || values.iter().any(|v| !v.is_finite())
+            || values.windows(2).any(|w| w[1] <= w[0])
+        {
+            return Err(GridError::Axis(name));
+        }
+        let n = values.len();
+        let uniform = (n > 1)
+            .then(|| {
+                let step = (values[n - 1] - values[0]) / (n - 1) as f64;
+                values
+                    .iter()
+                    .enumerate()
+                    .all(|(i, v)| {
+                        (v - (values[0] + step * i as f64)).abs() <= 1e-9 * step.abs().max(1e-300)
+                    })
+                    .then_some((values[0], 1.0 / step))
+            })
+            .flatten();
+        Ok(Self { values, uniform })
+    }
+    /// The values.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// `(i, w)` with `x` between `values[i]` and `values[i + 1]` at fraction `w`; `None`
+    /// outside the axis (a tolerance of 1e-9 of the span at the ends).
+    #[inline]
+    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        let v = &self.values;
+        let n = v.len();
+        if n == 1 {
+            return Some((0, 0.0));
+        }
+        let tol = 1e-9 * (v[n - 1] - v[0]);
+        if !(x >= v[0] - tol && x <= v[n - 1] + tol) {
+            return None;
+        }
+        let i = match self.uniform {
+            Some((x0, inv_h)) => (((x - x0) * inv_h).floor().max(0.0) as usize).min(n - 2),
+            None => v.partition_point(|a| *a <= x).clamp(1, n - 1) - 1,
+        };
+        Some((i, ((x - v[i]) / (v[i + 1] - v[i])).clamp(0.0, 1.0)))
+    }
+    fn span(&self, i: usize) -> f64 {
+        if self.values.len() == 1 {
+            1.0
+        } else {
+            self.values[i + 1] - self.values[i]
+        }
+    }
+}
+
+/// A gridded current in space and time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridCurrent {
+    /// Times (s, mission time: the file's time minus the mission start).
+    pub time: Axis,
+    /// Depths (m, positive down).
+    pub depth: Axis,
+    /// Latitudes (deg).
+    pub lat: Axis,
+    /// Longitudes (deg), in the file's convention.
+    pub lon: Axis,
+    /// `[north, east, down]` per grid point (NaN where masked).
+    data: Vec<Vector3>,
+    has_up: bool,
+    /// The NED frame's origin.
+    pub plane: LocalTangentPlane,
+    /// Longitudes run 0..360 in the file.
+    lon_0_360: bool,
+}
+
+impl GridCurrent {
+    /// A grid with eastward, northward and optionally upward velocity (m/s) in
+    /// `[time][depth][lat][lon]` order, NaN where masked.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        time: Axis,
+        depth: Axis,
+        lat: Axis,
+        lon: Axis,
+        east: Vec<f64>,
+        north: Vec<f64>,
+        up: Option<Vec<f64>>,
+        plane: LocalTangentPlane,
+    ) -> Result<Self, GridError> {
+        let n = time.values.len() * depth.values.len() * lat.values.len() * lon.values.len();
+        for (name, v) in [
+            ("east", Some(&east)),
+            ("north", Some(&north)),
+            ("up", up.as_ref()),
+        ] {
+            if let Some(v) = v {
+                if v.len() != n {
+                    return Err(GridError::Size(name, n, v.len()));
+                }
+            }
+        }
+        let lon_0_360 = lon.values.iter().any(|v| *v > 180.0);
+        let data = (0..n)
+            .map(|k| Vector3::new(north[k], east[k], up.as_ref().map_or(0.0, |u| -u[k])))
+            .collect();
+        Ok(Self {
+            time,
+            depth,
+            lat,
+            lon,
+            data,
+            has_up: up.is_some(),
+            plane,
+            lon_0_360,
+        })
+    }
+
+    /// Fraction of grid values that are masked (land or missing).
+    pub fn masked_fraction(&self) -> f64 {
+        self.data
+            .iter()
+            .filter(|v| v.iter().any(|c| c.is_nan()))
+            .count() as f64
+            / self.data.len().max(1) as f64
+    }
+
+    /// Whether the grid has an upward component.
+    pub fn has_up(&self) -> bool {
+        self.has_up
+    }
+
+    #[inline]
+    fn index(&self, it: usize, iz: usize, iy: usize, ix: usize) -> usize {
+        ((it * self.depth.values.len() + iz) * self.lat.values.len() + iy) * self.lon.values.len()
+            + ix
+    }
+
+    fn no_data(p: &Vector3, t: f64, reason: String) -> CurrentError {
+        CurrentError::NoData {
+            x_m: p.x,
+            y_m: p.y,
+            z_m: p.z,
+            t_s: t,
+            reason,
+        }
+    }
+}
+
+impl CurrentField for GridCurrent {
+    fn sample(
+        &self,
+        p: &Vector3,
+        t_s: f64,
+        motion: &Vector3,
+    ) -> Result<CurrentSample, CurrentError> {
+        let (lat, mut lon) = self.plane.to_geo(p.x, p.y);
+        if self.lon_0_360 {
+            lon = lon.rem_euclid(360.0);
+        }
+        let loc = |a: &Axis, x: f64, name: &str| {
+            a.locate(x).ok_or_else(|| {
+                Self::no_data(
+                    p,
+                    t_s,
+                    format!(
+                        "{name} {x:.4} outside the data ({:.4} to {:.4})",
+                        a.values[0],
+                        a.values[a.values.len() - 1]
+                    ),
+                )
+            })
+        };
+        let (it, wt) = loc(&self.time, t_s, "time (s)")?;
+        // Shallower than the top level (the surface layer): the top level's current.
+        let (iz, wz) = loc(&self.depth, p.z.max(self.depth.values[0]), "depth (m)")?;
+        let (iy, wy) = loc(&self.lat, lat, "latitude")?;
+        let (ix, wx) = loc(&self.lon, lon, "longitude")?;
+        // Corner indices per axis (a single-valued axis uses its one value twice, so its
+        // difference, the slope, is zero).
+        let next = |i: usize, n: usize| if n > 1 { i + 1 } else { i };
+        let (sz_, sy_, sx_) = (
+            self.depth.values.len(),
+            self.lat.values.len(),
+            self.lon.values.len(),
+        );
+        let ts = [it, next(it, self.time.values.len())];
+        let zs = [iz, next(iz, sz_)];
+        let ys = [iy, next(iy, sy_)];
+        let xs = [ix, next(ix, sx_)];
+        // Interpolate axis by axis (lon, lat, depth, time), carrying the slopes: 16 corners to
+        // one value and four partial derivatives (per unit of each axis' cell fraction).
+        let lerp = |a: Vector3, b: Vector3, w: f64| a + (b - a) * w;
+        let mut v_t = [Vector3::zeros(); 2];
+        let (mut dz_t, mut dy_t, mut dx_t) = (
+            [Vector3::zeros(); 2],
+            [Vector3::zeros(); 2],
+            [Vector3::zeros(); 2],
+        );
+        let mut bad = false;
+        for a in 0..2 {
+            let mut v_z = [Vector3::zeros(); 2];
+            let (mut dy_z, mut dx_z) = ([Vector3::zeros(); 2], [Vector3::zeros(); 2]);
+            for b in 0..2 {
+                let mut v_y = [Vector3::zeros(); 2];
+                let mut dx_y = [Vector3::zeros(); 2];
+                for c in 0..2 {
+                    let k = self.index(ts[a], zs[b], ys[c], 0);
+                    let (p0, p1) = (self.data[k + xs[0]], self.data[k + xs[1]]);
+                    bad |= p0.x.is_nan()
+                        | p0.y.is_nan()
+                        | p0.z.is_nan()
+                        | p1.x.is_nan()
+                        | p1.y.is_nan()
+                        | p1.z.is_nan();
+                    v_y[c] = lerp(p0, p1, wx);
+                    dx_y[c] = p1 - p0;
+                }
+                v_z[b] = lerp(v_y[0], v_y[1], wy);
+                dy_z[b] = v_y[1] - v_y[0];
+                dx_z[b] = lerp(dx_y[0], dx_y[1], wy);
+            }
+            v_t[a] = lerp(v_z[0], v_z[1], wz);
+            dz_t[a] = v_z[1] - v_z[0];
+            dy_t[a] = lerp(dy_z[0], dy_z[1], wz);
+            dx_t[a] = lerp(dx_z[0], dx_z[1], wz);
+        }
+        if bad {
+            return Err(Self::no_data(
+                p,
+                t_s,
+                "on land or where the data are missing (masked cell)".into(),
+            ));
+        }
+        let value = lerp(v_t[0], v_t[1], wt);
+        let d_t = v_t[1] - v_t[0];
+        let d_z = lerp(dz_t[0], dz_t[1], wt);
+        let d_y = lerp(dy_t[0], dy_t[1], wt);
+        let d_x = lerp(dx_t[0], dx_t[1], wt);
+        let (m_lat, m_lon) = self.plane.metres_per_degree();
+        let (st, sz, sy, sx) = (
+            self.time.span(it),
+            self.depth.span(iz),
+            self.lat.span(iy) * m_lat,
+            self.lon.span(ix) * m_lon,
+        );
+        let rate = d_t / st + d_y * (motion.x / sy) + d_x * (motion.y / sx) + d_z * (motion.z / sz);
+        Ok(CurrentSample {
+            velocity_ned_mps: value,
+            rate_ned_mps2: rate,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn linear(t: f64, z: f64, lat: f64, lon: f64) -> (f64, f64) {
+        (
+            0.1 + 0.02 * t / 3600.0 + 0.001 * z + 0.5 * (lat - 36.0) - 0.3 * (lon + 122.0),
+            -0.05 + 0.2 * (lat - 36.0),
+        )
+    }
+
+    fn grid() -> GridCurrent {
+        let t: Vec<f64> = (0..4).map(|k| k as f64 * 3600.0).collect();
+        let z = vec![0.0, 10.0, 50.0];
+        let lat: Vec<f64> = (0..5).map(|k| 35.9 + 0.05 * k as f64).collect();
+        let lon = vec![-122.2, -122.1, -121.95, -121.8];
+        let (mut e, mut n) = (Vec::new(), Vec::new());
+        for &a in &t {
+            for &b in &z {
+                for &c in &lat {
+                    for &d in &lon {
+                        let (u, v) = linear(a, b, c, d);
+                        e.push(u);
+                        n.push(v);
+                    }
+                }
+            }
+        }
+        GridCurrent::new(
+            Axis::new("time", t).unwrap(),
+            Axis::new("depth", z).unwrap(),
+            Axis::new("lat", lat).unwrap(),
+            Axis::new("lon", lon).unwrap(),
+            e,
+            n,
+            None,
+            LocalTangentPlane::new(36.0, -122.0),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn reproduces_linear_fields_and_their_rates() {
+        let g = grid();
+        let plane = g.plane;
+        for &(north, east, z, t) in &[
+            (0.0, 0.0, 5.0, 100.0),
+            (3000.0, -8000.0, 30.0, 7000.0),
+            (-9000.0, 15000.0, 2.0, 10700.0),
+        ] {
+            let s = g
+                .sample(
+                    &Vector3::new(north, east, z),
+                    t,
+                    &Vector3::new(0.5, -0.3, 0.1),
+                )
+                .unwrap();
+            let (lat, lon) = plane.to_geo(north, east);
+            let (u, v) = linear(t, z, lat, lon);
+            assert!(
+                (s.velocity_ned_mps.y - u).abs() < 1e-6 && (s.velocity_ned_mps.x - v).abs() < 1e-6,
+                "{s:?}"
+            );
+            // Rate along the motion by a central difference.
+            let h = 1.0;
+            let m = Vector3::new(0.5, -0.3, 0.1);
+            let a = g
+                .sample(&(Vector3::new(north, east, z) + m * h), t + h, &m)
+                .unwrap();
+            let b = g
+                .sample(&(Vector3::new(north, east, z) - m * h), t - h, &m)
+                .unwrap();
+            let fd = (a.velocity_ned_mps - b.velocity_ned_mps) / (2.0 * h);
+            assert!(
+                (s.rate_ned_mps2 - fd).norm() < 1e-7,
+                "{} vs {fd}",
+                s.rate_ned_mps2
+            );
+        }
+        // Outside the data: an error naming the axis.
+        let e = g
+            .sample(&Vector3::new(0.0, 0.0, 80.0), 0.0, &Vector3::zeros())
+            .unwrap_err();
+        assert!(e.to_string().contains("depth"));
+        let e = g
+            .sample(&Vector3::new(0.0, 0.0, 1.0), -10.0, &Vector3::zeros())
+            .unwrap_err();
+        assert!(e.to_string().contains("time"));
+    }
+
+    #[test]
+    fn masked_cells_are_errors() {
+        let mut g = grid();
+        let k = g.index(1, 1, 2, 1);
+        g.data[k].y = f64::NAN;
+        let (n, e) = g.plane.to_ned(g.lat.values[2], g.lon.values[1]);
+        let err = g
+            .sample(&Vector3::new(n, e, 10.0), 3600.0, &Vector3::zeros())
+            .unwrap_err();
+        assert!(err.to_string().contains("masked"));
+        assert!(g.masked_fraction() > 0.0);
+    }
+
+    #[test]
+    fn tangent_plane_round_trips() {
+        let p = LocalTangentPlane::new(36.8, -121.9);
+        let (n, e) = p.to_ned(36.9, -121.7);
+        let (la, lo) = p.to_geo(n, e);
+        assert!((la - 36.9).abs() < 1e-12 && (lo + 121.7).abs() < 1e-12);
+        // 0.1 deg of latitude is about 11.1 km.
+        assert!((n - 11_100.0).abs() < 20.0, "{n}");
+    }
+}

@@ -1,0 +1,68 @@
+//! `auv-energy current-info`: what a current file holds.
+
+use crate::{emit, BadInput};
+use anyhow::Result;
+use auv_core::current::grid::LocalTangentPlane;
+use auv_io::current_file::{load_grid, DateTime};
+use std::path::PathBuf;
+
+/// Flags of `current-info`.
+#[derive(clap::Args, Debug)]
+pub struct CurrentInfoArgs {
+    /// A NetCDF (CF) or LRAUV CSV current file.
+    file: PathBuf,
+    /// Reference time for the time axis (shown as hours from it).
+    #[arg(long, value_name = "ISO8601", default_value = "2000-01-01T00:00:00Z")]
+    start_time: String,
+    /// Variable names to use instead of detection: EAST,NORTH[,UP].
+    #[arg(long, value_name = "EAST,NORTH[,UP]")]
+    variables: Option<String>,
+}
+
+/// Runs `current-info`.
+pub fn run(a: CurrentInfoArgs) -> Result<()> {
+    let start = DateTime::parse(&a.start_time).ok_or_else(|| {
+        BadInput(format!(
+            "--start-time: `{}` is not a date and time",
+            a.start_time
+        ))
+    })?;
+    let vars: Option<Vec<String>> = a
+        .variables
+        .as_ref()
+        .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
+    let (_, info) = load_grid(
+        &a.file,
+        &start,
+        vars.as_deref(),
+        LocalTangentPlane::new(0.0, 0.0),
+        None,
+    )?;
+    let res = |(a, b, n): (f64, f64, usize)| {
+        if n > 1 {
+            format!(
+                "{:.6} to {:.6}, {n} values, mean step {:.6}",
+                a,
+                b,
+                (b - a) / (n - 1) as f64
+            )
+        } else {
+            format!("{a:.6} (one value)")
+        }
+    };
+    let text = format!(
+        "file        {}\nformat      {}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
+        a.file.display(),
+        info.format,
+        info.variables.join(", "),
+        res(info.lat),
+        res(info.lon),
+        res(info.depth),
+        res((info.time.0 / 3600.0, info.time.1 / 3600.0, info.time.2)),
+        a.start_time,
+        info.time_units,
+        info.calendar,
+        100.0 * info.masked_fraction
+    );
+    emit(&text)
+}

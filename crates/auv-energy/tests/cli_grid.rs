@@ -1,0 +1,148 @@
+//! Gridded currents through the binary: `plan` on NetCDF forecasts with geographic
+//! waypoints, `current-info`, and the errors of bad files and missions outside the data.
+
+mod common;
+use common::*;
+use serde_json::Value;
+
+fn scenario(current: &str, path: &str) -> String {
+    format!(
+        r#"
+[power]
+hotel_w = 20.0
+propulsion_coefficient = 24.0
+max_speed_mps = 2.0
+[battery]
+initial_energy_j = 1.728e6
+[path]
+{path}
+[current]
+{current}
+[planner]
+mode = "optimal"
+"#
+    )
+}
+
+fn plan(dir: &std::path::Path, name: &str, text: &str) -> std::process::Output {
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    run(&["plan", f.to_str().unwrap(), "--json"])
+}
+
+const GEO: &str = "origin_geo = [36.0, -122.0]\nwaypoints_geo = [[35.95, -122.1, 5.0], [36.1, -122.05, 5.0], [36.12, -121.9, 5.0]]";
+
+#[test]
+fn a_uniform_field_in_a_file_plans_as_kind_uniform() {
+    let dir = temp_dir("grid-uniform");
+    let file = fixture_path("uniform_2d.nc");
+    let a = plan(
+        &dir,
+        "a.toml",
+        &scenario(
+            &format!("kind = \"grid\"\nfile = \"{file}\"\nstart_time = \"2026-01-01T00:00:00Z\""),
+            GEO,
+        ),
+    );
+    let b = plan(
+        &dir,
+        "b.toml",
+        &scenario(
+            "kind = \"uniform\"\nvelocity_ned_mps = [-0.1, 0.15, 0.0]",
+            GEO,
+        ),
+    );
+    assert!(a.status.success(), "{}", stderr(&a));
+    assert!(b.status.success(), "{}", stderr(&b));
+    let (ja, jb): (Value, Value) = (
+        serde_json::from_str(&stdout(&a)).unwrap(),
+        serde_json::from_str(&stdout(&b)).unwrap(),
+    );
+    for k in ["range_m", "energy_used_j", "endurance_s"] {
+        let (x, y) = (ja[k].as_f64().unwrap(), jb[k].as_f64().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-6 * y.abs().max(1.0),
+            "{k}: grid {x} vs uniform {y}"
+        );
+    }
+}
+
+fn fixture_path(name: &str) -> String {
+    repo(&format!("tests/fixtures/{name}"))
+        .canonicalize()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn forecast_files_plan_and_bad_ones_exit_2() {
+    let dir = temp_dir("grid-bad");
+    let hycom = fixture_path("hycom_like.nc");
+    let grid =
+        |start: &str| format!("kind = \"grid\"\nfile = \"{hycom}\"\nstart_time = \"{start}\"");
+    let ok = plan(
+        &dir,
+        "ok.toml",
+        &scenario(&grid("2000-01-01T00:00:00Z"), GEO),
+    );
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    let j: Value = serde_json::from_str(&stdout(&ok)).unwrap();
+    assert_eq!(j["reached_end"], true);
+    // A path over land (the file's north-east corner).
+    let land =
+        "origin_geo = [36.0, -122.0]\nwaypoints_geo = [[36.0, -122.0, 5.0], [36.19, -121.82, 5.0]]";
+    let out = plan(
+        &dir,
+        "land.toml",
+        &scenario(&grid("2000-01-01T00:00:00Z"), land),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stdout(&out));
+    assert!(stderr(&out).contains("masked"), "{}", stderr(&out));
+    // A mission after the forecast ends.
+    let out = plan(
+        &dir,
+        "late.toml",
+        &scenario(&grid("2000-01-05T00:00:00Z"), GEO),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("time"), "{}", stderr(&out));
+    let cases: Vec<(String, &str)> = vec![
+        (scenario("kind = \"grid\"\nstart_time = \"2000-01-01T00:00:00Z\"", GEO), "current.file"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{hycom}\"\nstart_time = \"yesterday\""), GEO), "current.start_time"),
+        (scenario(&grid("2000-01-01T00:00:00Z"), "straight_m = 5000.0"), "path.origin_geo"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01\"", fixture_path("no_time_units.nc")), GEO), "no units"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01\"", fixture_path("no_velocity.nc")), GEO), "eastward"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{hycom}\"\nstart_time = \"2000-01-01\"\nvariables = [\"water_u\", \"nope\"]"), GEO), "current.variables"),
+        (scenario("kind = \"uniform\"\nvelocity_ned_mps = [0.1, 0.0, 0.0]", "waypoints_geo = [[95.0, 0.0, 0.0], [36.0, -122.0, 0.0]]"), "path.waypoints_geo"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let out = plan(&dir, &format!("bad{i}.toml"), text);
+        assert_eq!(out.status.code(), Some(2), "{needle}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{needle}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn current_info_reports_what_the_file_holds() {
+    let out = run(&["current-info", &fixture_path("hycom_like.nc")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let t = stdout(&out);
+    for needle in [
+        "water_u, water_v",
+        "NetCDF-4",
+        "latitude",
+        "35.9",
+        "hours since 2000-01-01",
+        "masked",
+    ] {
+        assert!(t.contains(needle), "{needle}: {t}");
+    }
+    let out = run(&["current-info", &fixture_path("cmems_like.nc")]);
+    assert!(stdout(&out).contains("noleap") && stdout(&out).contains("uo, vo"));
+    let out = run(&["current-info", &fixture_path("lrauv_grid.csv")]);
+    assert!(out.status.success() && stdout(&out).contains("LRAUV"));
+    let out = run(&["current-info", &fixture_path("no_velocity.nc")]);
+    assert_eq!(out.status.code(), Some(2));
+}

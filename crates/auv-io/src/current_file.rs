@@ -1,0 +1,658 @@
+//! Gridded current files: NetCDF (NetCDF-4/HDF5 and classic, read by the pure-Rust
+//! `netcdf-reader`) following the CF conventions, and the CSV layout of MBARI's LRAUV
+//! simulator. The velocity is found by `standard_name` (`eastward_sea_water_velocity`, ...)
+//! or by the common names (HYCOM `water_u`/`water_v`, Copernicus Marine `uo`/`vo`, `u`/`v`);
+//! `scale_factor`/`add_offset` are applied and `_FillValue`/`missing_value` become the land
+//! mask; CF time units (`hours since 2000-01-01 00:00:00`) on the standard, proleptic
+//! Gregorian, Julian, 365-day, 366-day and 360-day calendars; longitudes 0..360 or -180..180;
+//! depth positive down or altitude positive up; axes in any order and either direction. Only
+//! the part of the file the mission needs (its area and time window) is read.
+
+use crate::InputError;
+use auv_core::current::grid::{Axis, GridCurrent, LocalTangentPlane};
+use netcdf_reader::{NcFile, NcSliceInfo, NcSliceInfoElem};
+use std::path::Path;
+
+/// What a current file holds, for `current-info` and error messages.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridInfo {
+    /// `NetCDF-4`, `NetCDF classic` or `LRAUV CSV`.
+    pub format: String,
+    /// The velocity variables used (east, north, optional up).
+    pub variables: Vec<String>,
+    /// Latitude range (deg) and number of points.
+    pub lat: (f64, f64, usize),
+    /// Longitude range (deg) and number of points.
+    pub lon: (f64, f64, usize),
+    /// Depth range (m, positive down) and number of levels.
+    pub depth: (f64, f64, usize),
+    /// Time range (s relative to the reference time) and number of times.
+    pub time: (f64, f64, usize),
+    /// The time units as written (or `none`).
+    pub time_units: String,
+    /// The calendar.
+    pub calendar: String,
+    /// Fraction of masked values.
+    pub masked_fraction: f64,
+}
+
+/// The part of a file a mission needs: an area (deg) and a time window (s after the mission
+/// start), each with some margin added by the reader.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Latitude range (deg).
+    pub lat: (f64, f64),
+    /// Longitude range (deg, -180..180).
+    pub lon: (f64, f64),
+    /// Mission time range (s).
+    pub time: (f64, f64),
+}
+
+fn err(file: &str, reason: impl Into<String>) -> InputError {
+    InputError::file(file, reason)
+}
+
+/// A date and time (UTC) parsed from ISO 8601 or CF (`2026-01-01T00:00:00Z`,
+/// `2000-01-01 00:00:00`, `1950-01-01`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DateTime {
+    /// Year.
+    pub year: i64,
+    /// Month 1-12.
+    pub month: i64,
+    /// Day 1-31.
+    pub day: i64,
+    /// Seconds into the day.
+    pub seconds: f64,
+}
+
+impl DateTime {
+    /// Parses `YYYY-MM-DD[(T| )hh:mm[:ss[.f]]][Z|+hh:mm|-hh:mm]`.
+    pub fn parse(s: &str) -> Option<Self> {
+        let s = s.trim();
+        let (date, rest) = match s.find(['T', ' ']) {
+            Some(i) => (&s[..i], s[i + 1..].trim()),
+            None => (s, ""),
+        };
+        let mut d = date.split('-');
+        let year: i64 = d.next()?.parse().ok()?;
+        let month: i64 = d.next()?.parse().ok()?;
+        let day: i64 = d.next()?.parse().ok()?;
+        if d.next().is_some() || !(1..=12).contains(&month) || !(1..=31).contains(&day) {
+            return None;
+        }
+        let mut seconds = 0.0;
+        if !rest.is_empty() {
+            let (time, offset) = match rest.find(['Z', '+']).or_else(|| rest.rfind('-')) {
+                Some(i) => (&rest[..i], &rest[i..]),
+                None => (rest, ""),
+            };
+            let mut t = time.trim().split(':');
+            let h: f64 = t.next()?.parse().ok()?;
+            let m: f64 = t.next().unwrap_or("0").parse().ok()?;
+            let sec: f64 = t.next().unwrap_or("0").parse().ok()?;
+            seconds = h * 3600.0 + m * 60.0 + sec;
+            let off = offset.trim();
+            if !off.is_empty() && off != "Z" && off != "UTC" {
+                let sign = if off.starts_with('-') { -1.0 } else { 1.0 };
+                let mut o = off[1..].split(':');
+                let oh: f64 = o.next()?.parse().ok()?;
+                let om: f64 = o.next().unwrap_or("0").parse().ok()?;
+                seconds -= sign * (oh * 3600.0 + om * 60.0);
+            }
+        }
+        Some(Self {
+            year,
+            month,
+            day,
+            seconds,
+        })
+    }
+
+    /// Days since 0000-03-01-ish in `calendar` (only differences matter).
+    fn days(&self, calendar: &str) -> Option<i64> {
+        let (y, m, d) = (self.year, self.month, self.day);
+        const CUM: [i64; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
+        match calendar {
+            "standard" | "gregorian" | "proleptic_gregorian" | "" => {
+                let y2 = if m <= 2 { y - 1 } else { y };
+                let era = y2.div_euclid(400);
+                let yoe = y2 - era * 400;
+                let mp = (m + 9) % 12;
+                let doy = (153 * mp + 2) / 5 + d - 1;
+                let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+                Some(era * 146_097 + doe)
+            }
+            "julian" => {
+                let y2 = if m <= 2 { y - 1 } else { y };
+                let mp = (m + 9) % 12;
+                Some(365 * y2 + y2.div_euclid(4) + (153 * mp + 2) / 5 + d - 1)
+            }
+            "noleap" | "365_day" => Some(365 * y + CUM[(m - 1) as usize] + d - 1),
+            "all_leap" | "366_day" => {
+                Some(366 * y + CUM[(m - 1) as usize] + i64::from(m > 2) + d - 1)
+            }
+            "360_day" => Some(360 * y + 30 * (m - 1) + d - 1),
+            _ => None,
+        }
+    }
+
+    /// Seconds from `other` to `self` in `calendar`.
+    pub fn seconds_since(&self, other: &DateTime, calendar: &str) -> Option<f64> {
+        Some(
+            (self.days(calendar)? - other.days(calendar)?) as f64 * 86400.0 + self.seconds
+                - other.seconds,
+        )
+    }
+}
+
+/// Parses CF time units `<unit> since <date>` into seconds per unit and the reference date.
+pub fn parse_time_units(units: &str) -> Option<(f64, DateTime)> {
+    let (unit, date) = units.split_once(" since ")?;
+    let scale = match unit.trim().to_ascii_lowercase().as_str() {
+        "seconds" | "second" | "secs" | "sec" | "s" => 1.0,
+        "minutes" | "minute" | "mins" | "min" => 60.0,
+        "hours" | "hour" | "hrs" | "hr" | "h" => 3600.0,
+        "days" | "day" | "d" => 86400.0,
+        _ => return None,
+    };
+    Some((scale, DateTime::parse(date)?))
+}
+
+fn attr_str(v: &netcdf_reader::NcVariable, name: &str) -> Option<String> {
+    v.attributes
+        .iter()
+        .find(|a| a.name == name)
+        .and_then(|a| match &a.value {
+            netcdf_reader::NcAttrValue::Chars(s) => Some(s.trim_end_matches('\0').to_string()),
+            netcdf_reader::NcAttrValue::Strings(s) => s.first().cloned(),
+            _ => None,
+        })
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Role {
+    Time,
+    Depth,
+    Lat,
+    Lon,
+}
+
+fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
+    let get = |k: &str| {
+        coord
+            .and_then(|c| attr_str(c, k))
+            .unwrap_or_default()
+            .to_ascii_lowercase()
+    };
+    let (std, units, axis, n) = (
+        get("standard_name"),
+        get("units"),
+        get("axis"),
+        name.to_ascii_lowercase(),
+    );
+    if std == "time" || axis == "t" || units.contains(" since ") || n == "time" || n == "t" {
+        Some(Role::Time)
+    } else if std == "latitude"
+        || axis == "y"
+        || units.starts_with("degrees_n")
+        || units == "degree_north"
+        || n == "lat"
+        || n == "latitude"
+    {
+        Some(Role::Lat)
+    } else if std == "longitude"
+        || axis == "x"
+        || units.starts_with("degrees_e")
+        || units == "degree_east"
+        || n == "lon"
+        || n == "longitude"
+    {
+        Some(Role::Lon)
+    } else if std == "depth"
+        || std == "altitude"
+        || axis == "z"
+        || ["depth", "lev", "level", "z", "altitude", "deptht"].contains(&n.as_str())
+    {
+        Some(Role::Depth)
+    } else {
+        None
+    }
+}
+
+/// Index range `[a, b)` of sorted-or-reversed `values` that covers `[lo, hi]` plus one cell.
+fn cover(values: &[f64], lo: f64, hi: f64) -> (usize, usize) {
+    let n = values.len();
+    if n <= 2 {
+        return (0, n);
+    }
+    let inside = |v: f64| v >= lo && v <= hi;
+    let idx: Vec<usize> = (0..n).filter(|&i| inside(values[i])).collect();
+    let (mut a, mut b) = match (idx.first(), idx.last()) {
+        (Some(&a), Some(&b)) => (a, b + 1),
+        _ => {
+            // The window falls between two values: take the pair around it.
+            let mid = 0.5 * (lo + hi);
+            let i = (0..n - 1)
+                .find(|&i| (values[i] - mid) * (values[i + 1] - mid) <= 0.0)
+                .unwrap_or(0);
+            (i, i + 2)
+        }
+    };
+    a = a.saturating_sub(1);
+    b = (b + 1).min(n);
+    (a, b)
+}
+
+/// Reads a NetCDF or LRAUV CSV current file into a grid in the mission's NED frame. `start`
+/// is the mission start in the file's time axis, `variables` overrides the detection,
+/// `window` (when known) limits what is read.
+pub fn load_grid(
+    path: &Path,
+    start: &DateTime,
+    variables: Option<&[String]>,
+    plane: LocalTangentPlane,
+    window: Option<Window>,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    let name = path.display().to_string();
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        return load_lrauv_csv(path, plane);
+    }
+    let nc = NcFile::open(path).map_err(|e| err(&name, format!("cannot read as NetCDF: {e}")))?;
+    let vars = nc
+        .variables()
+        .map_err(|e| err(&name, format!("cannot list variables: {e}")))?;
+    let by_std = |s: &str| {
+        vars.iter()
+            .find(|v| attr_str(v, "standard_name").as_deref() == Some(s))
+            .map(|v| v.name.clone())
+    };
+    let by_name = |ns: &[&str]| {
+        ns.iter()
+            .find_map(|n| vars.iter().find(|v| v.name == *n).map(|v| v.name.clone()))
+    };
+    let (ue, vn, wu) = match variables {
+        Some(list) => {
+            if !(2..=3).contains(&list.len()) {
+                return Err(InputError::key(
+                    &name,
+                    "current.variables",
+                    "give 2 (east, north) or 3 (east, north, up) variable names",
+                ));
+            }
+            for v in list {
+                if !vars.iter().any(|x| &x.name == v) {
+                    return Err(InputError::key(
+                        &name,
+                        "current.variables",
+                        format!("no variable `{v}` in the file"),
+                    ));
+                }
+            }
+            (list[0].clone(), list[1].clone(), list.get(2).cloned())
+        }
+        None => {
+            let e =
+                by_std("eastward_sea_water_velocity").or_else(|| by_name(&["water_u", "uo", "u"]));
+            let n =
+                by_std("northward_sea_water_velocity").or_else(|| by_name(&["water_v", "vo", "v"]));
+            let u =
+                by_std("upward_sea_water_velocity").or_else(|| by_name(&["water_w", "wo", "w"]));
+            match (e, n) {
+                (Some(e), Some(n)) => (e, n, u),
+                _ => {
+                    return Err(err(
+                        &name,
+                        "no eastward/northward sea water velocity found (standard_name eastward_sea_water_velocity, or water_u/water_v, uo/vo, u/v); name them with current.variables",
+                    ))
+                }
+            }
+        }
+    };
+    let uvar = nc.variable(&ue).map_err(|e| err(&name, e.to_string()))?;
+    let dims: Vec<String> = uvar.dimensions.iter().map(|d| d.name.clone()).collect();
+    for other in std::iter::once(&vn).chain(wu.iter()) {
+        let o = nc.variable(other).map_err(|e| err(&name, e.to_string()))?;
+        let od: Vec<&str> = o.dimensions.iter().map(|d| d.name.as_str()).collect();
+        if od != dims.iter().map(|s| s.as_str()).collect::<Vec<_>>() {
+            return Err(err(
+                &name,
+                format!("`{other}` has dimensions {od:?}, `{ue}` has {dims:?}"),
+            ));
+        }
+    }
+    // Each dimension's role and coordinate values.
+    let mut roles = Vec::with_capacity(dims.len());
+    let mut coords: Vec<Vec<f64>> = Vec::with_capacity(dims.len());
+    let (mut time_units, mut calendar) = ("none".to_string(), "standard".to_string());
+    let mut time_scale_ref: Option<(f64, DateTime)> = None;
+    let mut depth_sign = 1.0;
+    for d in &dims {
+        let coord = vars.iter().find(|v| &v.name == d);
+        let r = role(d, coord).ok_or_else(|| {
+            err(
+                &name,
+                format!("dimension `{d}` of `{ue}` is not time, depth, latitude or longitude"),
+            )
+        })?;
+        if roles.contains(&r) {
+            return Err(err(&name, format!("two dimensions of `{ue}` are {r:?}")));
+        }
+        let values: Vec<f64> = match coord {
+            Some(_) => nc
+                .read_variable_as_f64(d)
+                .map_err(|e| err(&name, format!("cannot read `{d}`: {e}")))?
+                .iter()
+                .copied()
+                .collect(),
+            None => {
+                return Err(err(
+                    &name,
+                    format!("dimension `{d}` has no coordinate variable"),
+                ))
+            }
+        };
+        if r == Role::Time {
+            let c = coord.unwrap();
+            time_units = attr_str(c, "units")
+                .ok_or_else(|| err(&name, format!("time coordinate `{d}` has no units")))?;
+            calendar = attr_str(c, "calendar")
+                .unwrap_or_else(|| "standard".into())
+                .to_ascii_lowercase();
+            let parsed = parse_time_units(&time_units).ok_or_else(|| {
+                err(
+                    &name,
+                    format!("time units `{time_units}` are not `<unit> since <date>`"),
+                )
+            })?;
+            if DateTime::parse("2000-01-01")
+                .and_then(|x| x.days(&calendar))
+                .is_none()
+            {
+                return Err(err(&name, format!("unknown calendar `{calendar}`")));
+            }
+            time_scale_ref = Some(parsed);
+        }
+        if r == Role::Depth {
+            let c = coord.unwrap();
+            let up = attr_str(c, "positive").is_some_and(|p| p.eq_ignore_ascii_case("up"))
+                || attr_str(c, "standard_name").as_deref() == Some("altitude");
+            depth_sign = if up { -1.0 } else { 1.0 };
+        }
+        roles.push(r);
+        coords.push(values);
+    }
+    if !roles.contains(&Role::Lat) || !roles.contains(&Role::Lon) {
+        return Err(err(
+            &name,
+            format!("`{ue}` needs latitude and longitude dimensions, has {dims:?}"),
+        ));
+    }
+    // Mission-relative times.
+    for (k, r) in roles.iter().enumerate() {
+        if *r == Role::Time {
+            let (scale, reference) = time_scale_ref.unwrap();
+            let offset = reference.seconds_since(start, &calendar).unwrap();
+            coords[k] = coords[k].iter().map(|v| v * scale + offset).collect();
+        }
+        if *r == Role::Depth {
+            coords[k] = coords[k].iter().map(|v| v * depth_sign).collect();
+        }
+    }
+    // The part needed.
+    let lon_360 = roles
+        .iter()
+        .zip(&coords)
+        .any(|(r, c)| *r == Role::Lon && c.iter().any(|v| *v > 180.0));
+    let ranges: Vec<(usize, usize)> = roles
+        .iter()
+        .zip(&coords)
+        .map(|(r, c)| match (window, r) {
+            (Some(w), Role::Lat) => cover(c, w.lat.0, w.lat.1),
+            (Some(w), Role::Lon) => {
+                let (a, b) = if lon_360 {
+                    (w.lon.0.rem_euclid(360.0), w.lon.1.rem_euclid(360.0))
+                } else {
+                    w.lon
+                };
+                if a <= b {
+                    cover(c, a, b)
+                } else {
+                    (0, c.len())
+                }
+            }
+            (Some(w), Role::Time) => cover(c, w.time.0, w.time.1),
+            _ => (0, c.len()),
+        })
+        .collect();
+    let sel = NcSliceInfo {
+        selections: ranges
+            .iter()
+            .map(|&(a, b)| NcSliceInfoElem::Slice {
+                start: a as u64,
+                end: b as u64,
+                step: 1,
+            })
+            .collect(),
+    };
+    let read = |v: &str| {
+        nc.read_variable_slice_unpacked_masked(v, &sel)
+            .map_err(|e| err(&name, format!("cannot read `{v}`: {e}")))
+    };
+    let (du, dv) = (read(&ue)?, read(&vn)?);
+    let dw = match &wu {
+        Some(w) => Some(read(w)?),
+        None => None,
+    };
+    // Axes in our order (time, depth, lat, lon), increasing.
+    let order = [Role::Time, Role::Depth, Role::Lat, Role::Lon];
+    let mut axes: Vec<Vec<f64>> = Vec::new();
+    let mut src_axis: Vec<Option<usize>> = Vec::new();
+    let mut reversed: Vec<bool> = Vec::new();
+    for r in order {
+        match roles.iter().position(|x| *x == r) {
+            Some(k) => {
+                let (a, b) = ranges[k];
+                let mut v = coords[k][a..b].to_vec();
+                let rev = v.len() > 1 && v[0] > v[v.len() - 1];
+                if rev {
+                    v.reverse();
+                }
+                axes.push(v);
+                src_axis.push(Some(k));
+                reversed.push(rev);
+            }
+            None => {
+                axes.push(vec![0.0]);
+                src_axis.push(None);
+                reversed.push(false);
+            }
+        }
+    }
+    let shape: Vec<usize> = axes.iter().map(|a| a.len()).collect();
+    let flatten = |a: &ndarray::ArrayD<f64>| -> Vec<f64> {
+        let mut out = Vec::with_capacity(shape.iter().product());
+        let mut idx = vec![0usize; roles.len()];
+        for it in 0..shape[0] {
+            for iz in 0..shape[1] {
+                for iy in 0..shape[2] {
+                    for ix in 0..shape[3] {
+                        for (o, &i) in [it, iz, iy, ix].iter().enumerate() {
+                            if let Some(k) = src_axis[o] {
+                                idx[k] = if reversed[o] { shape[o] - 1 - i } else { i };
+                            }
+                        }
+                        out.push(a[idx.as_slice()]);
+                    }
+                }
+            }
+        }
+        out
+    };
+    let (e, n, w) = (flatten(&du), flatten(&dv), dw.as_ref().map(flatten));
+    let ax =
+        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|e| err(&name, e.to_string()));
+    let [t, z, la, lo]: [Vec<f64>; 4] = axes.try_into().expect("four axes");
+    let info_axes = (t.clone(), z.clone(), la.clone(), lo.clone());
+    let g = GridCurrent::new(
+        ax("time", t)?,
+        ax("depth", z)?,
+        ax("latitude", la)?,
+        ax("longitude", lo)?,
+        e,
+        n,
+        w,
+        plane,
+    )
+    .map_err(|e| err(&name, e.to_string()))?;
+    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
+    let info = GridInfo {
+        format: match format!("{:?}", nc.format()).as_str() {
+            "Nc4" => "NetCDF-4 (HDF5)".to_string(),
+            "Nc4Classic" => "NetCDF-4 classic model (HDF5)".to_string(),
+            "Classic" => "NetCDF-3 classic".to_string(),
+            "Offset64" => "NetCDF-3 64-bit offset".to_string(),
+            other => format!("NetCDF ({other})"),
+        },
+        variables: std::iter::once(ue)
+            .chain(std::iter::once(vn))
+            .chain(wu)
+            .collect(),
+        time: span(&info_axes.0),
+        depth: span(&info_axes.1),
+        lat: span(&info_axes.2),
+        lon: span(&info_axes.3),
+        time_units,
+        calendar,
+        masked_fraction: g.masked_fraction(),
+    };
+    Ok((g, info))
+}
+
+/// The LRAUV simulator's CSV (`elapsed_time_second, latitude_degree, longitude_degree,
+/// depth_meter, eastward_sea_water_velocity_meter_per_sec,
+/// northward_sea_water_velocity_meter_per_sec`), on a full grid; times are mission seconds.
+fn load_lrauv_csv(
+    path: &Path,
+    plane: LocalTangentPlane,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    let name = path.display().to_string();
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| err(&name, format!("cannot read: {e}")))?;
+    let headers = rdr
+        .headers()
+        .map_err(|e| err(&name, e.to_string()))?
+        .clone();
+    let cols = [
+        "elapsed_time_second",
+        "latitude_degree",
+        "longitude_degree",
+        "depth_meter",
+        "eastward_sea_water_velocity_meter_per_sec",
+        "northward_sea_water_velocity_meter_per_sec",
+    ];
+    let idx: Vec<usize> = cols
+        .iter()
+        .map(|c| {
+            headers
+                .iter()
+                .position(|h| h == *c)
+                .ok_or_else(|| InputError::key(&name, *c, "missing column"))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rows: Vec<[f64; 6]> = Vec::new();
+    for (r, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| err(&name, e.to_string()))?;
+        let mut row = [0.0; 6];
+        for (k, &i) in idx.iter().enumerate() {
+            row[k] = rec
+                .get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    InputError::key(&name, cols[k], format!("row {}: not a number", r + 1))
+                })?;
+        }
+        rows.push(row);
+    }
+    let uniq = |k: usize| {
+        let mut v: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (t, la, lo, z) = (uniq(0), uniq(1), uniq(2), uniq(3));
+    let n = t.len() * z.len() * la.len() * lo.len();
+    if rows.len() != n || n == 0 {
+        return Err(err(&name, format!("the rows do not form a full (time, depth, latitude, longitude) grid ({} rows for {} grid points); scattered data are not supported yet", rows.len(), n)));
+    }
+    let pos = |v: &[f64], x: f64| v.binary_search_by(|a| a.total_cmp(&x)).unwrap();
+    let mut e = vec![f64::NAN; n];
+    let mut nn = vec![f64::NAN; n];
+    for r in &rows {
+        let k = ((pos(&t, r[0]) * z.len() + pos(&z, r[3])) * la.len() + pos(&la, r[1])) * lo.len()
+            + pos(&lo, r[2]);
+        e[k] = r[4];
+        nn[k] = r[5];
+    }
+    let ax =
+        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(&name, er.to_string()));
+    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
+    let info = GridInfo {
+        format: "LRAUV CSV".into(),
+        variables: cols[4..].iter().map(|s| s.to_string()).collect(),
+        time: span(&t),
+        depth: span(&z),
+        lat: span(&la),
+        lon: span(&lo),
+        time_units: "seconds since the mission start".into(),
+        calendar: "none".into(),
+        masked_fraction: 0.0,
+    };
+    let g = GridCurrent::new(
+        ax("time", t)?,
+        ax("depth", z)?,
+        ax("latitude", la)?,
+        ax("longitude", lo)?,
+        e,
+        nn,
+        None,
+        plane,
+    )
+    .map_err(|er| err(&name, er.to_string()))?;
+    Ok((g, info))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dates_and_calendars() {
+        let a = DateTime::parse("2026-01-01T00:00:00Z").unwrap();
+        let b = DateTime::parse("2000-01-01 00:00:00").unwrap();
+        // 26 years with 7 leap days (2000, 04, 08, 12, 16, 20, 24).
+        assert_eq!(
+            a.seconds_since(&b, "standard").unwrap(),
+            (26.0 * 365.0 + 7.0) * 86400.0
+        );
+        assert_eq!(
+            a.seconds_since(&b, "noleap").unwrap(),
+            26.0 * 365.0 * 86400.0
+        );
+        assert_eq!(
+            a.seconds_since(&b, "360_day").unwrap(),
+            26.0 * 360.0 * 86400.0
+        );
+        let c = DateTime::parse("2026-01-01T02:30:00+02:00").unwrap();
+        assert_eq!(c.seconds_since(&a, "standard").unwrap(), 0.5 * 3600.0);
+        let (s, r) = parse_time_units("hours since 2000-01-01 00:00:00").unwrap();
+        assert_eq!((s, r), (3600.0, b));
+        assert!(parse_time_units("fortnights since 2000-01-01").is_none());
+        assert!(DateTime::parse("2026-13-01").is_none());
+    }
+}
