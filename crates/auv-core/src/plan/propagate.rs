@@ -268,6 +268,15 @@ fn after(t: f64) -> f64 {
     t + 1e-9 * (1.0 + t.abs())
 }
 
+/// The first space event after `s` (or the path's end `l`), moving the cursor `next` on.
+#[inline]
+fn next_event(events: &[f64], next: &mut usize, s: f64, l: f64) -> f64 {
+    while *next < events.len() && events[*next] <= s {
+        *next += 1;
+    }
+    events.get(*next).copied().unwrap_or(l)
+}
+
 fn run_exact(
     m: &Mission,
     policy: Policy,
@@ -287,10 +296,7 @@ fn run_exact(
         let Ok(ch) = choose(m, policy, st.mu, comps) else {
             return Ok(StopReason::NoHeadway);
         };
-        while next_ev < events.len() && events[next_ev] <= st.s {
-            next_ev += 1;
-        }
-        let s_next = events.get(next_ev).copied().unwrap_or(l);
+        let s_next = next_event(&events, &mut next_ev, st.s, l);
         let dt_space = (s_next - st.s) / ch.g;
         let t_event = m.current.next_time_event(st.t);
         let dt_time = t_event.map_or(f64::INFINITY, |te| te - st.t);
@@ -432,10 +438,7 @@ fn run_integrated(
         let Ok(ch0) = choose(m, policy, st.mu, comps) else {
             return Ok(StopReason::NoHeadway);
         };
-        while next_ev < events.len() && events[next_ev] <= st.s {
-            next_ev += 1;
-        }
-        let s_next = events.get(next_ev).copied().unwrap_or(l);
+        let s_next = next_event(&events, &mut next_ev, st.s, l);
         let mut h = opt
             .step_m
             .min(ch0.g * opt.max_step_s)
