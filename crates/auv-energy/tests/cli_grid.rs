@@ -146,3 +146,42 @@ fn current_info_reports_what_the_file_holds() {
     let out = run(&["current-info", &fixture_path("no_velocity.nc")]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `simulate` runs the 6-DOF closed loop in a gridded current.
+#[test]
+fn simulate_in_a_gridded_current() {
+    let dir = temp_dir("grid-sim");
+    let file = fixture_path("hycom_like.nc");
+    let text = format!(
+        r#"
+[vehicle]
+preset = "bluerov2-heavy"
+[power]
+hotel_w = 20.0
+propulsion_coefficient = 2900.0
+max_speed_mps = 0.8
+[battery]
+initial_energy_j = 3.0e5
+[path]
+origin_geo = [36.0, -122.0]
+waypoints_geo = [[36.0, -122.0, 3.0], [36.001, -122.0, 3.0], [36.001, -121.999, 3.0]]
+[current]
+kind = "grid"
+file = "{file}"
+start_time = "2000-01-01T00:00:00Z"
+[planner]
+mode = "constant"
+speed_mps = 0.4
+"#
+    );
+    let f = dir.join("s.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = run(&["simulate", f.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let j: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(j["stop_reason"], "end_of_path", "{j}");
+    assert!(
+        j["final_estimate_error_mps"].as_f64().unwrap() < 0.05,
+        "{j}"
+    );
+}

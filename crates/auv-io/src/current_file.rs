@@ -534,7 +534,8 @@ pub fn load_grid(
 
 /// The LRAUV simulator's CSV (`elapsed_time_second, latitude_degree, longitude_degree,
 /// depth_meter, eastward_sea_water_velocity_meter_per_sec,
-/// northward_sea_water_velocity_meter_per_sec`), on a full grid; times are mission seconds.
+/// northward_sea_water_velocity_meter_per_sec`), on a full grid or scattered; times are
+/// mission seconds.
 fn load_lrauv_csv(
     path: &Path,
     plane: LocalTangentPlane,
@@ -588,7 +589,7 @@ fn load_lrauv_csv(
     let (t, la, lo, z) = (uniq(0), uniq(1), uniq(2), uniq(3));
     let n = t.len() * z.len() * la.len() * lo.len();
     if rows.len() != n || n == 0 {
-        return Err(err(&name, format!("the rows do not form a full (time, depth, latitude, longitude) grid ({} rows for {} grid points); scattered data are not supported yet", rows.len(), n)));
+        return scattered(&name, &rows, &t, plane);
     }
     let pos = |v: &[f64], x: f64| v.binary_search_by(|a| a.total_cmp(&x)).unwrap();
     let mut e = vec![f64::NAN; n];
@@ -625,6 +626,176 @@ fn load_lrauv_csv(
     )
     .map_err(|er| err(&name, er.to_string()))?;
     Ok((g, info))
+}
+
+/// Scattered LRAUV points onto a regular grid: at each of the file's times, every node gets
+/// the value at the node of a least-squares linear fit to its 12 nearest points (moving least
+/// squares, which reproduces linear fields exactly), in metres and with depth weighted as
+/// much as the horizontal extent.
+fn scattered(
+    name: &str,
+    rows: &[[f64; 6]],
+    times: &[f64],
+    plane: LocalTangentPlane,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    const K: usize = 12;
+    let (m_lat, m_lon) = plane.metres_per_degree();
+    let ext = |k: usize| {
+        rows.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                (a.0.min(r[k]), a.1.max(r[k]))
+            })
+    };
+    let ((la0, la1), (lo0, lo1), (z0, z1)) = (ext(1), ext(2), ext(3));
+    let per_time = rows.len() / times.len().max(1);
+    if per_time < K {
+        return Err(err(name, format!("scattered data need at least {K} points at each time, got {per_time} on average ({} times)", times.len())));
+    }
+    let nh = ((per_time as f64).sqrt().ceil() as usize).clamp(4, 40);
+    let nz = if z1 > z0 { 5 } else { 1 };
+    let lin = |a: f64, b: f64, n: usize| {
+        (0..n)
+            .map(|i| {
+                if n > 1 {
+                    a + (b - a) * i as f64 / (n - 1) as f64
+                } else {
+                    a
+                }
+            })
+            .collect::<Vec<f64>>()
+    };
+    let (lat, lon, dep) = (lin(la0, la1, nh), lin(lo0, lo1, nh), lin(z0, z1, nz));
+    let horiz = ((la1 - la0) * m_lat).max((lo1 - lo0) * m_lon).max(1.0);
+    let zscale = if z1 > z0 { horiz / (z1 - z0) } else { 1.0 };
+    let coords = |r: &[f64; 6]| [r[1] * m_lat, r[2] * m_lon, r[3] * zscale];
+    let mut e = Vec::with_capacity(times.len() * nz * nh * nh);
+    let mut nn = Vec::with_capacity(e.capacity());
+    for &t in times {
+        let pts: Vec<&[f64; 6]> = rows.iter().filter(|r| r[0] == t).collect();
+        if pts.len() < K {
+            return Err(err(
+                name,
+                format!(
+                    "time {t} s has {} points; scattered data need at least {K} at each time",
+                    pts.len()
+                ),
+            ));
+        }
+        for &z in &dep {
+            for &la in &lat {
+                for &lo in &lon {
+                    let q = [la * m_lat, lo * m_lon, z * zscale];
+                    let mut near: Vec<(f64, &[f64; 6])> = pts
+                        .iter()
+                        .map(|r| {
+                            let c = coords(r);
+                            (
+                                (c[0] - q[0]).powi(2)
+                                    + (c[1] - q[1]).powi(2)
+                                    + (c[2] - q[2]).powi(2),
+                                *r,
+                            )
+                        })
+                        .collect();
+                    near.select_nth_unstable_by(K - 1, |a, b| a.0.total_cmp(&b.0));
+                    near.truncate(K);
+                    let fit = |col: usize| -> f64 {
+                        // Normal equations of v = a + b dx + c dy + d dz about the node.
+                        let mut ata = solve4::M4::zeros();
+                        let mut atb = [0.0; 4];
+                        for (_, r) in &near {
+                            let c = coords(r);
+                            let row = [
+                                1.0,
+                                (c[0] - q[0]) / horiz,
+                                (c[1] - q[1]) / horiz,
+                                (c[2] - q[2]) / horiz,
+                            ];
+                            for i in 0..4 {
+                                atb[i] += row[i] * r[col];
+                                for j in 0..4 {
+                                    ata.0[i][j] += row[i] * row[j];
+                                }
+                            }
+                        }
+                        ata.solve_first(atb).unwrap_or_else(|| {
+                            near.iter().map(|(_, r)| r[col]).sum::<f64>() / K as f64
+                        })
+                    };
+                    e.push(fit(4));
+                    nn.push(fit(5));
+                }
+            }
+        }
+    }
+    let ax =
+        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(name, er.to_string()));
+    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
+    let info = GridInfo {
+        format: format!(
+            "LRAUV CSV, scattered ({} points) gridded to {nh} x {nh} x {nz}",
+            rows.len()
+        ),
+        variables: vec![
+            "eastward_sea_water_velocity_meter_per_sec".into(),
+            "northward_sea_water_velocity_meter_per_sec".into(),
+        ],
+        time: span(times),
+        depth: span(&dep),
+        lat: span(&lat),
+        lon: span(&lon),
+        time_units: "seconds since the mission start".into(),
+        calendar: "none".into(),
+        masked_fraction: 0.0,
+    };
+    let g = GridCurrent::new(
+        ax("time", times.to_vec())?,
+        ax("depth", dep)?,
+        ax("latitude", lat)?,
+        ax("longitude", lon)?,
+        e,
+        nn,
+        None,
+        plane,
+    )
+    .map_err(|er| err(name, er.to_string()))?;
+    Ok((g, info))
+}
+
+/// A 4 x 4 solve by Gaussian elimination with partial pivoting (the moving least squares).
+mod solve4 {
+    /// A 4 x 4 matrix.
+    pub struct M4(pub [[f64; 4]; 4]);
+    impl M4 {
+        pub fn zeros() -> Self {
+            Self([[0.0; 4]; 4])
+        }
+        /// The first unknown of `self x = b`, or `None` if singular.
+        pub fn solve_first(mut self, mut b: [f64; 4]) -> Option<f64> {
+            let a = &mut self.0;
+            for c in 0..4 {
+                let p = (c..4).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+                if a[p][c].abs() < 1e-12 {
+                    return None;
+                }
+                a.swap(c, p);
+                b.swap(c, p);
+                for r in c + 1..4 {
+                    let f = a[r][c] / a[c][c];
+                    for k in c..4 {
+                        a[r][k] -= f * a[c][k];
+                    }
+                    b[r] -= f * b[c];
+                }
+            }
+            let mut x = [0.0; 4];
+            for c in (0..4).rev() {
+                let s: f64 = (c + 1..4).map(|k| a[c][k] * x[k]).sum();
+                x[c] = (b[c] - s) / a[c][c];
+            }
+            Some(x[0])
+        }
+    }
 }
 
 #[cfg(test)]

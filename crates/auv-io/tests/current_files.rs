@@ -103,6 +103,38 @@ fn lrauv_csv_grid() {
     check("lrauv_grid.csv", "2000-01-01T00:00:00Z", 1e-6);
 }
 
+/// Scattered LRAUV points are gridded by moving least squares, which reproduces the
+/// fixture's linear field (to the rounding of the file: depths to 1 cm, 2e-5 m/s).
+#[test]
+fn lrauv_csv_scattered() {
+    let plane = LocalTangentPlane::new(36.0, -122.0);
+    let (g, info) = load_grid(
+        &fixture("lrauv_scattered.csv"),
+        &DateTime::parse("2000-01-01").unwrap(),
+        None,
+        plane,
+        None,
+    )
+    .unwrap();
+    assert!(info.format.contains("scattered"), "{info:?}");
+    for &(n, e, z, t_s) in &[
+        (0.0, 0.0, 5.0, 3600.0),
+        (9000.0, -12000.0, 22.0, 20000.0),
+        (-5000.0, 10000.0, 12.0, 100.0),
+    ] {
+        let s = g
+            .sample(&Vector3::new(n, e, z), t_s, &Vector3::zeros())
+            .unwrap();
+        let (lat, lon) = plane.to_geo(n, e);
+        let (u, v) = field(t_s / 3600.0, z, lat, lon);
+        assert!(
+            (s.velocity_ned_mps.y - u).abs() < 2e-5 && (s.velocity_ned_mps.x - v).abs() < 2e-5,
+            "{:?} vs ({v}, {u})",
+            s.velocity_ned_mps
+        );
+    }
+}
+
 #[test]
 fn uniform_file_and_subset_window() {
     let plane = LocalTangentPlane::new(36.0, -122.0);
@@ -154,6 +186,8 @@ fn malformed_files_are_errors() {
     )
     .unwrap_err();
     assert_eq!(e.key.as_deref(), Some("current.variables"));
+    let e = load_grid(&fixture("bad_dims.nc"), &start, None, plane, None).unwrap_err();
+    assert!(e.reason.contains("member"), "{e}");
     let e = load_grid(&fixture("does_not_exist.nc"), &start, None, plane, None).unwrap_err();
     assert!(e.reason.contains("cannot read"), "{e}");
 }

@@ -437,6 +437,58 @@ mod tests {
         assert!(e.to_string().contains("time"));
     }
 
+    /// On a smooth field the interpolation error falls as h^2: halving the spacing divides it
+    /// by about four.
+    #[test]
+    fn converges_on_smooth_fields() {
+        let f = |lat: f64, lon: f64| (8.0 * lat).sin() * (6.0 * lon).cos() * 0.3;
+        let make = |n: usize| {
+            let lat: Vec<f64> = (0..n)
+                .map(|k| 35.9 + 0.3 * k as f64 / (n - 1) as f64)
+                .collect();
+            let lon: Vec<f64> = (0..n)
+                .map(|k| -122.2 + 0.4 * k as f64 / (n - 1) as f64)
+                .collect();
+            let mut e = Vec::new();
+            for &a in &lat {
+                for &b in &lon {
+                    e.push(f(a, b));
+                }
+            }
+            let zero = vec![0.0; e.len()];
+            GridCurrent::new(
+                Axis::new("time", vec![0.0]).unwrap(),
+                Axis::new("depth", vec![0.0]).unwrap(),
+                Axis::new("lat", lat).unwrap(),
+                Axis::new("lon", lon).unwrap(),
+                e,
+                zero,
+                None,
+                LocalTangentPlane::new(36.0, -122.0),
+            )
+            .unwrap()
+        };
+        let max_err = |g: &GridCurrent| {
+            let mut worst = 0.0f64;
+            for i in 0..40 {
+                for j in 0..40 {
+                    let (lat, lon) = (
+                        35.91 + 0.28 * i as f64 / 39.0,
+                        -122.19 + 0.38 * j as f64 / 39.0,
+                    );
+                    let (n, e) = g.plane.to_ned(lat, lon);
+                    let s = g
+                        .sample(&Vector3::new(n, e, 0.0), 0.0, &Vector3::zeros())
+                        .unwrap();
+                    worst = worst.max((s.velocity_ned_mps.y - f(lat, lon)).abs());
+                }
+            }
+            worst
+        };
+        let (a, b, c) = (max_err(&make(11)), max_err(&make(21)), max_err(&make(41)));
+        assert!(a / b > 3.0 && b / c > 3.0, "{a} {b} {c}");
+    }
+
     #[test]
     fn masked_cells_are_errors() {
         let mut g = grid();
