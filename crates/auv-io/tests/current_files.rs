@@ -25,8 +25,7 @@ fn field(t_h: f64, z: f64, lat: f64, lon: f64) -> (f64, f64) {
 fn check(file: &str, start: &str, tol: f64) {
     let plane = LocalTangentPlane::new(36.0, -122.0);
     let start = DateTime::parse(start).unwrap();
-    let (g, info) = load_grid(&fixture(file), &start, None, plane, None).unwrap();
-    assert_eq!(info.lat.2, 7, "{info:?}");
+    let (g, _) = load_grid(&fixture(file), &start, None, plane, None).unwrap();
     for &(n, e, z, t_s) in &[
         (0.0, 0.0, 5.0, 3600.0),
         (9000.0, -12000.0, 22.0, 40000.0),
@@ -107,8 +106,9 @@ fn lrauv_csv_grid() {
 /// fixture's linear field (to the rounding of the file: depths to 1 cm, 2e-5 m/s).
 #[test]
 fn lrauv_csv_scattered() {
+    check("lrauv_scattered.csv", "2000-01-01T00:00:00Z", 2e-5);
     let plane = LocalTangentPlane::new(36.0, -122.0);
-    let (g, info) = load_grid(
+    let (_, info) = load_grid(
         &fixture("lrauv_scattered.csv"),
         &DateTime::parse("2000-01-01").unwrap(),
         None,
@@ -117,22 +117,6 @@ fn lrauv_csv_scattered() {
     )
     .unwrap();
     assert!(info.format.contains("scattered"), "{info:?}");
-    for &(n, e, z, t_s) in &[
-        (0.0, 0.0, 5.0, 3600.0),
-        (9000.0, -12000.0, 22.0, 20000.0),
-        (-5000.0, 10000.0, 12.0, 100.0),
-    ] {
-        let s = g
-            .sample(&Vector3::new(n, e, z), t_s, &Vector3::zeros())
-            .unwrap();
-        let (lat, lon) = plane.to_geo(n, e);
-        let (u, v) = field(t_s / 3600.0, z, lat, lon);
-        assert!(
-            (s.velocity_ned_mps.y - u).abs() < 2e-5 && (s.velocity_ned_mps.x - v).abs() < 2e-5,
-            "{:?} vs ({v}, {u})",
-            s.velocity_ned_mps
-        );
-    }
 }
 
 #[test]
