@@ -1,4 +1,4 @@
-//! The paper's tracking controller (eq. 3-8, after its reference [7]): a backstepping law.
+//! The paper's tracking controller (eq. 3-8, after the paper's reference 7): a backstepping law.
 //! With `eta~ = eta - eta_ref` (heading error wrapped), the virtual velocity
 //! `v_r = J^-1(eta) (eta_ref_dot - K_p eta~ - K_i xi)`, `xi_dot = eta~` (integral action, which
 //! removes the steady error an unknown current leaves), and `nu~ = nu - v_r` (eq. 5),
