@@ -79,6 +79,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         gains: st.gains,
         timing_omega_rad_s: st.timing_bandwidth_rad_s,
         sensors: sc.sensors,
+        fixed_heading_rad: st.fixed_heading_rad,
         feed_forward_estimate: sc.feed_forward,
         ..LoopConfig::default()
     };

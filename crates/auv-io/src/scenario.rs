@@ -73,6 +73,7 @@ struct RawSimulation {
     corner_blend_m: Option<f64>,
     saturation_limit_s: Option<f64>,
     max_duration_s: Option<f64>,
+    heading_deg: Option<f64>,
 }
 
 /// Settings of a 6-DOF closed-loop simulation (`[simulation]`).
@@ -94,6 +95,8 @@ pub struct SimulationSettings {
     pub gains: Gains,
     /// Bandwidth of the timing law (rad/s), default 0.2.
     pub timing_bandwidth_rad_s: f64,
+    /// `heading_deg`: hold this heading instead of following the path (rad).
+    pub fixed_heading_rad: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -461,6 +464,7 @@ fn parse_simulation(
         corner_blend_m: None,
         saturation_limit_s: None,
         max_duration_s: None,
+        heading_deg: None,
     });
     let dt = get(r.dt_s, "dt_s", 0.01)?;
     let rate = get(r.control_rate_hz, "control_rate_hz", 50.0)?;
@@ -491,6 +495,10 @@ fn parse_simulation(
         saturation_limit_s: get(r.saturation_limit_s, "saturation_limit_s", 30.0)?,
         max_duration_s: get(r.max_duration_s, "max_duration_s", 7.0 * 86400.0)?,
         gains: parse_gains(src, ctrl)?,
+        fixed_heading_rad: match r.heading_deg {
+            Some(h) => Some(finite(src, "simulation.heading_deg", h)?.to_radians()),
+            None => None,
+        },
         timing_bandwidth_rad_s: match ctrl.and_then(|c| c.timing_bandwidth_rad_s) {
             Some(w) => positive(src, "controller.timing_bandwidth_rad_s", w)?,
             None => 0.2,

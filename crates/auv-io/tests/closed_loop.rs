@@ -245,3 +245,48 @@ fn faults_end_the_run_with_a_reason() {
         "{s:?}"
     );
 }
+
+/// Told to hold a heading, the fully actuated vehicle keeps it round the corners and still
+/// follows the path.
+#[test]
+fn holds_a_fixed_heading_when_told() {
+    let path = SmoothPath::new(
+        &[
+            Vector3::new(0.0, 0.0, 3.0),
+            Vector3::new(60.0, 0.0, 3.0),
+            Vector3::new(60.0, 40.0, 3.0),
+        ],
+        4.0,
+    )
+    .unwrap();
+    let v = auv_io::load_vehicle_file("bluerov2-heavy")
+        .unwrap()
+        .vehicle6()
+        .unwrap();
+    let water = Uniform::new(Vector3::new(0.05, 0.05, 0.0));
+    let heading = 0.5f64;
+    let cfg = LoopConfig {
+        fixed_heading_rad: Some(heading),
+        ticks_per_sample: 10,
+        ..LoopConfig::default()
+    };
+    let mut worst_heading: f64 = 0.0;
+    let s = run_closed_loop(
+        &v,
+        &water,
+        &water,
+        &path,
+        &mut ConstantSpeed(0.3),
+        &energy(),
+        &cfg,
+        |smp| {
+            worst_heading = worst_heading.max((smp.x[5] - heading).abs());
+        },
+    );
+    assert_eq!(s.stop_reason, LoopStop::EndOfPath, "{s:?}");
+    assert!(
+        worst_heading < 0.02,
+        "heading wandered by {worst_heading} rad"
+    );
+    assert!(s.max_cross_track_m < 0.3, "{}", s.max_cross_track_m);
+}

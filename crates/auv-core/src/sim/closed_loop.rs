@@ -70,6 +70,8 @@ pub struct LoopConfig {
     pub sensors: SensorNoise,
     /// Give the controller the outer loop's current estimate as feed-forward.
     pub feed_forward_estimate: bool,
+    /// Hold this heading (rad) instead of following the path's tangent.
+    pub fixed_heading_rad: Option<f64>,
 }
 
 impl Default for LoopConfig {
@@ -86,6 +88,7 @@ impl Default for LoopConfig {
             initial_offset_m: Vector3::zeros(),
             sensors: SensorNoise::default(),
             feed_forward_estimate: true,
+            fixed_heading_rad: None,
         }
     }
 }
@@ -373,10 +376,11 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
     let start = path.at(0.0);
     let mut x = Vector12::zeros();
     let p0 = start.position_m + cfg.initial_offset_m;
+    let psi0 = cfg.fixed_heading_rad.unwrap_or(start.heading_rad);
     x[0] = p0.x;
     x[1] = p0.y;
     x[2] = p0.z;
-    x[5] = start.heading_rad;
+    x[5] = psi0;
     let mut law = TimingLaw::at_rest(cfg.timing_omega_rad_s);
     let mut tracker = Tracker::new(cfg.gains);
     let mut battery = Battery::with_energy(vehicle.battery.clone(), energy.initial_energy_j);
@@ -401,7 +405,13 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
         if battery.energy_j <= energy.final_energy_j {
             break LoopStop::Battery;
         }
-        let (r, pt) = reference(path, &law);
+        let (mut r, pt) = reference(path, &law);
+        if let Some(h) = cfg.fixed_heading_rad {
+            // Told otherwise: hold a heading, whatever the path's direction.
+            r.eta[5] = h;
+            r.eta_dot[5] = 0.0;
+            r.eta_ddot[5] = 0.0;
+        }
         // Target ground speed: the scheduled water speed through the current the schedule
         // believes in (zero water speed: hold station).
         let u = schedule.water_speed_mps(t, law.s_m);
