@@ -84,6 +84,34 @@ fn json_contract_and_case_study_anchor() {
     assert!((j["segments"][0]["water_speed_mps"].as_f64().unwrap() - 0.5).abs() < 1e-15);
 }
 
+/// A constant speed over ground: the water speed follows the current.
+#[test]
+fn constant_ground_speed() {
+    let dir = temp_dir("plan-ground");
+    let text = CASE
+        .replace(
+            "mode = \"MODE\"",
+            "mode = \"constant\"\nground_speed_mps = 0.7",
+        )
+        .replace(
+            "velocity_ned_mps = [0.0, 0.0, 0.0]",
+            "velocity_ned_mps = [0.2, 0.0, 0.0]",
+        );
+    let j = plan_json(&write(&dir, "g.toml", &text));
+    let seg = &j["segments"][0];
+    assert!((seg["ground_speed_mps"].as_f64().unwrap() - 0.7).abs() < 1e-12);
+    assert!((seg["water_speed_mps"].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    let expected = 1.728e6 * 0.7 / (20.0 + 24.0 * 0.125);
+    assert!((j["range_m"].as_f64().unwrap() - expected).abs() < 1e-6 * expected);
+    let both = text.replace(
+        "ground_speed_mps = 0.7",
+        "ground_speed_mps = 0.7\nspeed_mps = 0.5",
+    );
+    let out = run(&["plan", &write(&dir, "both.toml", &both)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("planner.ground_speed_mps"));
+}
+
 #[test]
 fn reaching_the_end_and_no_headway() {
     let dir = temp_dir("plan-end");

@@ -266,3 +266,22 @@ dvl_sigma_mps = 0.02
         stderr(&out)
     );
 }
+
+/// A ground-speed schedule: the reference moves at that speed over ground whatever the current.
+#[test]
+fn constant_ground_speed_in_the_closed_loop() {
+    let dir = temp_dir("sim-ground");
+    let text = scenario("").replace("speed_mps = 0.4", "ground_speed_mps = 0.45");
+    let f = dir.join("g.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = run(&["simulate", f.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let j: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(j["stop_reason"], "end_of_path");
+    // About distance / 0.45 plus the start-up ramp of the timing law (10 s at 0.2 rad/s).
+    let (d, t) = (
+        j["distance_m"].as_f64().unwrap(),
+        j["duration_s"].as_f64().unwrap(),
+    );
+    assert!(t > d / 0.45 && t < d / 0.45 + 15.0, "{d} m in {t} s");
+}

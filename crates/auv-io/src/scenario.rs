@@ -170,6 +170,7 @@ struct RawCurrent {
 struct RawPlanner {
     mode: Option<String>,
     speed_mps: Option<f64>,
+    ground_speed_mps: Option<f64>,
     objective: Option<String>,
     deadline_s: Option<f64>,
 }
@@ -967,24 +968,34 @@ fn parse_planner(
     let mode = match p.mode.as_deref().unwrap_or("optimal") {
         "optimal" => Mode::Optimal,
         "paper" => Mode::Paper,
-        "constant" => {
-            let u = p.speed_mps.ok_or_else(|| {
-                InputError::key(
+        "constant" => match (p.speed_mps, p.ground_speed_mps) {
+            (Some(_), Some(_)) => {
+                return Err(InputError::key(
                     src,
-                    "planner.speed_mps",
-                    "missing: needed by mode = \"constant\"",
-                )
-            })?;
-            let u = positive(src, "planner.speed_mps", u)?;
-            if u > max_speed_mps {
+                    "planner.ground_speed_mps",
+                    "give either speed_mps (through the water) or ground_speed_mps, not both",
+                ))
+            }
+            (None, Some(g)) => Mode::ConstantGround(positive(src, "planner.ground_speed_mps", g)?),
+            (None, None) => {
                 return Err(InputError::key(
                     src,
                     "planner.speed_mps",
-                    format!("{u} m/s is above power.max_speed_mps = {max_speed_mps} m/s"),
-                ));
+                    "missing: needed by mode = \"constant\" (or ground_speed_mps)",
+                ))
             }
-            Mode::Constant(u)
-        }
+            (Some(u), None) => {
+                let u = positive(src, "planner.speed_mps", u)?;
+                if u > max_speed_mps {
+                    return Err(InputError::key(
+                        src,
+                        "planner.speed_mps",
+                        format!("{u} m/s is above power.max_speed_mps = {max_speed_mps} m/s"),
+                    ));
+                }
+                Mode::Constant(u)
+            }
+        },
         other => {
             return Err(InputError::key(
                 src,
@@ -993,7 +1004,9 @@ fn parse_planner(
             ))
         }
     };
-    if p.speed_mps.is_some() && !matches!(mode, Mode::Constant(_)) {
+    if (p.speed_mps.is_some() || p.ground_speed_mps.is_some())
+        && !matches!(mode, Mode::Constant(_) | Mode::ConstantGround(_))
+    {
         return Err(InputError::key(
             src,
             "planner.speed_mps",

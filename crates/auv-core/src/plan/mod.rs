@@ -6,7 +6,8 @@
 //! change of the current (eq. 22). The vehicle moves along the path at ground speed
 //! `w + sqrt(u^2 - w_perp^2)`. Three ways to choose the water speed `u`:
 //!
-//! - `constant`: one speed throughout;
+//! - `constant`: one water speed throughout (or one ground speed, the water speed following
+//!   the current);
 //! - `paper`: Section 4 as published (steps 5-7): whenever the current changes, the speed that
 //!   would maximize range if the present current lasted to the end (myopic);
 //! - `optimal`: the globally optimal schedule, see [`optimal`].
@@ -124,6 +125,8 @@ pub struct Outcome {
 pub enum Mode {
     /// One water speed (m/s).
     Constant(f64),
+    /// One speed over ground along the path (m/s).
+    ConstantGround(f64),
     /// The paper's myopic rule.
     Paper,
     /// The globally optimal planner.
@@ -134,7 +137,7 @@ impl Mode {
     /// The contract's name: `constant`, `paper`, `optimal`.
     pub fn as_str(&self) -> &'static str {
         match self {
-            Self::Constant(_) => "constant",
+            Self::Constant(_) | Self::ConstantGround(_) => "constant",
             Self::Paper => "paper",
             Self::Optimal => "optimal",
         }

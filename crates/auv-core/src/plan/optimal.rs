@@ -119,9 +119,14 @@ pub fn plan(
 ) -> Result<PlanReport, PlanError> {
     let opt = settings.options;
     match mode {
-        Mode::Constant(u) => {
-            let outcome = run(m, Policy::Constant(u), &opt)?;
-            let err = step_error(m, Policy::Constant(u), &opt, &outcome)?;
+        Mode::Constant(_) | Mode::ConstantGround(_) => {
+            let policy = match mode {
+                Mode::ConstantGround(g) => Policy::ConstantGround(g),
+                Mode::Constant(u) => Policy::Constant(u),
+                _ => unreachable!("matched above"),
+            };
+            let outcome = run(m, policy, &opt)?;
+            let err = step_error(m, policy, &opt, &outcome)?;
             Ok(PlanReport {
                 outcome,
                 mode,
@@ -230,6 +235,8 @@ fn optimal(
                 Policy::Extremal { mu0_w } => Source::Extremal(mu0_w),
                 Policy::Paper => Source::Paper,
                 Policy::Constant(u) => Source::Constant(u),
+                // The search sails constant water speeds, never ground speeds.
+                Policy::ConstantGround(_) => unreachable!("not a search candidate"),
             };
             outcome.segments.shrink_to_fit();
             return Ok(PlanReport {

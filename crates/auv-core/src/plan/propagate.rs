@@ -16,6 +16,9 @@ use super::{Mission, Outcome, PlanError, Segment, StopReason};
 pub enum Policy {
     /// One water speed throughout (m/s).
     Constant(f64),
+    /// One speed over ground along the path throughout (m/s): the water speed follows the
+    /// current (survey-style timing).
+    ConstantGround(f64),
     /// The paper's rule: the range-optimal speed for the current of the moment.
     Paper,
     /// A Pontryagin extremal of the optimal planner: the range-optimal speed for the hotel load
@@ -71,6 +74,22 @@ fn choose(m: &Mission, policy: Policy, mu: f64, c: PathComponents) -> Result<Cho
                 max_speed_mps: power.max_speed_mps(),
             }),
         },
+        Policy::ConstantGround(g) => {
+            let u = c.water_speed_for(g);
+            if g > 0.0 && u <= power.max_speed_mps() * (1.0 + 1e-12) {
+                Ok(Choice {
+                    u,
+                    g,
+                    p: power.power_w(u) + leak,
+                })
+            } else {
+                Err(NoHeadway {
+                    along_mps: c.along_mps,
+                    cross_mps: c.cross_mps,
+                    max_speed_mps: power.max_speed_mps(),
+                })
+            }
+        }
         Policy::Paper => best_speed(power, leak, c).map(|b| Choice {
             u: b.water_speed_mps,
             g: b.ground_speed_mps,

@@ -109,6 +109,7 @@ pub struct Optimizer {
     pub planned_range_m: f64,
     /// Energy the launch plan predicted it would use (J).
     pub planned_energy_j: f64,
+    last_tangent: Vector3,
 }
 
 impl Optimizer {
@@ -154,6 +155,7 @@ impl Optimizer {
             replans_s: vec![0.0],
             planned_range_m: range,
             planned_energy_j: energy,
+            last_tangent: mission.path.tangent(0),
             // Real-time re-plans: a lighter search (no constant-speed baselines, coarser
             // steps; the launch plan had the full one).
             plan_settings: Settings {
@@ -282,7 +284,7 @@ impl Optimizer {
                     self.replans += 1;
                     self.replans_s.push(t);
                 }
-                Mode::Constant(_) => {}
+                Mode::Constant(_) | Mode::ConstantGround(_) => {}
             }
         }
     }
@@ -292,6 +294,11 @@ impl SpeedSchedule for Optimizer {
     fn water_speed_mps(&self, t_s: f64, s_m: f64) -> f64 {
         match self.mode {
             Mode::Constant(u) => u,
+            // The water speed that gives `g` through the estimated current (what the time
+            // series reports; the reference moves at `g` itself).
+            Mode::ConstantGround(g) => {
+                split(&self.filter.estimate, &self.last_tangent).water_speed_for(g)
+            }
             Mode::Paper => self.paper_speed_mps,
             Mode::Optimal => self.schedule.water_speed_mps(t_s - self.schedule_t0_s, s_m),
         }
@@ -316,6 +323,7 @@ impl SpeedSchedule for Optimizer {
         self.energy_j -=
             (o.battery_v * o.battery_a + o.battery_a * o.battery_a * r + self.mission.leakage_w)
                 * o.dt_s;
+        self.last_tangent = o.tangent;
         let steady = o.ref_accel_mps2.abs() < 2e-3 && o.ref_heading_rate_rad_s.abs() < 1e-3;
         if !steady {
             self.quiet_since_s = o.t_s;
