@@ -17,30 +17,38 @@ fn chart(name: &str, title: &str, x: &str, y: &str, series: Vec<Series>) -> Char
     }
 }
 
-/// Battery energy (kJ) against distance (km) of a schedule, transients as drops.
-pub fn energy_distance(label: &str, initial_energy_j: f64, segments: &[Segment]) -> Series {
+/// Battery energy (kJ) of a schedule against `x` of each segment's start and end, transients
+/// as drops.
+fn energy_curve(
+    label: &str,
+    initial_energy_j: f64,
+    segments: &[Segment],
+    x: fn(&Segment) -> (f64, f64),
+) -> Series {
     let mut pts = vec![(0.0, initial_energy_j / 1e3)];
     let mut e = initial_energy_j;
     for s in segments {
+        let (x0, x1) = x(s);
         e -= s.transient_j;
-        pts.push((s.start_m / 1e3, e / 1e3));
+        pts.push((x0, e / 1e3));
         e = s.energy_end_j;
-        pts.push((s.end_m / 1e3, e / 1e3));
+        pts.push((x1, e / 1e3));
     }
     Series::new(label, pts)
 }
 
+/// Battery energy (kJ) against distance (km) of a schedule, transients as drops.
+pub fn energy_distance(label: &str, initial_energy_j: f64, segments: &[Segment]) -> Series {
+    energy_curve(label, initial_energy_j, segments, |s| {
+        (s.start_m / 1e3, s.end_m / 1e3)
+    })
+}
+
 /// Battery energy (kJ) against time (h).
 pub fn energy_time(label: &str, initial_energy_j: f64, segments: &[Segment]) -> Series {
-    let mut pts = vec![(0.0, initial_energy_j / 1e3)];
-    let mut e = initial_energy_j;
-    for s in segments {
-        e -= s.transient_j;
-        pts.push((s.start_s / 3600.0, e / 1e3));
-        e = s.energy_end_j;
-        pts.push((s.end_s / 3600.0, e / 1e3));
-    }
-    Series::new(label, pts)
+    energy_curve(label, initial_energy_j, segments, |s| {
+        (s.start_s / 3600.0, s.end_s / 3600.0)
+    })
 }
 
 /// Water speed (m/s) against time (h), as steps.

@@ -118,38 +118,22 @@ pub fn plan(
     settings: &Settings,
 ) -> Result<PlanReport, PlanError> {
     let opt = settings.options;
-    match mode {
-        Mode::Constant(_) | Mode::ConstantGround(_) => {
-            let policy = match mode {
-                Mode::ConstantGround(g) => Policy::ConstantGround(g),
-                Mode::Constant(u) => Policy::Constant(u),
-                _ => unreachable!("matched above"),
-            };
-            let outcome = run(m, policy, &opt)?;
-            let err = step_error(m, policy, &opt, &outcome)?;
-            Ok(PlanReport {
-                outcome,
-                mode,
-                source: None,
-                range_error_m: err.0,
-                energy_error_j: err.1,
-                evaluations: 2,
-            })
-        }
-        Mode::Paper => {
-            let outcome = run(m, Policy::Paper, &opt)?;
-            let err = step_error(m, Policy::Paper, &opt, &outcome)?;
-            Ok(PlanReport {
-                outcome,
-                mode,
-                source: None,
-                range_error_m: err.0,
-                energy_error_j: err.1,
-                evaluations: 2,
-            })
-        }
-        Mode::Optimal => optimal(m, objective, settings),
-    }
+    let policy = match mode {
+        Mode::Optimal => return optimal(m, objective, settings),
+        Mode::Paper => Policy::Paper,
+        Mode::Constant(u) => Policy::Constant(u),
+        Mode::ConstantGround(g) => Policy::ConstantGround(g),
+    };
+    let outcome = run(m, policy, &opt)?;
+    let err = step_error(m, policy, &opt, &outcome)?;
+    Ok(PlanReport {
+        outcome,
+        mode,
+        source: None,
+        range_error_m: err.0,
+        energy_error_j: err.1,
+        evaluations: 2,
+    })
 }
 
 /// Change of range and energy when the integration step is halved (zero for exact
