@@ -12,11 +12,16 @@
 //!   would maximize range if the present current lasted to the end (myopic);
 //! - `optimal`: the globally optimal schedule, see [`optimal`].
 //!
+//! Every plan is audited before it is returned: [`audit`] flies the schedule again by an
+//! independent integration, and a plan it does not reproduce within 0.1 % is refined or
+//! refused ([`PlanError::AuditFailed`]).
+//!
 //! Modules: [`power`] (power curves), [`optimum`] (closed forms and 1-D optima), [`path`],
 //! [`along`] (the current seen along the path), [`propagate`] (running a schedule exactly),
 //! [`optimal`] (the optimal planner), [`choose`] (mission choices).
 
 pub mod along;
+pub mod audit;
 pub mod case_study;
 pub mod choose;
 pub mod optimal;
@@ -47,6 +52,22 @@ pub struct Mission {
     pub final_energy_j: f64,
     /// Energy lost at each abrupt change of the current, `Delta E_trans` (J, eq. 22).
     pub transient_j: f64,
+}
+
+impl std::fmt::Debug for Mission {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mission")
+            .field("path", &self.path.points())
+            .field("current", &self.current)
+            .field("hotel_w", &self.power.hotel_w())
+            .field("cubic_coefficient", &self.power.cubic_coefficient())
+            .field("max_speed_mps", &self.power.max_speed_mps())
+            .field("leakage_w", &self.leakage_w)
+            .field("initial_energy_j", &self.initial_energy_j)
+            .field("final_energy_j", &self.final_energy_j)
+            .field("transient_j", &self.transient_j)
+            .finish()
+    }
 }
 
 impl Mission {
@@ -163,6 +184,25 @@ pub enum PlanError {
     /// The current could not be evaluated somewhere on the way.
     #[error(transparent)]
     Current(#[from] crate::current::CurrentError),
+    /// No schedule the planner could find passes its audit: the independent re-evaluation
+    /// disagrees with the planner by more than the tolerance, even at the finest step.
+    #[error("the plan does not pass its audit: flown again, the schedule reaches {audited_range_m:.1} m using {audited_energy_j:.1} J where the planner says {range_m:.1} m and {energy_j:.1} J (range off by {range_error_m:.3} m, energy by {energy_error_j:.3} J, tolerance {tolerance})")]
+    AuditFailed {
+        /// Range the planner computed (m).
+        range_m: f64,
+        /// Energy the planner computed (J).
+        energy_j: f64,
+        /// Range the audit reproduced (m).
+        audited_range_m: f64,
+        /// Energy the audit reproduced (J).
+        audited_energy_j: f64,
+        /// Largest discrepancy of position (m).
+        range_error_m: f64,
+        /// Largest discrepancy of energy (J).
+        energy_error_j: f64,
+        /// Relative tolerance.
+        tolerance: f64,
+    },
     /// A constant speed above the vehicle's fastest.
     #[error("speed {speed_mps} m/s is above the vehicle's fastest water speed {max_mps} m/s")]
     TooFast {

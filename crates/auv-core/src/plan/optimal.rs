@@ -21,6 +21,7 @@
 //! the integration step is halved until the range changes by less than 0.1 %, and the
 //! remaining change is reported as the discretization error.
 
+use super::audit::{audit, Audit};
 use super::optimum::{extra_load_for_speed, PathComponents};
 use super::propagate::{run, Options, Policy};
 use super::{Mission, Mode, Objective, Outcome, PlanError};
@@ -43,6 +44,9 @@ pub struct Settings {
     /// Also search constant speeds (so the result is never worse than any); off for the
     /// outer loop's real-time re-plans.
     pub baselines: bool,
+    /// Also evaluate the paper's rule (so the result is never worse than it). Off only to
+    /// test the extremal search on its own.
+    pub paper_baseline: bool,
 }
 
 impl Default for Settings {
@@ -55,6 +59,7 @@ impl Default for Settings {
             target_relative_error: 1e-3,
             max_halvings: 4,
             baselines: true,
+            paper_baseline: true,
         }
     }
 }
@@ -110,53 +115,98 @@ pub fn score(m: &Mission, objective: Objective, o: &Outcome) -> f64 {
     }
 }
 
-/// Plans the mission in `mode` (the objective matters to `optimal` only).
+/// Plans the mission in `mode` (the objective matters to `optimal` only), and audits the plan
+/// (see [`super::audit`]): a plan whose independent re-evaluation disagrees by more than
+/// `settings.target_relative_error` is refined by halving the integration step, and refused
+/// with [`PlanError::AuditFailed`] if no refinement gets there.
 pub fn plan(
     m: &Mission,
     mode: Mode,
     objective: Objective,
     settings: &Settings,
 ) -> Result<PlanReport, PlanError> {
-    let opt = settings.options;
     let policy = match mode {
         Mode::Optimal => return optimal(m, objective, settings),
         Mode::Paper => Policy::Paper,
         Mode::Constant(u) => Policy::Constant(u),
         Mode::ConstantGround(g) => Policy::ConstantGround(g),
     };
-    let outcome = run(m, policy, &opt)?;
-    let err = step_error(m, policy, &opt, &outcome)?;
-    Ok(PlanReport {
-        outcome,
-        mode,
-        source: None,
-        range_error_m: err.0,
-        energy_error_j: err.1,
-        evaluations: 2,
-    })
+    let mut opt = settings.options;
+    let mut evaluations = 0;
+    let mut last = None;
+    for _ in 0..=halvings(m, settings) {
+        let (outcome, a) = audited(m, policy, &opt)?;
+        evaluations += 1;
+        if a.passes(m, &outcome, settings.target_relative_error) {
+            return Ok(report(outcome, a, mode, None, evaluations));
+        }
+        last = Some((outcome, a));
+        opt = refined(&opt);
+    }
+    let (o, a) = last.expect("at least one attempt");
+    Err(audit_failed(&o, &a, settings))
 }
 
-/// Change of range and energy when the integration step is halved (zero for exact
-/// propagation).
-fn step_error(
-    m: &Mission,
-    policy: Policy,
-    opt: &Options,
-    o: &Outcome,
-) -> Result<(f64, f64), PlanError> {
+/// Step halvings worth trying: none where propagation is exact.
+fn halvings(m: &Mission, settings: &Settings) -> usize {
     if m.current.is_piecewise_constant() {
-        return Ok((0.0, 0.0));
+        0
+    } else {
+        settings.max_halvings
     }
-    let fine = Options {
-        record: false,
+}
+
+/// The same settings at half the step.
+fn refined(opt: &Options) -> Options {
+    Options {
         step_m: opt.step_m / 2.0,
         max_step_s: opt.max_step_s / 2.0,
-    };
-    let f = run(m, policy, &fine)?;
-    Ok((
-        (f.range_m - o.range_m).abs(),
-        (f.energy_used_j - o.energy_used_j).abs(),
-    ))
+        ..*opt
+    }
+}
+
+/// Runs `policy` with its schedule recorded, and audits it.
+fn audited(m: &Mission, policy: Policy, opt: &Options) -> Result<(Outcome, Audit), PlanError> {
+    let mut outcome = run(
+        m,
+        policy,
+        &Options {
+            record: true,
+            ..*opt
+        },
+    )?;
+    outcome.segments.shrink_to_fit();
+    let a = audit(m, &outcome)?;
+    Ok((outcome, a))
+}
+
+fn report(
+    outcome: Outcome,
+    a: Audit,
+    mode: Mode,
+    source: Option<Source>,
+    evaluations: usize,
+) -> PlanReport {
+    PlanReport {
+        outcome,
+        mode,
+        source,
+        range_error_m: a.range_error_m,
+        energy_error_j: a.energy_error_j,
+        evaluations,
+    }
+}
+
+fn audit_failed(o: &Outcome, a: &Audit, settings: &Settings) -> PlanError {
+    PlanError::AuditFailed {
+        range_m: o.range_m,
+        energy_j: o.energy_used_j,
+        audited_range_m: a.range_m,
+        audited_energy_j: a.energy_used_j,
+        range_error_m: a.range_error_m,
+        energy_error_j: a.energy_error_j,
+        tolerance: settings.target_relative_error,
+    }
 }
 
 /// Maps the search parameter `x` to an initial value of time: `x` in `[0, 1]` spans the
@@ -195,57 +245,45 @@ fn optimal(
 ) -> Result<PlanReport, PlanError> {
     let mut opt = settings.options;
     let mut evaluations = 0usize;
-    let mut halvings = 0usize;
-    loop {
-        let (best_policy, best) = search(m, objective, settings, &opt, &mut evaluations)?;
-        let mut outcome = run(
-            m,
-            best_policy,
-            &Options {
-                record: true,
-                ..opt
-            },
-        )?;
-        evaluations += 1;
-        // Compare with the same schedule at half the step.
-        let (dr, de) = step_error(m, best_policy, &opt, &outcome)?;
-        evaluations += usize::from(!m.current.is_piecewise_constant());
-        let range_scale = outcome.range_m.max(1.0);
-        let converged = dr <= settings.target_relative_error * range_scale
-            && de <= settings.target_relative_error * outcome.energy_used_j.max(1.0);
-        if converged || halvings >= settings.max_halvings || m.current.is_piecewise_constant() {
-            debug_assert_eq!(outcome.range_m, best.range_m);
-            let source = match best_policy {
-                Policy::Extremal { mu0_w } => Source::Extremal(mu0_w),
-                Policy::Paper => Source::Paper,
-                Policy::Constant(u) => Source::Constant(u),
-                // The search sails constant water speeds, never ground speeds.
-                Policy::ConstantGround(_) => unreachable!("not a search candidate"),
-            };
-            outcome.segments.shrink_to_fit();
-            return Ok(PlanReport {
-                outcome,
-                mode: Mode::Optimal,
-                source: Some(source),
-                range_error_m: dr,
-                energy_error_j: de,
-                evaluations,
-            });
+    let levels = halvings(m, settings);
+    let mut last = None;
+    for level in 0..=levels {
+        let candidates = search(m, objective, settings, &opt, &mut evaluations)?;
+        // The best candidate, refined until it passes its audit; at the finest step, the best
+        // candidate that passes.
+        let tries = if level == levels { candidates.len() } else { 1 };
+        for &(policy, _) in candidates.iter().take(tries) {
+            let (outcome, a) = audited(m, policy, &opt)?;
+            evaluations += 1;
+            if a.passes(m, &outcome, settings.target_relative_error) {
+                let source = match policy {
+                    Policy::Extremal { mu0_w } => Source::Extremal(mu0_w),
+                    Policy::Paper => Source::Paper,
+                    Policy::Constant(u) => Source::Constant(u),
+                    // The search sails constant water speeds, never ground speeds.
+                    Policy::ConstantGround(g) => Source::Constant(g),
+                };
+                return Ok(report(outcome, a, Mode::Optimal, Some(source), evaluations));
+            }
+            if last.is_none() {
+                last = Some((outcome, a));
+            }
         }
-        opt.step_m /= 2.0;
-        opt.max_step_s /= 2.0;
-        halvings += 1;
+        opt = refined(&opt);
     }
+    let (o, a) = last.expect("at least one candidate");
+    Err(audit_failed(&o, &a, settings))
 }
 
-/// The best schedule of the extremal family, the paper's rule and constant speeds.
+/// The best schedule of the extremal family, the paper's rule and the best constant speed,
+/// best first, with their scores.
 fn search(
     m: &Mission,
     objective: Objective,
     settings: &Settings,
     opt: &Options,
     evaluations: &mut usize,
-) -> Result<(Policy, Outcome), PlanError> {
+) -> Result<Vec<(Policy, f64)>, PlanError> {
     let inner = Options {
         record: false,
         ..*opt
@@ -271,25 +309,25 @@ fn search(
             Err(e) => Err(e),
         }
     };
-    // Baselines: the paper's rule.
-    let (s_paper, o_paper) = eval(Policy::Paper)?;
-    let mut best = (s_paper, Policy::Paper, o_paper);
     let power = m.power.as_ref();
     let u_max = power.max_speed_mps();
     let path = &m.path;
     let c0 = m.current.components(path, path.leg_at(0.0), 0.0, 1e-9)?;
     let u_lo = c0.min_headway_speed();
+    // Candidates, each with its score.
+    let mut out: Vec<(Policy, f64)> = Vec::with_capacity(3);
+    if settings.paper_baseline || u_lo >= u_max {
+        out.push((Policy::Paper, eval(Policy::Paper)?.0));
+    }
     if u_lo >= u_max {
         // No headway at launch: every schedule ends where it starts.
-        return Ok((best.1, best.2));
+        return Ok(out);
     }
     // Constant speeds: scan then golden section.
     if settings.baselines {
         let const_policy = |x: f64| Policy::Constant(u_lo + (u_max - u_lo) * x.clamp(1e-9, 1.0));
-        let const_best = maximize(&mut eval, &const_policy, 0.0, 1.0, 24, 1, 40)?;
-        if const_best.0 > best.0 {
-            best = const_best;
-        }
+        let (score, policy, _) = maximize(&mut eval, &const_policy, 0.0, 1.0, 24, 1, 40)?;
+        out.push((policy, score));
     }
     // The extremal family.
     let fam = Family {
@@ -302,7 +340,7 @@ fn search(
     let ext_policy = |x: f64| Policy::Extremal {
         mu0_w: fam.mu0(m, x),
     };
-    let ext_best = maximize(
+    let (score, policy, _) = maximize(
         &mut eval,
         &ext_policy,
         -0.5,
@@ -311,11 +349,23 @@ fn search(
         settings.refine_maxima,
         settings.refine_iterations,
     )?;
-    // Ties go to the extremal (the planner's own schedule).
-    if ext_best.0 >= best.0 {
-        best = ext_best;
-    }
-    Ok((best.1, best.2))
+    // The member with no value of time at launch (the myopic rule's, for a current frozen in
+    // time), which a scan over initial speeds can step over when a measured curve's optimum
+    // sits on a knot for a whole range of loads.
+    let (score, policy) = {
+        let p0 = Policy::Extremal { mu0_w: 0.0 };
+        let s0 = eval(p0)?.0;
+        if s0 > score {
+            (s0, p0)
+        } else {
+            (score, policy)
+        }
+    };
+    // Best first; ties go to the extremal (the planner's own schedule), then to the paper's
+    // rule.
+    out.insert(0, (policy, score));
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    Ok(out)
 }
 
 /// Maximizes `eval(policy(x))` over `x` in `[a, b]`: a scan of `n` points, then golden-section

@@ -95,10 +95,12 @@ fn choose(m: &Mission, policy: Policy, mu: f64, c: PathComponents) -> Result<Cho
             g: b.ground_speed_mps,
             p: b.power_w,
         }),
+        // The battery power is the curve at the chosen speed, never `(P + alpha + mu) - mu`:
+        // for a large value of time that difference cancels to nothing.
         Policy::Extremal { .. } => best_speed(power, leak + mu, c).map(|b| Choice {
             u: b.water_speed_mps,
             g: b.ground_speed_mps,
-            p: b.power_w - mu,
+            p: power.power_w(b.water_speed_mps) + leak,
         }),
     }
 }
@@ -236,6 +238,21 @@ pub fn run(m: &Mission, policy: Policy, opt: &Options) -> Result<Outcome, PlanEr
     } else {
         run_integrated(m, policy, opt, &mut st, &mut log)?
     };
+    if log.record && log.pending_transient_j > 0.0 {
+        // A transient paid at the very end (the mission stopped right after the change):
+        // a zero-length record carries it, so that the books balance.
+        log.segments.push(Segment {
+            start_s: st.t,
+            end_s: st.t,
+            start_m: st.s,
+            end_m: st.s,
+            water_speed_mps: 0.0,
+            ground_speed_mps: 0.0,
+            power_w: 0.0,
+            transient_j: std::mem::take(&mut log.pending_transient_j),
+            energy_end_j: st.e,
+        });
+    }
     Ok(Outcome {
         range_m: st.s,
         endurance_s: st.t,
@@ -281,10 +298,15 @@ fn pay_transient(m: &Mission, st: &mut State, log: &mut Log, t_event: f64) -> bo
     true
 }
 
-/// Evaluation time just after `t`, so that a change exactly at `t` is seen.
+/// Evaluation time just after `t`, so that a change exactly at `t` is seen, but before the
+/// next change in time (two changes a hair apart are two changes).
 #[inline]
-fn after(t: f64) -> f64 {
-    t + 1e-9 * (1.0 + t.abs())
+fn after(m: &Mission, t: f64) -> f64 {
+    let nudged = t + 1e-9 * (1.0 + t.abs());
+    match m.current.next_time_event(t) {
+        Some(te) if te < nudged => 0.5 * (t + te),
+        _ => nudged,
+    }
 }
 
 /// The first space event after `s` (or the path's end `l`), moving the cursor `next` on.
@@ -311,7 +333,7 @@ fn run_exact(
             return Ok(StopReason::EndOfPath);
         }
         let leg = path.leg_at(st.s);
-        let comps = m.current.components(path, leg, st.s, after(st.t))?;
+        let comps = m.current.components(path, leg, st.s, after(m, st.t))?;
         let Ok(ch) = choose(m, policy, st.mu, comps) else {
             return Ok(StopReason::NoHeadway);
         };
@@ -352,7 +374,9 @@ fn run_exact(
             return Ok(StopReason::EndOfPath);
         }
         let leg_after = path.leg_at(st.s);
-        let comps_after = m.current.components(path, leg_after, st.s, after(st.t))?;
+        let comps_after = m
+            .current
+            .components(path, leg_after, st.s, after(m, st.t))?;
         if changed(comps, comps_after) && !pay_transient(m, st, log, st.t) {
             return Ok(StopReason::Battery);
         }
@@ -369,72 +393,119 @@ fn run_exact(
     }
 }
 
-/// Derivatives in arc length of `(t, E, mu)` at `(s, y)` on leg `leg`, and the choice made.
-fn rates(
+/// The policy's choice at `(s, t)` on leg `leg` with value of time `mu`, and the rate of
+/// change in time of the value of time there, `dmu/dt = (P + alpha_b + mu) (dg/dt) / g`
+/// (the co-state equation `dmu/ds = (P + alpha_b + mu) (dg/dt) / g^2` of [`super::optimal`]
+/// times `ds/dt = g`; zero for every policy but the extremals). Near a hold (`g -> 0`) the
+/// equation is singular; `g` is floored at [`HOLD_FLOOR_MPS`] there, which keeps the family
+/// well defined (the audit checks whatever schedule results).
+fn decide(
     m: &Mission,
     policy: Policy,
     leg: usize,
     s: f64,
-    y: &State,
-) -> Result<Result<([f64; 3], Choice), NoHeadway>, PlanError> {
+    t: f64,
+    mu: f64,
+) -> Result<Result<(Choice, f64), NoHeadway>, PlanError> {
     let extremal = matches!(policy, Policy::Extremal { .. });
     let (comps, r) = if extremal {
-        m.current.components_with_rate(&m.path, leg, s, y.t)?
+        m.current.components_with_rate(&m.path, leg, s, t)?
     } else {
         (
-            m.current.components(&m.path, leg, s, y.t)?,
+            m.current.components(&m.path, leg, s, t)?,
             PathComponents::default(),
         )
     };
-    let ch = match choose(m, policy, y.mu, comps) {
+    let ch = match choose(m, policy, mu, comps) {
         Ok(c) => c,
         Err(e) => return Ok(Err(e)),
     };
-    let dt = 1.0 / ch.g;
-    let de = -ch.p / ch.g;
     let dmu = if extremal {
         let root = (ch.u * ch.u - comps.cross_mps * comps.cross_mps)
             .max(1e-300)
             .sqrt();
         let dg_dt = r.along_mps - comps.cross_mps / root * r.cross_mps;
-        (ch.p + y.mu) * dg_dt / (ch.g * ch.g)
+        (ch.p + mu) * dg_dt / ch.g.max(HOLD_FLOOR_MPS)
     } else {
         0.0
     };
-    Ok(Ok(([dt, de, dmu], ch)))
+    Ok(Ok((ch, dmu)))
 }
 
-/// One RK4 step of length `h` from `y` at `s`; `Ok(None)` if headway is lost inside it.
-fn rk4(
+/// Ground speed below which the co-state equation is regularized (m/s).
+const HOLD_FLOOR_MPS: f64 = 1e-3;
+
+/// One step of `dt` seconds from `y` on leg `leg`; `Ok(None)` if headway is lost inside it.
+///
+/// The policy chooses the water speed at the middle of the step (from a predictor), and the
+/// step is sailed at that one speed: position by RK4 in time on `ds/dt = g(u; s, t)` with the
+/// current sampled at each stage (well conditioned even when the vehicle nearly holds
+/// station, where arc length would be a singular clock), the battery by that speed's power
+/// over the step, the value of time by the midpoint rule. A step is thus exactly what its
+/// segment records (one water speed), even where the policy's speed jumps (a measured curve's
+/// optimum moves from knot to knot).
+fn step(
     m: &Mission,
     policy: Policy,
     leg: usize,
-    s: f64,
     y: &State,
-    h: f64,
+    dt: f64,
+    s_next: f64,
 ) -> Result<Option<(State, Choice)>, PlanError> {
-    let add = |y: &State, k: &[f64; 3], f: f64| State {
-        s: y.s,
-        t: y.t + k[0] * f,
-        e: y.e + k[1] * f,
-        mu: y.mu + k[2] * f,
-    };
-    let Ok((k1, _)) = rates(m, policy, leg, s, y)? else {
+    // The current is sampled on this stretch between events only (a stage that looks past
+    // the next event, or past the path's end, sees the current at the event).
+    let on = |s: f64| s.min(s_next);
+    let Ok((ch0, dmu0)) = decide(m, policy, leg, y.s, y.t, y.mu)? else {
         return Ok(None);
     };
-    let Ok((k2, ch_mid)) = rates(m, policy, leg, s + 0.5 * h, &add(y, &k1, 0.5 * h))? else {
+    let Ok((ch, dmu_mid)) = decide(
+        m,
+        policy,
+        leg,
+        on(y.s + 0.5 * dt * ch0.g),
+        y.t + 0.5 * dt,
+        y.mu + 0.5 * dt * dmu0,
+    )?
+    else {
         return Ok(None);
     };
-    let Ok((k3, _)) = rates(m, policy, leg, s + 0.5 * h, &add(y, &k2, 0.5 * h))? else {
+    let path = &m.path;
+    let speed = |s: f64, t: f64| -> Result<Option<f64>, PlanError> {
+        let c = m.current.components(path, leg, on(s), t)?;
+        Ok(c.ground_speed(ch.u).filter(|g| *g >= 0.0))
+    };
+    let Some(k1) = speed(y.s, y.t)? else {
         return Ok(None);
     };
-    let Ok((k4, _)) = rates(m, policy, leg, s + h, &add(y, &k3, h))? else {
+    let Some(k2) = speed(y.s + 0.5 * dt * k1, y.t + 0.5 * dt)? else {
         return Ok(None);
     };
-    let k: [f64; 3] = std::array::from_fn(|i| (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]) / 6.0);
-    let mut next = add(y, &k, h);
-    next.s = s + h;
-    Ok(Some((next, ch_mid)))
+    let Some(k3) = speed(y.s + 0.5 * dt * k2, y.t + 0.5 * dt)? else {
+        return Ok(None);
+    };
+    let Some(k4) = speed(y.s + dt * k3, y.t + dt)? else {
+        return Ok(None);
+    };
+    let ds = dt * (k1 + 2.0 * (k2 + k3) + k4) / 6.0;
+    if !ds.is_finite() {
+        return Ok(None);
+    }
+    let next = State {
+        s: y.s + ds,
+        t: y.t + dt,
+        e: y.e - ch.p * dt,
+        mu: y.mu + dt * dmu_mid,
+    };
+    Ok(Some((next, Choice { g: ds / dt, ..ch })))
+}
+
+/// What ends a step early.
+#[derive(Clone, Copy, PartialEq)]
+enum Limit {
+    None,
+    Battery,
+    Event,
+    Headway,
 }
 
 fn run_integrated(
@@ -453,88 +524,81 @@ fn run_integrated(
             return Ok(StopReason::EndOfPath);
         }
         let leg = path.leg_at(st.s);
-        let comps = m.current.components(path, leg, st.s, st.t)?;
-        let Ok(ch0) = choose(m, policy, st.mu, comps) else {
+        let Ok((ch0, _)) = decide(m, policy, leg, st.s, st.t, st.mu)? else {
             return Ok(StopReason::NoHeadway);
         };
         let s_next = next_event(&events, &mut next_ev, st.s, l);
-        let mut h = opt
-            .step_m
-            .min(ch0.g * opt.max_step_s)
-            .min(s_next - st.s)
-            .max(1e-9);
-        // Shorten the step while it takes much longer in time than `max_step_s` (the ground
-        // speed may fall inside it).
-        let full = loop {
-            let r = rk4(m, policy, leg, st.s, st, h)?;
-            match &r {
-                Some((n, _)) if n.t - st.t > 2.0 * opt.max_step_s && h > 1e-6 => h *= 0.5,
-                _ => break r,
-            }
+        let dt = opt.max_step_s.min(opt.step_m / ch0.g.max(1e-300)).max(1e-6);
+        // What stops a step of `h` seconds short: the battery, the next event, headway.
+        let limit = |r: &Option<(State, Choice)>| match r {
+            None => Limit::Headway,
+            Some((n, _)) if n.e <= m.final_energy_j => Limit::Battery,
+            Some((n, _)) if n.s > s_next => Limit::Event,
+            Some(_) => Limit::None,
         };
-        // A step is good if the battery lasts and headway remains at its end.
-        let good = |r: &Option<(State, Choice)>| -> Result<bool, PlanError> {
-            let Some((n, _)) = r else { return Ok(false) };
-            if !(n.e > m.final_energy_j && n.t.is_finite()) {
-                return Ok(false);
+        let full = step(m, policy, leg, st, dt, s_next)?;
+        let (next, ch, hit) = match limit(&full) {
+            Limit::None => {
+                let (n, c) = full.expect("a step with no limit");
+                (n, c, Limit::None)
             }
-            let c = m.current.components(path, leg, n.s, n.t)?;
-            Ok(choose(m, policy, n.mu, c).is_ok())
-        };
-        let (next, ch, stop) = if good(&full)? {
-            let (n, c) = full.unwrap();
-            (n, c, None)
-        } else {
-            // The battery or headway ends inside the step: bisect for where.
-            let battery = full.as_ref().is_some_and(|(n, _)| n.e <= m.final_energy_j);
-            let (mut lo, mut hi) = (0.0, h);
-            let mut best: Option<(State, Choice)> = None;
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                let r = rk4(m, policy, leg, st.s, st, mid)?;
-                if good(&r)? {
-                    lo = mid;
-                    best = r;
-                } else {
-                    hi = mid;
+            hit_full => {
+                // Bisect for the longest step that stays clear of the limit.
+                let (mut lo, mut hi) = (0.0, dt);
+                let mut best: Option<(State, Choice)> = None;
+                let mut hit = hit_full;
+                for _ in 0..80 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    let r = step(m, policy, leg, st, mid, s_next)?;
+                    match limit(&r) {
+                        Limit::None => {
+                            lo = mid;
+                            best = r;
+                        }
+                        h => {
+                            hi = mid;
+                            hit = h;
+                        }
+                    }
+                    if hi - lo <= 1e-12 * (1.0 + st.t) {
+                        break;
+                    }
                 }
-                if hi - lo <= 1e-9 * (1.0 + st.s) {
-                    break;
+                let (mut n, c) = best.unwrap_or((*st, ch0));
+                match hit {
+                    Limit::Battery if c.p > 0.0 => {
+                        // The reserve is reached at the step's power: the books balance.
+                        n.t += (n.e - m.final_energy_j) / c.p;
+                        n.e = m.final_energy_j;
+                    }
+                    Limit::Event => n.s = n.s.max(s_next.min(n.s + 1e-6)),
+                    _ => {}
                 }
+                (n, c, hit)
             }
-            let reason = if battery {
-                StopReason::Battery
-            } else {
-                StopReason::NoHeadway
-            };
-            let (mut n, c) = best.unwrap_or((*st, ch0));
-            if battery {
-                n.e = m.final_energy_j;
-            }
-            (n, c, Some(reason))
         };
-        let (s0, t0, e0) = (st.s, st.t, st.e);
+        let (s0, t0) = (st.s, st.t);
         *st = next;
-        if st.s > s0 {
-            // The segment's power is the mean battery power over the step.
-            let mean = Choice {
-                p: if st.t > t0 {
-                    (e0 - st.e) / (st.t - t0)
-                } else {
-                    ch.p
-                },
-                ..ch
-            };
-            log.push(t0, st.t, s0, st.s, mean, st.e);
+        if hit == Limit::Event && (s_next - st.s).abs() <= 1e-6 {
+            st.s = s_next;
         }
-        if let Some(r) = stop {
-            return Ok(r);
+        if st.t > t0 {
+            let g = (st.s - s0) / (st.t - t0);
+            log.push(t0, st.t, s0, st.s, Choice { g, ..ch }, st.e);
+        }
+        match hit {
+            Limit::Battery => return Ok(StopReason::Battery),
+            Limit::Headway => return Ok(StopReason::NoHeadway),
+            _ => {}
         }
         if st.s >= l {
+            st.s = l;
             return Ok(StopReason::EndOfPath);
         }
-        if (st.s - s_next).abs() <= 1e-9 * (1.0 + s_next) {
-            st.s = s_next;
+        if st.s == s_next {
             let before = m.current.components(path, leg, st.s, st.t)?;
             let after_c = m.current.components(path, path.leg_at(st.s), st.s, st.t)?;
             if changed(before, after_c) && !pay_transient(m, st, log, st.t) {
