@@ -67,7 +67,7 @@ pub fn run(a: ChooseArgs) -> Result<()> {
     let mut text = String::new();
     for (what, alts) in &groups {
         let (res, best) = compare(alts, sc.mode, sc.objective, &settings)
-            .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+            .map_err(|e| crate::plan_error(&a.scenario, e))?;
         if a.json {
             let opts: Vec<_> = res
                 .iter()

@@ -88,6 +88,17 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// A planning failure for the scenario `file`: a current that cannot be evaluated on the way
+/// (outside the data, on land) or an impossible speed is bad input (exit 2); a plan that does
+/// not pass its audit is a failure of the program (exit 1), never printed as a plan.
+pub fn plan_error(file: &std::path::Path, e: auv_core::plan::PlanError) -> anyhow::Error {
+    let msg = format!("{}: {e}", file.display());
+    match e {
+        auv_core::plan::PlanError::AuditFailed { .. } => anyhow::anyhow!(msg),
+        _ => BadInput(msg).into(),
+    }
+}
+
 /// Whether an error comes from the user's input (files, flags) rather than a failure.
 fn is_bad_input(e: &anyhow::Error) -> bool {
     e.chain()

@@ -1,6 +1,6 @@
 //! `auv-energy plan`: the speed schedule and predicted energy of a scenario.
 
-use crate::{emit, BadInput};
+use crate::emit;
 use anyhow::Result;
 use auv_core::plan::optimal::{plan, Settings};
 use auv_core::plan::Mode;
@@ -24,7 +24,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let sc = auv_io::load_scenario(&a.scenario)?;
     let settings = Settings::default();
     let report = plan(&sc.mission, sc.mode, sc.objective, &settings)
-        .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+        .map_err(|e| crate::plan_error(&a.scenario, e))?;
     if a.outputs.any() {
         let o = &report.outcome;
         let rows = vec![
@@ -59,7 +59,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let mut text = plan_table(&sc.name, &sc.mission, sc.objective, &report);
     if sc.mode == Mode::Optimal {
         let paper = plan(&sc.mission, Mode::Paper, sc.objective, &settings)
-            .map_err(|e| BadInput(format!("{}: {e}", a.scenario.display())))?;
+            .map_err(|e| crate::plan_error(&a.scenario, e))?;
         let (r, p) = (report.outcome.range_m, paper.outcome.range_m);
         text.push_str(&format!(
             "\npaper's rule: {:.3} km, {:.1} kJ; optimal: {:+.3} km ({:+.2} %), {:+.1} kJ",

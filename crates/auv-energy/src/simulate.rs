@@ -50,7 +50,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ..m.clone()
     };
     let report = plan(&planning, sc.mode, sc.objective, &Settings::default())
-        .map_err(|e| BadInput(format!("{src}: {e}")))?;
+        .map_err(|e| crate::plan_error(&a.scenario, e))?;
     let mut schedule = Optimizer::new(
         vehicle.clone(),
         planning.clone(),

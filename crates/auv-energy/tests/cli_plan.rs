@@ -354,3 +354,44 @@ fn loop_direction_does_not_matter_in_a_steady_uniform_current() {
     );
     assert!((a - b).abs() < 1e-6 * a, "{a} vs {b}");
 }
+
+/// The README's `choose` example: every launch time and start it prints is physically
+/// possible (at least the hotel load and leakage over its endurance), and so is the plan of
+/// the tide's phase that once printed 5.7 kJ for 3.3 hours, with its audit within 0.1 %.
+#[test]
+fn the_readme_choose_example_is_physically_possible() {
+    let f = repo("examples/tidal-out-and-back.toml");
+    let out = run(&[
+        "choose",
+        f.to_str().unwrap(),
+        "--starts",
+        "--launch-window",
+        "0,43200,3600",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let j: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let mut n = 0;
+    for group in j["comparisons"].as_array().unwrap() {
+        for o in group["options"].as_array().unwrap() {
+            let e = o["energy_used_j"].as_f64().unwrap();
+            let t = o["endurance_s"].as_f64().unwrap();
+            assert!(e >= 20.5 * t, "{o}: {e} J in {t} s is below the hotel load");
+            assert_eq!(o["reached_end"], true, "{o}");
+            n += 1;
+        }
+    }
+    assert_eq!(n, 15);
+    let dir = temp_dir("readme-choose");
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("phase_deg = 0.0", "phase_deg = -86.95442");
+    let j = plan_json(&write(&dir, "phase.toml", &text));
+    let (e, t) = (
+        j["energy_used_j"].as_f64().unwrap(),
+        j["endurance_s"].as_f64().unwrap(),
+    );
+    assert!(e >= 20.5 * t, "{e} J in {t} s");
+    assert!(j["range_error_m"].as_f64().unwrap() <= 24.0);
+    assert!(j["energy_error_j"].as_f64().unwrap() <= 1628.0);
+}
