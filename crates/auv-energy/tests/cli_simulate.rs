@@ -285,3 +285,67 @@ fn constant_ground_speed_in_the_closed_loop() {
     );
     assert!(t > d / 0.45 && t < d / 0.45 + 15.0, "{d} m in {t} s");
 }
+
+const HOLD: &str = r#"
+name = "BlueROV2 Heavy holds station through adverse spells"
+[vehicle]
+preset = "bluerov2-heavy"
+[power]
+hotel_w = 20.0
+[battery]
+initial_energy_j = 1.5e5
+final_energy_j = 0.0
+[path]
+straight_m = 50000.0
+[current]
+kind = "alternating"
+period_s = 1800.0
+velocities_ned_mps = [[0.15, 0.0, 0.0], [-0.15, 0.0, 0.0]]
+[planner]
+MODE
+"#;
+
+fn simulate_summary(dir: &std::path::Path, name: &str, mode: &str) -> Value {
+    let f = dir.join(name);
+    std::fs::write(&f, HOLD.replace("MODE", mode)).unwrap();
+    let out = run(&["simulate", f.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    serde_json::from_str(&stdout(&out)).unwrap()
+}
+
+/// A plan that waits out an adverse spell (water speed equal to the current, no ground speed)
+/// is flown: the reference stops and the vehicle keeps station until the schedule moves on,
+/// and it goes farther than the paper's rule, as the planner predicts.
+#[test]
+fn the_closed_loop_flies_a_plan_that_holds_station() {
+    let dir = temp_dir("sim-hold");
+    let optimal = simulate_summary(&dir, "optimal.toml", r#"mode = "optimal""#);
+    let paper = simulate_summary(&dir, "paper.toml", r#"mode = "paper""#);
+    let planned = optimal["planned"]["range_m"].as_f64().unwrap();
+    assert!(planned > paper["planned"]["range_m"].as_f64().unwrap());
+    let (d_opt, d_paper) = (
+        optimal["distance_m"].as_f64().unwrap(),
+        paper["distance_m"].as_f64().unwrap(),
+    );
+    assert_eq!(optimal["stop_reason"], "battery", "{optimal}");
+    assert!(d_opt >= d_paper, "optimal {d_opt} m, paper {d_paper} m");
+    assert!(
+        (d_opt - planned).abs() <= 0.05 * planned,
+        "{d_opt} vs {planned}"
+    );
+}
+
+/// A ground speed the vehicle cannot reach ends the simulation as the plan says: no headway
+/// at the start, not a flight that dies with `tracking_lost`.
+#[test]
+fn an_unreachable_ground_speed_ends_as_the_plan_says() {
+    let dir = temp_dir("sim-unreachable");
+    let s = simulate_summary(
+        &dir,
+        "fast.toml",
+        "mode = \"constant\"\nground_speed_mps = 1.2",
+    );
+    assert_eq!(s["stop_reason"], "no_headway", "{s}");
+    assert_eq!(s["planned"]["stop_reason"], "no_headway");
+    assert_eq!(s["distance_m"].as_f64().unwrap(), 0.0);
+}

@@ -138,12 +138,18 @@ pub trait SpeedSchedule {
         forecast_ned_mps: &Vector3,
     ) -> Option<f64> {
         let u = self.water_speed_mps(t_s, s_m);
-        if u == 0.0 {
+        if u == 0.0 || self.holds(t_s, s_m) {
             return Some(0.0);
         }
         split(forecast_ned_mps, tangent)
             .ground_speed(u)
             .filter(|g| *g > 0.0)
+    }
+    /// Whether the schedule holds station here: the vehicle waits on the path, its water
+    /// speed matching the current (a plan may wait out an adverse spell, see
+    /// [`crate::plan::optimal`]); the reference stops until the schedule moves on.
+    fn holds(&self, _t_s: f64, _s_m: f64) -> bool {
+        false
     }
     /// Sees the sensors at every control tick.
     fn observe(&mut self, _obs: &Observation) {}
@@ -210,28 +216,45 @@ impl SpeedSchedule for ConstantSpeed {
 /// last after it ends).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanSchedule {
-    starts: Vec<(f64, f64)>,
+    /// Start time (s), water speed (m/s), and whether the segment holds station.
+    starts: Vec<(f64, f64, bool)>,
 }
+
+/// A planned segment whose ground speed is below this holds station (m/s).
+pub const HOLD_GROUND_SPEED_MPS: f64 = 1e-6;
 
 impl PlanSchedule {
     /// From `plan` segments; `fallback_mps` if there are none.
     pub fn new(segments: &[crate::plan::Segment], fallback_mps: f64) -> Self {
-        let mut starts: Vec<(f64, f64)> = segments
+        let mut starts: Vec<(f64, f64, bool)> = segments
             .iter()
             .filter(|s| s.end_s > s.start_s)
-            .map(|s| (s.start_s, s.water_speed_mps))
+            .map(|s| {
+                (
+                    s.start_s,
+                    s.water_speed_mps,
+                    s.ground_speed_mps.abs() <= HOLD_GROUND_SPEED_MPS,
+                )
+            })
             .collect();
         if starts.is_empty() {
-            starts.push((0.0, fallback_mps));
+            starts.push((0.0, fallback_mps, false));
         }
         Self { starts }
+    }
+
+    fn at(&self, t_s: f64) -> (f64, f64, bool) {
+        let i = self.starts.partition_point(|s| s.0 <= t_s);
+        self.starts[i.saturating_sub(1)]
     }
 }
 
 impl SpeedSchedule for PlanSchedule {
     fn water_speed_mps(&self, t_s: f64, _: f64) -> f64 {
-        let i = self.starts.partition_point(|s| s.0 <= t_s);
-        self.starts[i.saturating_sub(1)].1
+        self.at(t_s).1
+    }
+    fn holds(&self, t_s: f64, _: f64) -> bool {
+        self.at(t_s).2
     }
 }
 

@@ -311,10 +311,33 @@ impl SpeedSchedule for Optimizer {
         tangent: &Vector3,
         _forecast: &Vector3,
     ) -> Option<f64> {
+        if self.holds(t_s, s_m) {
+            return Some(0.0);
+        }
         let u = self.water_speed_mps(t_s, s_m);
-        split(&self.filter.estimate, tangent)
-            .ground_speed(u)
-            .filter(|g| *g > 0.0)
+        if u > self.mission.power.max_speed_mps() * (1.0 + 1e-9) {
+            // A ground speed the vehicle cannot reach through the current (constant ground
+            // speed mode): no headway, as the plan says.
+            return None;
+        }
+        let c = split(&self.filter.estimate, tangent);
+        match c.ground_speed(u).filter(|g| *g > 0.0) {
+            Some(g) => Some(g),
+            // The estimate says the scheduled speed makes no headway, but the vehicle could:
+            // a re-planning mode waits on the path for the estimate and the re-plan to catch up
+            // (a change of the current just met), rather than give up.
+            None if matches!(self.mode, Mode::Optimal | Mode::Paper)
+                && c.ground_speed(self.mission.power.max_speed_mps())
+                    .is_some_and(|g| g > 0.0) =>
+            {
+                Some(0.0)
+            }
+            None => None,
+        }
+    }
+
+    fn holds(&self, t_s: f64, s_m: f64) -> bool {
+        self.mode == Mode::Optimal && self.schedule.holds(t_s - self.schedule_t0_s, s_m)
     }
 
     fn observe(&mut self, o: &Observation) {
