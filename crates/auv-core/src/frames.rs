@@ -45,10 +45,31 @@ impl EulerTrig {
 
 /// The Euler angles are singular: `|theta|` is too close to 90 deg for `T_zyx` (Fossen eq. 2.28).
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error("Euler-angle singularity: pitch theta = {theta_deg:.4} deg is within reach of +-90 deg")]
 pub struct EulerSingularity {
-    /// The offending pitch angle, in degrees.
+    /// The offending pitch angle, in degrees (NaN when the state is no longer a number).
     pub theta_deg: f64,
+}
+
+impl std::fmt::Display for EulerSingularity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = self.theta_deg;
+        if t.is_nan() {
+            write!(
+                f,
+                "the pitch angle is no longer a number: the integration diverged (try a smaller time step)"
+            )
+        } else if t.abs() >= 90.0 {
+            write!(
+                f,
+                "pitch theta = {t:.4} deg: one step jumped past the Euler-angle singularity at +-90 deg (the integration diverged or the vehicle pitched over; try a smaller time step)"
+            )
+        } else {
+            write!(
+                f,
+                "pitch theta = {t:.4} deg reached the Euler-angle singularity at +-90 deg (cos theta below {EULER_SINGULARITY_COS}): zyx Euler angles cannot describe the attitude there"
+            )
+        }
+    }
 }
 
 /// Rotation matrix body to NED, `R_zyx(phi, theta, psi) = Rz(psi) Ry(theta) Rx(phi)`

@@ -17,7 +17,8 @@ pub trait Dynamics<const N: usize> {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepError<E> {
     /// The derivative could not be evaluated.
-    #[error("at t = {t_s} s: {source}")]
+    // The model's error is the source, printed by whoever prints the chain: not repeated here.
+    #[error("at t = {t_s} s")]
     Model {
         /// Time of the step (s).
         t_s: f64,

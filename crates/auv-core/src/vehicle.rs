@@ -73,6 +73,13 @@ fn check_positive(key: &str, v: f64) -> Result<(), ParamError> {
     if v <= 0.0 {
         return Err(ParamError::new(key, format!("must be > 0, got {v}")));
     }
+    let (max, unit) = max_abs(key);
+    if v > max {
+        return Err(ParamError::new(
+            key,
+            format!("{v:e} is beyond the bound {max:e} {unit}"),
+        ));
+    }
     Ok(())
 }
 
@@ -81,6 +88,33 @@ fn check_finite_all(key: &str, values: &[f64]) -> Result<(), ParamError> {
         Some(i) => Err(ParamError::new(
             key,
             format!("element {} must be a finite number, got {}", i, values[i]),
+        )),
+        None => check_max_all(key, values),
+    }
+}
+
+/// Bounds no vehicle reaches, by parameter: beyond them the arithmetic of the model (products
+/// of masses, speeds and damping) leaves what `f64` carries honestly.
+fn max_abs(key: &str) -> (f64, &'static str) {
+    match key {
+        "mass_kg" => (1e6, "kg (a thousand tonnes)"),
+        "gravity_mps2" => (100.0, "m/s^2"),
+        "water_density_kgpm3" => (1e4, "kg/m^3"),
+        "displaced_volume_m3" => (1e3, "m^3"),
+        "r_g_m" | "r_b_m" => (100.0, "m"),
+        _ => (1e9, "(no vehicle's parameter is larger)"),
+    }
+}
+
+fn check_max_all(key: &str, values: &[f64]) -> Result<(), ParamError> {
+    let (max, unit) = max_abs(key);
+    match values.iter().position(|v| v.abs() > max) {
+        Some(i) => Err(ParamError::new(
+            key,
+            format!(
+                "element {i} = {:e} is beyond the bound {max:e} {unit}",
+                values[i]
+            ),
         )),
         None => Ok(()),
     }

@@ -33,17 +33,44 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Parses one finite number >= 0.
-pub fn non_negative(s: &str) -> Result<f64, String> {
+/// Parses one finite number within `[min, max]`, saying the bound and why when it is not.
+pub fn within(s: &str, min: f64, max: f64, why: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
         .map_err(|_| format!("`{s}` is not a number"))?;
-    if v.is_finite() && v >= 0.0 {
+    if v.is_finite() && v >= min && v <= max {
         Ok(v)
     } else {
-        Err(format!("must be a finite number >= 0, got {s}"))
+        Err(format!(
+            "must be a finite number within [{}, {}] ({why}), got {s}",
+            auv_io::limits::num(min),
+            auv_io::limits::num(max)
+        ))
     }
+}
+
+/// `N` comma-separated numbers, each of magnitude at most `max`.
+pub fn numbers_within<const N: usize>(s: &str, max: f64, what: &str) -> Result<[f64; N], String> {
+    let v = numbers::<N>(s)?;
+    match v.iter().position(|x| x.abs() > max) {
+        Some(i) => Err(format!(
+            "element {i} = {} is beyond {} ({what})",
+            auv_io::limits::num(v[i]),
+            auv_io::limits::num(max)
+        )),
+        None => Ok(v),
+    }
+}
+
+/// The period of the case study's reversals (h): from one minute to about 32 years.
+pub fn period_h(s: &str) -> Result<f64, String> {
+    within(
+        s,
+        auv_io::scenario::MIN_CURRENT_PERIOD_S / 3600.0,
+        1e9 / 3600.0,
+        "a current does not reverse faster than once a minute",
+    )
 }
 
 #[cfg(test)]
@@ -57,6 +84,7 @@ mod tests {
         assert!(numbers::<2>("1,x").unwrap_err().contains("`x`"));
         assert!(numbers::<1>("nan").is_err());
         assert!(positive("0").is_err());
-        assert_eq!(non_negative("0").unwrap(), 0.0);
+        assert_eq!(within("0", 0.0, 1.0, "").unwrap(), 0.0);
+        assert!(within("2", 0.0, 1.0, "why").unwrap_err().contains("why"));
     }
 }

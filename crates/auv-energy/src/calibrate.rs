@@ -14,7 +14,7 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "NAME|FILE")]
     vehicle: String,
     /// Hotel load (W); default the vehicle's [hotel], else 20.
-    #[arg(long, value_name = "W", value_parser = args::non_negative, allow_hyphen_values = true)]
+    #[arg(long, value_name = "W", value_parser = |s: &str| args::within(s, 0.0, 1e5, "W: above any vehicle's hotel load"), allow_hyphen_values = true)]
     hotel_w: Option<f64>,
     /// Write the curve (speed_mps,power_w) to this CSV file, usable as a scenario's power table.
     #[arg(long, value_name = "FILE.csv")]
@@ -29,9 +29,18 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
         .map_err(|e| BadInput(format!("--vehicle: {e}")))?;
     let hotel = a.hotel_w.or(vf.hotel_w).unwrap_or(20.0);
     let c = calibrate(&v, hotel, &CalibrationSettings::default());
+    // Only a table that plans as written is written: the same check the scenario loader makes.
+    let rows: Vec<(f64, f64)> = c.points.iter().map(|p| (p.speed_mps, p.power_w)).collect();
+    if let Err(e) = auv_core::plan::power::Table::new(&rows) {
+        anyhow::bail!(
+            "--vehicle {}: the calibration gives no usable power table ({e}); the vehicle holds station at most (fastest sustained water speed {:.3} m/s)",
+            a.vehicle,
+            c.max_speed_mps
+        );
+    }
     let csv = calibration_csv(&c);
     if let Some(f) = &a.out {
-        std::fs::write(f, &csv)
+        auv_io::output::write_atomic(f, &csv)
             .map_err(|e| BadInput(format!("--out: cannot write {}: {e}", f.display())))?;
     }
     let mut text = format!(

@@ -18,7 +18,7 @@ pub struct CaseStudyArgs {
     #[command(flatten)]
     outputs: crate::report::Outputs,
     /// Hours between reversals of the current in the reversing cases.
-    #[arg(long, value_name = "H", default_value = "6", value_parser = args::positive, allow_hyphen_values = true)]
+    #[arg(long, value_name = "H", default_value = "6", value_parser = args::period_h, allow_hyphen_values = true)]
     period_h: f64,
 }
 
@@ -45,7 +45,8 @@ pub fn run(a: CaseStudyArgs) -> Result<()> {
             .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
         let write = |name: &str, text: String| {
             let p = dir.join(name);
-            std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
+            auv_io::output::write_atomic(&p, text)
+                .with_context(|| format!("writing {}", p.display()))
         };
         write("case_study.json", json(&rows, a.period_h))?;
         write("case_study.csv", csv(&rows))?;

@@ -17,22 +17,22 @@ pub struct OpenLoopArgs {
     #[arg(long, value_name = "NAME|FILE")]
     vehicle: String,
     /// Constant body-frame force and moment (N, N m).
-    #[arg(long, value_name = "X,Y,Z,K,M,N", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    #[arg(long, value_name = "X,Y,Z,K,M,N", value_parser = |s: &str| args::numbers_within::<6>(s, 1e7, "N, N m"), allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
     tau: [f64; 6],
     /// Uniform current over ground, NED (m/s).
-    #[arg(long, value_name = "N,E,D", value_parser = args::numbers::<3>, allow_hyphen_values = true, default_value = "0,0,0")]
+    #[arg(long, value_name = "N,E,D", value_parser = |s: &str| args::numbers_within::<3>(s, 10.0, "m/s: no ocean current is faster"), allow_hyphen_values = true, default_value = "0,0,0")]
     current: [f64; 3],
     /// Initial NED position (m) and zyx Euler angles (rad).
-    #[arg(long, value_name = "x,y,z,phi,theta,psi", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    #[arg(long, value_name = "x,y,z,phi,theta,psi", value_parser = |s: &str| args::numbers_within::<6>(s, 2e7, "m, rad"), allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
     eta0: [f64; 6],
     /// Initial body velocity over ground (m/s, rad/s).
-    #[arg(long, value_name = "u,v,w,p,q,r", value_parser = args::numbers::<6>, allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    #[arg(long, value_name = "u,v,w,p,q,r", value_parser = |s: &str| args::numbers_within::<6>(s, 20.0, "m/s, rad/s"), allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
     nu0: [f64; 6],
     /// Simulated time (s).
-    #[arg(long, value_name = "S", value_parser = args::non_negative, allow_hyphen_values = true)]
+    #[arg(long, value_name = "S", value_parser = |s: &str| args::within(s, 0.0, 1e9, "about 32 years at most"), allow_hyphen_values = true)]
     duration: f64,
     /// Integration step (s), fixed-step RK4.
-    #[arg(long, value_name = "S", value_parser = args::positive, allow_hyphen_values = true, default_value = "0.01")]
+    #[arg(long, value_name = "S", value_parser = |s: &str| args::within(s, 1e-9, 10.0, "an integration step of the vehicle"), allow_hyphen_values = true, default_value = "0.01")]
     dt: f64,
     /// Output interval (s), a whole multiple of --dt.
     #[arg(long, value_name = "S", value_parser = args::positive, allow_hyphen_values = true, default_value = "0.1")]
@@ -40,7 +40,17 @@ pub struct OpenLoopArgs {
     /// Output CSV file, or - for standard output.
     #[arg(long, value_name = "FILE|-", default_value = "-")]
     output: String,
+    /// Run even beyond the limits on steps and output size (see `--help` of the README).
+    #[arg(long)]
+    allow_large: bool,
 }
+
+/// Most integration steps a run takes without `--allow-large` (a few minutes).
+pub const MAX_STEPS: f64 = 1e9;
+/// Most output rows a run writes without `--allow-large` (about 2.5 GB of CSV).
+pub const MAX_ROWS: f64 = 1e7;
+/// Bytes of one output row, about (13 numbers in shortest round-trip form).
+const ROW_BYTES: f64 = 250.0;
 
 /// Runs `open-loop`.
 pub fn run(a: OpenLoopArgs) -> Result<()> {
@@ -54,6 +64,20 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
         };
         BadInput(format!("{flag}: {e}"))
     })?;
+    let steps = a.duration / a.dt;
+    let rows = a.duration / a.every;
+    if !a.allow_large && (steps > MAX_STEPS || rows > MAX_ROWS) {
+        return Err(BadInput(format!(
+            "--duration {} with --dt {} and --every {}: {} steps and {} rows (about {:.1} GB of CSV), beyond the limits of {MAX_STEPS:e} steps and {MAX_ROWS:e} rows; pass --allow-large to run it anyway",
+            auv_io::limits::num(a.duration),
+            auv_io::limits::num(a.dt),
+            auv_io::limits::num(a.every),
+            auv_io::limits::num(steps.ceil()),
+            auv_io::limits::num(rows.ceil()),
+            rows * ROW_BYTES / 1e9
+        ))
+        .into());
+    }
     let theta0 = a.eta0[4];
     if EulerTrig::new(0.0, theta0, 0.0).cth < EULER_SINGULARITY_COS {
         return Err(BadInput(format!(
@@ -70,22 +94,36 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
     x0.fixed_rows_mut::<6>(0).copy_from(&Vector6::from(a.eta0));
     x0.fixed_rows_mut::<6>(6).copy_from(&Vector6::from(a.nu0));
 
+    // A file is written under a temporary name and renamed when the run is over (with the
+    // rows up to a fault, if one stopped it).
+    let mut file = None;
     let mut out: Box<dyn Write> = if a.output == "-" {
         Box::new(std::io::BufWriter::new(std::io::stdout().lock()))
     } else {
-        let f = std::fs::File::create(&a.output)
+        let f = auv_io::output::AtomicFile::create(std::path::Path::new(&a.output))
             .map_err(|e| BadInput(format!("--output: cannot create {}: {e}", a.output)))?;
-        Box::new(std::io::BufWriter::new(f))
+        file = Some(f);
+        Box::new(std::io::sink())
     };
-    writeln!(out, "{HEADER}")?;
     let mut io_result = Ok(());
-    let sim = run_open_loop(&plant, x0, timing, |t, x| {
-        if io_result.is_ok() {
-            io_result = write_row(&mut out, t, x);
-        }
-    });
-    io_result.context("writing the trajectory")?;
-    out.flush().context("writing the trajectory")?;
+    let sim = {
+        let w: &mut dyn Write = match file.as_mut() {
+            Some(f) => f,
+            None => &mut out,
+        };
+        writeln!(w, "{HEADER}")?;
+        let sim = run_open_loop(&plant, x0, timing, |t, x| {
+            if io_result.is_ok() {
+                io_result = write_row(w, t, x);
+            }
+        });
+        io_result.context("writing the trajectory")?;
+        w.flush().context("writing the trajectory")?;
+        sim
+    };
+    if let Some(f) = file {
+        f.commit().context("writing the trajectory")?;
+    }
     sim.context("the simulation stopped")?;
     Ok(())
 }

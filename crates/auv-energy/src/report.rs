@@ -44,7 +44,7 @@ impl Outputs {
             if let Some(parent) = file.parent().filter(|p| !p.as_os_str().is_empty()) {
                 make_dir(parent, "--report")?;
             }
-            std::fs::write(file, html_report(title, rows, pre, &figs))
+            auv_io::output::write_atomic(file, html_report(title, rows, pre, &figs))
                 .map_err(|e| BadInput(format!("--report: cannot write {}: {e}", file.display())))?;
         }
         Ok(())

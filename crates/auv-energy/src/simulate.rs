@@ -21,9 +21,17 @@ pub struct SimulateArgs {
     /// summary).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Run even beyond the limits on integration steps and output rows.
+    #[arg(long)]
+    allow_large: bool,
     #[command(flatten)]
     outputs: crate::report::Outputs,
 }
+
+/// Most integration steps a simulation takes without `--allow-large` (about 15 minutes).
+pub const MAX_STEPS: f64 = 1e9;
+/// Most time-series rows it writes without `--allow-large` (about 4 GB of CSV).
+pub const MAX_ROWS: f64 = 1e7;
 
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
@@ -49,8 +57,45 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         current: sc.forecast.clone().unwrap_or_else(|| m.current.clone()),
         ..m.clone()
     };
+    let st = &sc.simulation;
+    auv_core::sim::stability::check(
+        &vehicle.model,
+        &st.gains,
+        st.dt_s,
+        st.dt_s * st.steps_per_tick as f64,
+    )
+    .map_err(|e| {
+        let key = match e {
+            auv_core::sim::stability::StabilityError::Step { .. } => "simulation.dt_s",
+            auv_core::sim::stability::StabilityError::Control { .. } => {
+                "simulation.control_rate_hz"
+            }
+        };
+        BadInput(format!("{src}: key `{key}`: {e}"))
+    })?;
     let report = plan(&planning, sc.mode, sc.objective, &Settings::default())
         .map_err(|e| crate::plan_error(&a.scenario, e))?;
+    // How long the run can be: the plan's endurance with a margin, at most the cap.
+    let horizon_s = st
+        .max_duration_s
+        .min((2.0 * report.outcome.endurance_s).max(3600.0));
+    let steps = horizon_s / st.dt_s;
+    let rows = horizon_s / (st.dt_s * (st.steps_per_tick * st.ticks_per_sample) as f64);
+    let num = auv_io::limits::num;
+    if !a.allow_large && steps > MAX_STEPS {
+        return Err(BadInput(format!(
+            "{src}: key `simulation.dt_s`: {} s steps over the mission (about {} s) are {} steps, beyond the limit of {MAX_STEPS:e}; pass --allow-large to run it anyway",
+            num(st.dt_s), num(horizon_s.round()), num(steps.ceil())
+        ))
+        .into());
+    }
+    if !a.allow_large && a.out.is_some() && rows > MAX_ROWS {
+        return Err(BadInput(format!(
+            "{src}: key `simulation.output_every_s`: the time series would have {} rows (about {:.1} GB), beyond the limit of {MAX_ROWS:e}; pass --allow-large to write it anyway",
+            num(rows.ceil()), rows * 400.0 / 1e9
+        ))
+        .into());
+    }
     let mut schedule = Optimizer::new(
         vehicle.clone(),
         planning.clone(),
@@ -69,7 +114,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         hotel_w: sc.hotel_w,
         leakage_w: m.leakage_w,
     };
-    let st = &sc.simulation;
     let cfg = LoopConfig {
         dt_s: st.dt_s,
         steps_per_tick: st.steps_per_tick,
@@ -87,9 +131,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
-            let f = std::fs::File::create(dir.join("timeseries.csv"))
+            let mut w = auv_io::output::AtomicFile::create(&dir.join("timeseries.csv"))
                 .context("creating timeseries.csv")?;
-            let mut w = std::io::BufWriter::new(f);
             writeln!(w, "{TIMESERIES_HEADER}")?;
             Some(w)
         }
@@ -179,10 +222,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     match &a.out {
         Some(dir) => {
-            if let Some(mut w) = series {
-                w.flush().context("writing timeseries.csv")?;
+            if let Some(w) = series {
+                w.commit().context("writing timeseries.csv")?;
             }
-            std::fs::write(dir.join("summary.json"), &text).context("writing summary.json")?;
+            auv_io::output::write_atomic(&dir.join("summary.json"), &text)
+                .context("writing summary.json")?;
             emit(&format!(
                 "{}: {:.1} m in {:.1} s, {:.0} J used, stop: {}; wrote {}\n",
                 sc.name,
@@ -194,5 +238,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             ))
         }
         None => emit(&text),
+    }?;
+    // A numerical failure is not a result: the outputs say what happened, the exit status
+    // says it failed.
+    if summary.stop_reason.is_failure() {
+        anyhow::bail!(
+            "{src}: the simulation failed ({}): {}",
+            summary.stop_reason.as_str(),
+            summary.fault.as_deref().unwrap_or("no detail")
+        );
     }
+    Ok(())
 }

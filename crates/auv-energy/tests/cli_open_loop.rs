@@ -182,9 +182,9 @@ fn singularity_and_divergence_are_errors_not_nan() {
         "--tau",
         "100,0,0,0,0,0",
         "--dt",
-        "50",
+        "5",
         "--every",
-        "50",
+        "5",
         "--duration",
         "5000",
     ]);

@@ -67,7 +67,44 @@ pub struct DateTime {
 }
 
 impl DateTime {
-    /// Parses `YYYY-MM-DD[(T| )hh:mm[:ss[.f]]][Z|+hh:mm|-hh:mm]`.
+    /// Parses a mission time as a user writes it, strictly, with a date library (`jiff`):
+    /// RFC 3339 / ISO 8601 with an offset (`2026-01-01T00:00:00Z`, `...+02:00`) or a civil
+    /// date and time taken as UTC (`2026-01-01T00:00:00`, `2026-01-01`). The day must exist
+    /// in the Gregorian calendar and the time of day must be one (`2000-02-30`, `25:61` are
+    /// refused). The error says why.
+    pub fn parse_mission(s: &str) -> Result<Self, String> {
+        let s = s.trim();
+        let ts: jiff::Timestamp = match s.parse::<jiff::Timestamp>() {
+            Ok(t) => t,
+            Err(with_offset) => match s.parse::<jiff::civil::DateTime>() {
+                Ok(dt) => dt
+                    .to_zoned(jiff::tz::TimeZone::UTC)
+                    .map_err(|e| e.to_string())?
+                    .timestamp(),
+                Err(_) => match s.parse::<jiff::civil::Date>() {
+                    Ok(d) => d
+                        .to_zoned(jiff::tz::TimeZone::UTC)
+                        .map_err(|e| e.to_string())?
+                        .timestamp(),
+                    Err(_) => return Err(with_offset.to_string()),
+                },
+            },
+        };
+        let z = ts.to_zoned(jiff::tz::TimeZone::UTC);
+        Ok(Self {
+            year: i64::from(z.year()),
+            month: i64::from(z.month()),
+            day: i64::from(z.day()),
+            seconds: f64::from(z.hour()) * 3600.0
+                + f64::from(z.minute()) * 60.0
+                + f64::from(z.second())
+                + f64::from(z.subsec_nanosecond()) * 1e-9,
+        })
+    }
+
+    /// Parses `YYYY-MM-DD[(T| )hh:mm[:ss[.f]]][Z|+hh:mm|-hh:mm]`, the reference date of CF
+    /// time units, in any calendar (the day of month is checked against the file's calendar
+    /// when it is used): hours 0-23, minutes 0-59, seconds 0-60 (a leap second).
     pub fn parse(s: &str) -> Option<Self> {
         let s = s.trim();
         let (date, rest) = match s.find(['T', ' ']) {
@@ -88,10 +125,13 @@ impl DateTime {
                 None => (rest, ""),
             };
             let mut t = time.trim().split(':');
-            let h: f64 = t.next()?.parse().ok()?;
-            let m: f64 = t.next().unwrap_or("0").parse().ok()?;
-            let sec: f64 = t.next().unwrap_or("0").parse().ok()?;
-            seconds = h * 3600.0 + m * 60.0 + sec;
+            let h: u32 = t.next()?.trim().parse().ok()?;
+            let m: u32 = t.next().unwrap_or("0").trim().parse().ok()?;
+            let sec: f64 = t.next().unwrap_or("0").trim().parse().ok()?;
+            if h > 23 || m > 59 || !(0.0..61.0).contains(&sec) || t.next().is_some() {
+                return None;
+            }
+            seconds = f64::from(h) * 3600.0 + f64::from(m) * 60.0 + sec;
             let off = offset.trim();
             if !off.is_empty() && off != "Z" && off != "UTC" {
                 let sign = if off.starts_with('-') { -1.0 } else { 1.0 };
@@ -113,6 +153,24 @@ impl DateTime {
     fn days(&self, calendar: &str) -> Option<i64> {
         let (y, m, d) = (self.year, self.month, self.day);
         const CUM: [i64; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
+        const LEN: [i64; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+        // The day must exist in the calendar.
+        let leap = match calendar {
+            "standard" | "gregorian" | "proleptic_gregorian" | "" => {
+                (y % 4 == 0 && y % 100 != 0) || y % 400 == 0
+            }
+            "julian" => y % 4 == 0,
+            "all_leap" | "366_day" => true,
+            _ => false,
+        };
+        let month_len = if calendar == "360_day" {
+            30
+        } else {
+            LEN[(m - 1) as usize] + i64::from(m == 2 && leap)
+        };
+        if d > month_len {
+            return None;
+        }
         match calendar {
             "standard" | "gregorian" | "proleptic_gregorian" | "" => {
                 let y2 = if m <= 2 { y - 1 } else { y };
@@ -395,7 +453,15 @@ pub fn load_grid(
     for (k, r) in roles.iter().enumerate() {
         if *r == Role::Time {
             let (scale, reference) = time_scale_ref.unwrap();
-            let offset = reference.seconds_since(start, &calendar).unwrap();
+            let offset = reference.seconds_since(start, &calendar).ok_or_else(|| {
+                err(
+                    &name,
+                    format!(
+                        "the mission start {:04}-{:02}-{:02} or the time units' reference date does not exist in the file's calendar `{calendar}`",
+                        start.year, start.month, start.day
+                    ),
+                )
+            })?;
             coords[k] = coords[k].iter().map(|v| v * scale + offset).collect();
         }
         if *r == Role::Depth {
@@ -442,9 +508,39 @@ pub fn load_grid(
         nc.read_variable_slice_unpacked_masked(v, &sel)
             .map_err(|e| err(&name, format!("cannot read `{v}`: {e}")))
     };
+    // Fill values are the mask (NaN); any other value must be a velocity an ocean has.
+    let check = |v: &str, a: &ndarray::ArrayD<f64>| -> Result<(), InputError> {
+        let bound = crate::limits::limit_for("velocity_mps").max_abs;
+        match a
+            .indexed_iter()
+            .find(|(_, x)| !x.is_nan() && x.abs() > bound)
+        {
+            Some((ix, x)) => {
+                let at: Vec<usize> = ndarray::Dimension::slice(&ix)
+                    .iter()
+                    .zip(&ranges)
+                    .map(|(i, r)| i + r.0)
+                    .collect();
+                Err(err(
+                    &name,
+                    format!(
+                        "variable `{v}` at index {at:?} is {} m/s: not a velocity any ocean has (bound {bound} m/s); fill values are a mask, but this value is not the variable's fill value",
+                        crate::limits::num(*x)
+                    ),
+                ))
+            }
+            None => Ok(()),
+        }
+    };
     let (du, dv) = (read(&ue)?, read(&vn)?);
+    check(&ue, &du)?;
+    check(&vn, &dv)?;
     let dw = match &wu {
-        Some(w) => Some(read(w)?),
+        Some(w) => {
+            let a = read(w)?;
+            check(w, &a)?;
+            Some(a)
+        }
         None => None,
     };
     // Axes in our order (time, depth, lat, lon), increasing.
@@ -541,6 +637,18 @@ fn load_lrauv_csv(
     plane: LocalTangentPlane,
 ) -> Result<(GridCurrent, GridInfo), InputError> {
     let name = path.display().to_string();
+    // A file cut off in the middle of a row (a copy interrupted) would read its last number
+    // short (`-0.` for `-0.12`): a CSV must end with its line.
+    let bytes = std::fs::read(path).map_err(|e| err(&name, format!("cannot read: {e}")))?;
+    if bytes.last().is_some_and(|b| *b != b'\n') {
+        let line = bytes.iter().filter(|b| **b == b'\n').count() + 1;
+        return Err(err(
+            &name,
+            format!(
+                "line {line}: the file ends in the middle of a row (no final newline): truncated?"
+            ),
+        ));
+    }
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
@@ -577,6 +685,29 @@ fn load_lrauv_csv(
                 .ok_or_else(|| {
                     InputError::key(&name, cols[k], format!("row {}: not a number", r + 1))
                 })?;
+            // Coordinates must be numbers; a velocity may be NaN (no data: the mask) but
+            // otherwise one an ocean has.
+            let bad = if k < 4 {
+                !row[k].is_finite()
+            } else {
+                !row[k].is_nan() && row[k].abs() > crate::limits::limit_for("velocity_mps").max_abs
+            };
+            if bad {
+                return Err(InputError::key(
+                    &name,
+                    cols[k],
+                    format!(
+                        "row {}: {} is not {}",
+                        r + 1,
+                        crate::limits::num(row[k]),
+                        if k < 4 {
+                            "a finite coordinate"
+                        } else {
+                            "a velocity any ocean has (bound 10 m/s; NaN marks no data)"
+                        }
+                    ),
+                ));
+            }
         }
         rows.push(row);
     }
@@ -603,7 +734,7 @@ fn load_lrauv_csv(
     let ax =
         |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(&name, er.to_string()));
     let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
-    let info = GridInfo {
+    let mut info = GridInfo {
         format: "LRAUV CSV".into(),
         variables: cols[4..].iter().map(|s| s.to_string()).collect(),
         time: span(&t),
@@ -625,6 +756,7 @@ fn load_lrauv_csv(
         plane,
     )
     .map_err(|er| err(&name, er.to_string()))?;
+    info.masked_fraction = g.masked_fraction();
     Ok((g, info))
 }
 
@@ -731,7 +863,7 @@ fn scattered(
     let ax =
         |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(name, er.to_string()));
     let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
-    let info = GridInfo {
+    let mut info = GridInfo {
         format: format!(
             "LRAUV CSV, scattered ({} points) gridded to {nh} x {nh} x {nz}",
             rows.len()
@@ -759,6 +891,7 @@ fn scattered(
         plane,
     )
     .map_err(|er| err(name, er.to_string()))?;
+    info.masked_fraction = g.masked_fraction();
     Ok((g, info))
 }
 

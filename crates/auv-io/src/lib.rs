@@ -6,6 +6,8 @@ pub mod case_study_report;
 pub mod current_file;
 pub mod error;
 pub mod figures;
+pub mod limits;
+pub mod output;
 pub mod plan_report;
 pub mod plots;
 pub mod power_table;

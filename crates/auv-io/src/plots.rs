@@ -186,12 +186,16 @@ pub fn write(c: &Chart, dir: &Path) -> Result<String, PlotError> {
         reason,
     };
     let png = dir.join(format!("{}.png", c.name));
+    // The bitmap encoder picks its format from the extension: the partial file keeps it.
+    let tmp = dir.join(format!("{}.partial.png", c.name));
     {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
         draw(root, c).map_err(err)?;
     }
+    std::fs::rename(&tmp, &png).map_err(|e| err(e.to_string()))?;
     let text = svg(c)?;
-    std::fs::write(dir.join(format!("{}.svg", c.name)), &text).map_err(|e| err(e.to_string()))?;
+    crate::output::write_atomic(&dir.join(format!("{}.svg", c.name)), &text)
+        .map_err(|e| err(e.to_string()))?;
     Ok(text)
 }
 

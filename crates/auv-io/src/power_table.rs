@@ -33,7 +33,16 @@ pub fn load_power_table(path: &Path) -> Result<Table, InputError> {
                 .and_then(|v| v.parse::<f64>().ok())
                 .ok_or_else(|| InputError::key(&name, c, format!("row {}: not a number", i + 1)))
         };
-        rows.push((get(iu, "speed_mps")?, get(ip, "power_w")?));
+        let row = |c: &str, v: f64| {
+            crate::limits::check(&name, c, v).map_err(|e| InputError {
+                reason: format!("row {}: {}", i + 1, e.reason),
+                ..e
+            })
+        };
+        rows.push((
+            row("speed_mps", get(iu, "speed_mps")?)?,
+            row("power_w", get(ip, "power_w")?)?,
+        ));
     }
     Table::new(&rows).map_err(|e| InputError::file(&name, e.to_string()))
 }

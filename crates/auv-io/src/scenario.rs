@@ -109,7 +109,7 @@ struct RawVehicleRef {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawPower {
-    hotel_w: f64,
+    hotel_w: Option<f64>,
     propulsion_coefficient: Option<f64>,
     table: Option<String>,
     max_speed_mps: Option<f64>,
@@ -251,6 +251,25 @@ fn positive(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
     }
 }
 
+/// The shortest period a current may change with (s): reversals and tidal constituents take
+/// hours; a current that turns within a minute is waves or a typo, not a current.
+pub const MIN_CURRENT_PERIOD_S: f64 = 60.0;
+
+fn current_period(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    let v = positive(src, key, v)?;
+    if v < MIN_CURRENT_PERIOD_S {
+        return Err(InputError::key(
+            src,
+            key,
+            format!(
+                "{} s is shorter than {MIN_CURRENT_PERIOD_S} s: a current does not change that fast (waves are not currents)",
+                crate::limits::num(v)
+            ),
+        ));
+    }
+    Ok(v)
+}
+
 fn non_negative(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
     let v = finite(src, key, v)?;
     if v >= 0.0 {
@@ -283,12 +302,46 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
             (None, None) => return Err(InputError::key(src, "vehicle", "needs preset or file")),
         }),
     };
-    let hotel_w = match &raw.power {
-        Some(p) => non_negative(src, "power.hotel_w", p.hotel_w)?,
-        None => vehicle.as_ref().and_then(|v| v.hotel_w).unwrap_or(20.0),
+    let hotel_given = match raw.power.as_ref().and_then(|p| p.hotel_w) {
+        Some(h) => Some(non_negative(src, "power.hotel_w", h)?),
+        None => None,
     };
+    let vehicle_hotel = vehicle.as_ref().and_then(|v| v.hotel_w);
+    let mut hotel_w = hotel_given.or(vehicle_hotel).unwrap_or(20.0);
     let (power, calibration) =
         parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel_w, dir)?;
+    let table_given = raw.power.as_ref().is_some_and(|p| p.table.is_some());
+    if table_given {
+        // A measured table is total power: at rest it holds the hotel load (and, for a
+        // calibrated ROV, the thrusters holding station). `hotel_w` beside it is the
+        // non-propulsive part that the simulation draws; it cannot exceed the table's power
+        // at rest, and without it the table's power at rest is taken.
+        let p0 = power.hotel_w();
+        match hotel_given.or(vehicle_hotel) {
+            Some(h) if h > p0 * (1.0 + 1e-9) + 1e-9 => {
+                return Err(InputError::key(
+                    src,
+                    if hotel_given.is_some() { "power.hotel_w" } else { "vehicle" },
+                    format!(
+                        "the hotel load {h} W is more than the table's power at rest {p0} W (the table is total power, hotel included)"
+                    ),
+                ))
+            }
+            Some(h) => hotel_w = h,
+            None => hotel_w = p0,
+        }
+    } else if raw
+        .power
+        .as_ref()
+        .is_some_and(|p| p.propulsion_coefficient.is_some())
+        && hotel_given.is_none()
+    {
+        return Err(InputError::key(
+            src,
+            "power.hotel_w",
+            "missing: the hotel load p_ns of P = hotel + c u^3 is needed with propulsion_coefficient",
+        ));
+    }
     let simulation = parse_simulation(src, raw.simulation.as_ref(), raw.controller.as_ref())?;
     let b = &raw.battery;
     let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
@@ -631,16 +684,6 @@ fn parse_given_power(
             let file = resolve(dir, t);
             let table = crate::power_table::load_power_table(&file)
                 .map_err(|e| InputError::key(src, "power.table", e.to_string()))?;
-            if (table.hotel_w() - hotel).abs() > 1e-9 * hotel.max(1.0) {
-                return Err(InputError::key(
-                    src,
-                    "power.hotel_w",
-                    format!(
-                        "{hotel} W disagrees with the table's power at rest {} W (the table is total power)",
-                        table.hotel_w()
-                    ),
-                ));
-            }
             match p.max_speed_mps {
                 None => Ok(Arc::new(table)),
                 Some(m) => {
@@ -813,7 +856,7 @@ fn parse_current(
                 .ok_or_else(|| missing("velocity_ned_mps"))?,
         )?),
         "alternating" => {
-            let period = positive(
+            let period = current_period(
                 src,
                 "current.period_s",
                 c.period_s.ok_or_else(|| missing("period_s"))?,
@@ -885,7 +928,7 @@ fn parse_current(
             for (i, r) in raw.iter().enumerate() {
                 let k = |f: &str| format!("current.constituents[{i}].{f}");
                 cs.push(Constituent {
-                    period_s: positive(src, &k("period_s"), r.period_s)?,
+                    period_s: current_period(src, &k("period_s"), r.period_s)?,
                     amplitude_ned_mps: vec3(src, &k("amplitude_ned_mps"), &r.amplitude_ned_mps)?,
                     phase_rad: finite(src, &k("phase_deg"), r.phase_deg.unwrap_or(0.0))?
                         .to_radians(),
@@ -899,11 +942,11 @@ fn parse_current(
         "grid" => {
             let file = c.file.as_ref().ok_or_else(|| missing("file"))?;
             let st = c.start_time.as_ref().ok_or_else(|| missing("start_time"))?;
-            let start = DateTime::parse(st).ok_or_else(|| {
+            let start = DateTime::parse_mission(st).map_err(|why| {
                 InputError::key(
                     src,
                     "current.start_time",
-                    format!("`{st}` is not a date and time like 2026-01-01T00:00:00Z"),
+                    format!("`{st}` is not a date and time like 2026-01-01T00:00:00Z: {why}"),
                 )
             })?;
             let plane = ctx.plane.ok_or_else(|| {

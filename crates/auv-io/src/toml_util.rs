@@ -80,27 +80,19 @@ pub fn fixed<const N: usize>(
     Ok(out)
 }
 
-/// Checks that every element is finite.
+/// Checks that every element is finite and within the bound of `key` (see
+/// [`crate::limits`]).
 pub fn finite_all(source_name: &str, key: &str, values: &[f64]) -> Result<(), InputError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(InputError::key(
-            source_name,
-            key,
-            format!("element {i} must be a finite number, got {}", values[i]),
-        )),
-        None => Ok(()),
+    for (i, v) in values.iter().enumerate() {
+        crate::limits::check(source_name, key, *v).map_err(|e| InputError {
+            reason: format!("element {i}: {}", e.reason),
+            ..e
+        })?;
     }
+    Ok(())
 }
 
-/// Checks that `v` is finite.
+/// Checks that `v` is finite and within the bound of `key` (see [`crate::limits`]).
 pub fn finite(source_name: &str, key: &str, v: f64) -> Result<f64, InputError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(InputError::key(
-            source_name,
-            key,
-            format!("must be a finite number, got {v}"),
-        ))
-    }
+    crate::limits::check(source_name, key, v)
 }

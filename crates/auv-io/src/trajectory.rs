@@ -9,7 +9,7 @@ use std::io::{self, Write};
 pub const HEADER: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r";
 
 /// Writes one row `t, eta, nu`. `t_s` is rounded to 1 ns so `0.1 + 0.2` prints as `0.3`.
-pub fn write_row<W: Write>(out: &mut W, t_s: f64, x: &Vector12) -> io::Result<()> {
+pub fn write_row<W: Write + ?Sized>(out: &mut W, t_s: f64, x: &Vector12) -> io::Result<()> {
     let t = (t_s * 1e9).round() / 1e9;
     write!(out, "{t}")?;
     for v in x.iter() {

@@ -169,8 +169,12 @@ pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, 
                     .collect::<Result<Vec<_>, _>>()?,
             };
             let p = BatteryParams {
-                capacity_ah: b.capacity_ah,
-                internal_resistance_ohm: b.internal_resistance_ohm.unwrap_or(0.02),
+                capacity_ah: finite(src, "battery.capacity_ah", b.capacity_ah)?,
+                internal_resistance_ohm: finite(
+                    src,
+                    "battery.internal_resistance_ohm",
+                    b.internal_resistance_ohm.unwrap_or(0.02),
+                )?,
                 ocv_table: ocv,
             };
             p.validate()

@@ -24,7 +24,13 @@ fn text_attr(h: &mut Vec<u8>, key: &str, value: &str) {
 
 /// Writes a CDF-1 file: coordinate variables time, lat, lon (double) and water_u, water_v
 /// (float, time x lat x lon) with u = 0.1 + 0.01 * lat_index, v = -0.05.
-fn write_classic(path: &std::path::Path, nt: usize, ny: usize, nx: usize) {
+fn write_classic(
+    path: &std::path::Path,
+    nt: usize,
+    ny: usize,
+    nx: usize,
+    poison: Option<(usize, usize, usize, f32)>,
+) {
     let dims = [("time", nt), ("lat", ny), ("lon", nx)];
     let coords: [(&str, usize, &str, Vec<f64>); 3] = [
         (
@@ -101,14 +107,21 @@ fn write_classic(path: &std::path::Path, nt: usize, ny: usize, nx: usize) {
         }
     }
     for var in 0..2 {
-        for _t in 0..nt {
+        for t in 0..nt {
             for y in 0..ny {
                 let val: f32 = if var == 0 {
                     0.1 + 0.01 * y as f32
                 } else {
                     -0.05
                 };
-                let row: Vec<u8> = (0..nx).flat_map(|_| val.to_be_bytes()).collect();
+                let row: Vec<u8> = (0..nx)
+                    .flat_map(|x| match poison {
+                        Some((pt, py, px, p)) if var == 0 && (pt, py, px) == (t, y, x) => {
+                            p.to_be_bytes()
+                        }
+                        _ => val.to_be_bytes(),
+                    })
+                    .collect();
                 out.write_all(&row).unwrap();
             }
         }
@@ -120,7 +133,7 @@ fn a_100_mb_file_is_read_only_where_needed() {
     let dir = std::env::temp_dir().join(format!("auv-big-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("big.nc");
-    write_classic(&f, 10, 1000, 1250);
+    write_classic(&f, 10, 1000, 1250, None);
     let size = std::fs::metadata(&f).unwrap().len();
     assert!(size > 100_000_000, "{size}");
     let plane = LocalTangentPlane::new(35.0, -125.0);
@@ -151,4 +164,35 @@ fn a_100_mb_file_is_read_only_where_needed() {
         s.velocity_ned_mps
     );
     std::fs::remove_file(&f).unwrap();
+}
+
+/// A velocity that is not a number, or faster than any ocean current, is bad data naming the
+/// variable, its index and its value (fill values would be a mask; these are not).
+#[test]
+fn impossible_velocities_are_bad_data() {
+    let dir = std::env::temp_dir().join(format!("auv-io-poison-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plane = LocalTangentPlane::new(30.05, -129.95);
+    let start = DateTime::parse_mission("2000-01-01T00:00:00Z").unwrap();
+    let window = Window {
+        lat: (30.0, 30.1),
+        lon: (-130.0, -129.9),
+        time: (0.0, 3600.0),
+    };
+    for (k, bad) in [f32::INFINITY, 1e30, -12.0].into_iter().enumerate() {
+        let f = dir.join(format!("poison{k}.nc"));
+        write_classic(&f, 3, 10, 12, Some((1, 4, 5, bad)));
+        let e = load_grid(&f, &start, None, plane, Some(window))
+            .map(|_| ())
+            .expect_err("bad data rejected")
+            .to_string();
+        assert!(
+            e.contains("water_u") && e.contains("[1, 4, 5]") && e.contains("not a velocity"),
+            "{e}"
+        );
+    }
+    // A sane file of the same shape loads.
+    let f = dir.join("sane.nc");
+    write_classic(&f, 3, 10, 12, None);
+    assert!(load_grid(&f, &start, None, plane, Some(window)).is_ok());
 }

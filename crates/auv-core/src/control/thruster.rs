@@ -62,6 +62,10 @@ fn branch(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
 
 fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
     let n = pts.len();
+    if x.is_nan() {
+        // Never an index from a NaN: the caller's check reports it.
+        return f64::NAN;
+    }
     if x <= pts[0].0 {
         return pts[0].1;
     }

@@ -275,13 +275,43 @@ pub enum LoopStop {
     EulerSingularity,
     /// The state became non-finite.
     NonFinite,
+    /// The state left what is physical (speeds, position or battery energy beyond any
+    /// vehicle's, see [`PHYSICAL_LIMITS`]): the integration diverged.
+    Diverged,
     /// No current data where the vehicle is.
     CurrentData,
     /// The longest run allowed.
     Timeout,
 }
 
+/// Bounds on the simulated state that no vehicle reaches: beyond them the run has diverged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhysicalLimits {
+    /// Linear speed over ground (m/s).
+    pub speed_mps: f64,
+    /// Angular rate (rad/s).
+    pub rate_rad_s: f64,
+    /// Distance from the path's start (m).
+    pub distance_m: f64,
+}
+
+/// The bounds the closed loop checks at every tick.
+pub const PHYSICAL_LIMITS: PhysicalLimits = PhysicalLimits {
+    speed_mps: 20.0,
+    rate_rad_s: 20.0,
+    distance_m: 2e7,
+};
+
 impl LoopStop {
+    /// Whether the run failed numerically (its numbers are not a result): a non-finite or
+    /// diverged state, the Euler-angle singularity, or no current data where the vehicle went.
+    pub fn is_failure(&self) -> bool {
+        matches!(
+            self,
+            Self::NonFinite | Self::Diverged | Self::EulerSingularity | Self::CurrentData
+        )
+    }
+
     /// The name used in `summary.json`.
     pub fn as_str(&self) -> &'static str {
         match self {
@@ -292,6 +322,7 @@ impl LoopStop {
             Self::TrackingLost => "tracking_lost",
             Self::EulerSingularity => "euler_singularity",
             Self::NonFinite => "non_finite_state",
+            Self::Diverged => "diverged",
             Self::CurrentData => "no_current_data",
             Self::Timeout => "timeout",
         }
@@ -407,6 +438,7 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
     let mut law = TimingLaw::at_rest(cfg.timing_omega_rad_s);
     let mut tracker = Tracker::new(cfg.gains);
     let mut battery = Battery::with_energy(vehicle.battery.clone(), energy.initial_energy_j);
+    let full_j = vehicle.battery.full_energy_j();
     let mut ledger = Ledger::default();
     let mut detector = TransientDetector::new();
     let mut transients = Vec::new();
@@ -462,6 +494,13 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
                 break LoopStop::EulerSingularity;
             }
         };
+        if let Some(i) = cmd.tau.iter().position(|v| !v.is_finite()) {
+            fault = Some(format!(
+                "the controller's command tau[{i}] = {} is not a number (gains or vehicle parameters beyond what can be computed)",
+                cmd.tau[i]
+            ));
+            break LoopStop::NonFinite;
+        }
         let (fwd, rev) = vehicle.thruster.max_thrust_n(battery.terminal_v);
         let alloc =
             vehicle
@@ -574,6 +613,10 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
                 replans: schedule.replans(),
             });
         }
+        if let Some(why) = unphysical(&x, start.position_m, battery.energy_j, full_j) {
+            fault = Some(format!("at t = {:.2} s: {why}", t + tick_s));
+            break LoopStop::Diverged;
+        }
         if sat_run > cfg.saturation_limit_s {
             fault = Some(format!("thrusters saturated for {sat_run:.1} s"));
             break LoopStop::Saturation;
@@ -612,6 +655,37 @@ pub fn run_closed_loop<C: CurrentField + ?Sized, S: SpeedSchedule, F: CurrentFie
         mean_power_w: if duration > 0.0 { used / duration } else { 0.0 },
         final_estimate,
         replans: schedule.replans(),
+    }
+}
+
+/// Why the state `x` (and the battery's `energy_j` of a battery holding `full_j`) is not
+/// physical, if it is not.
+fn unphysical(x: &Vector12, start: Vector3, energy_j: f64, full_j: f64) -> Option<String> {
+    let l = PHYSICAL_LIMITS;
+    let v = Vector3::new(x[6], x[7], x[8]).norm();
+    let w = Vector3::new(x[9], x[10], x[11]).norm();
+    let d = (Vector3::new(x[0], x[1], x[2]) - start).norm();
+    if v.is_nan() || v > l.speed_mps {
+        Some(format!(
+            "speed {v:.3e} m/s is beyond {} m/s (the integration diverged: a smaller dt_s?)",
+            l.speed_mps
+        ))
+    } else if w.is_nan() || w > l.rate_rad_s {
+        Some(format!(
+            "angular rate {w:.3e} rad/s is beyond {} rad/s (the integration diverged: a smaller dt_s?)",
+            l.rate_rad_s
+        ))
+    } else if d.is_nan() || d > l.distance_m {
+        Some(format!(
+            "{d:.3e} m from the start is beyond {} m",
+            l.distance_m
+        ))
+    } else if !(energy_j <= full_j * (1.0 + 1e-9) && energy_j >= -full_j) {
+        Some(format!(
+            "battery energy {energy_j:.3e} J is outside 0..{full_j:.3e} J by more than a battery"
+        ))
+    } else {
+        None
     }
 }
 

@@ -15,6 +15,7 @@
 pub mod calibrate;
 pub mod closed_loop;
 pub mod optimizer;
+pub mod stability;
 
 use crate::current::{CurrentError, CurrentField};
 use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, EulerTrig};

@@ -1,0 +1,255 @@
+//! Bounds on every physical input: values no real mission reaches, so that a typo (`1e30`
+//! for `1e3`) or a number beyond what `f64` arithmetic can carry through a plan (an energy of
+//! `1e308` in which a 50 kJ transient vanishes) is rejected as bad input, naming the key,
+//! instead of printing NaN or a plan that is not one.
+//!
+//! The quantity of a key is read off its unit suffix (the project's naming rule: `_j`,
+//! `_w`, `_mps`, ...), with the water's velocity (`velocity`, `amplitude`, `mean` in the
+//! key) bounded tighter than a vehicle's speed. [`LIMITS`] is the table the README prints.
+
+use crate::InputError;
+
+/// The bound of one kind of quantity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limit {
+    /// What it bounds.
+    pub quantity: &'static str,
+    /// How a key is recognized.
+    pub keys: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Largest magnitude accepted.
+    pub max_abs: f64,
+    /// Why that bound.
+    pub why: &'static str,
+}
+
+/// Every bound, in the order a key is matched against them (the first that matches).
+pub const LIMITS: &[Limit] = &[
+    Limit {
+        quantity: "water velocity (current)",
+        keys: "`*velocit*_mps`, `*amplitude*_mps`, `*mean*_mps`, NetCDF/CSV velocities",
+        unit: "m/s",
+        max_abs: 10.0,
+        why: "the fastest ocean currents (tidal races) are about 5 m/s",
+    },
+    Limit {
+        quantity: "speed",
+        keys: "`*_mps`",
+        unit: "m/s",
+        max_abs: 20.0,
+        why: "faster than any underwater vehicle",
+    },
+    Limit {
+        quantity: "energy",
+        keys: "`*_j`",
+        unit: "J",
+        max_abs: 1e10,
+        why: "2.8 MWh; the largest AUV batteries hold about 0.3 GJ",
+    },
+    Limit {
+        quantity: "power",
+        keys: "`*_w`",
+        unit: "W",
+        max_abs: 1e5,
+        why: "100 kW, above any AUV's total draw",
+    },
+    Limit {
+        quantity: "distance, position, length",
+        keys: "`*_m`, waypoints",
+        unit: "m",
+        max_abs: 2e7,
+        why: "half the Earth's circumference",
+    },
+    Limit {
+        quantity: "time, period, duration",
+        keys: "`*_s`",
+        unit: "s",
+        max_abs: 1e9,
+        why: "about 32 years",
+    },
+    Limit {
+        quantity: "rate, frequency",
+        keys: "`*_hz`, `*_rad_s`",
+        unit: "Hz, rad/s",
+        max_abs: 1e4,
+        why: "far above any control loop's",
+    },
+    Limit {
+        quantity: "angle",
+        keys: "`*_deg`",
+        unit: "deg",
+        max_abs: 1e4,
+        why: "many turns",
+    },
+    Limit {
+        quantity: "propulsion coefficient c",
+        keys: "`propulsion_coefficient`",
+        unit: "W/(m/s)^3",
+        max_abs: 1e7,
+        why: "a vehicle that draws 10 MW at 1 m/s",
+    },
+    Limit {
+        quantity: "controller gains",
+        keys: "`controller.kp`, `kv`, `ki`",
+        unit: "1/s^2, 1/s, 1/s^3",
+        max_abs: 1e6,
+        why: "bandwidths of a kilohertz and beyond",
+    },
+    Limit {
+        quantity: "battery voltage, current, charge, resistance",
+        keys: "`*_v`, `*_a`, `*_ah`, `*_ohm`",
+        unit: "V, A, Ah, ohm",
+        max_abs: 1e5,
+        why: "beyond any vehicle's battery",
+    },
+    Limit {
+        quantity: "mass",
+        keys: "`*mass*`, `*_kg`",
+        unit: "kg",
+        max_abs: 1e6,
+        why: "a thousand tonnes",
+    },
+    Limit {
+        quantity: "any other number",
+        keys: "everything else",
+        unit: "",
+        max_abs: 1e9,
+        why: "keeps every product of two inputs finite",
+    },
+];
+
+/// The bound that applies to `key`.
+pub fn limit_for(key: &str) -> &'static Limit {
+    // The last path element, without indices: `current.stretches[1].velocity_ned_mps`.
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    let leaf = leaf.split('[').next().unwrap_or(leaf);
+    let find = |q: &str| LIMITS.iter().find(|l| l.quantity == q).expect("listed");
+    let ends = |s: &str| leaf.ends_with(s);
+    if ends("_mps")
+        && ["velocit", "amplitude", "mean"]
+            .iter()
+            .any(|w| leaf.contains(w))
+    {
+        find("water velocity (current)")
+    } else if ends("_mps") {
+        find("speed")
+    } else if ends("_j") {
+        find("energy")
+    } else if ends("_w") {
+        find("power")
+    } else if ends("_m") || leaf.contains("waypoints") || leaf.contains("position") {
+        find("distance, position, length")
+    } else if ends("_s") && !ends("_rad_s") {
+        find("time, period, duration")
+    } else if ends("_hz") || ends("_rad_s") {
+        find("rate, frequency")
+    } else if ends("_deg") {
+        find("angle")
+    } else if leaf == "propulsion_coefficient" {
+        find("propulsion coefficient c")
+    } else if key.starts_with("controller.") && ["kp", "kv", "ki"].contains(&leaf) {
+        find("controller gains")
+    } else if ends("_v") || ends("_a") || ends("_ah") || ends("_ohm") {
+        find("battery voltage, current, charge, resistance")
+    } else if leaf.contains("mass") || ends("_kg") {
+        find("mass")
+    } else {
+        find("any other number")
+    }
+}
+
+/// Checks that `v` is a finite number within the bound of `key`.
+pub fn check(source_name: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    if !v.is_finite() {
+        return Err(InputError::key(
+            source_name,
+            key,
+            format!("must be a finite number, got {v}"),
+        ));
+    }
+    let l = limit_for(key);
+    if v.abs() > l.max_abs {
+        return Err(InputError::key(
+            source_name,
+            key,
+            format!(
+                "{} {} is beyond the bound for {} of {:e} {} ({})",
+                num(v),
+                l.unit,
+                l.quantity,
+                l.max_abs,
+                l.unit,
+                l.why
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A number as a reader takes it in: plain when moderate, in exponent form otherwise.
+pub fn num(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// The table of bounds in Markdown, as the README prints it.
+pub fn markdown_table() -> String {
+    let mut s = String::from("| quantity | keys | bound (magnitude) | why |\n|---|---|---|---|\n");
+    for l in LIMITS {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            l.quantity,
+            l.keys,
+            format!("{} {}", num(l.max_abs), l.unit).trim_end(),
+            l.why
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_map_to_their_quantity() {
+        let q = |k: &str| limit_for(k).quantity;
+        assert_eq!(q("current.velocity_ned_mps"), "water velocity (current)");
+        assert_eq!(
+            q("current.constituents[0].amplitude_ned_mps"),
+            "water velocity (current)"
+        );
+        assert_eq!(q("current.mean_ned_mps"), "water velocity (current)");
+        assert_eq!(q("power.max_speed_mps"), "speed");
+        assert_eq!(q("battery.initial_energy_j"), "energy");
+        assert_eq!(q("power.hotel_w"), "power");
+        assert_eq!(q("path.straight_m"), "distance, position, length");
+        assert_eq!(q("path.waypoints_ned_m[3]"), "distance, position, length");
+        assert_eq!(q("simulation.dt_s"), "time, period, duration");
+        assert_eq!(q("controller.timing_bandwidth_rad_s"), "rate, frequency");
+        assert_eq!(q("controller.kp"), "controller gains");
+        assert_eq!(q("mass_kg"), "mass");
+        assert!(check("f", "power.hotel_w", 1e308)
+            .unwrap_err()
+            .to_string()
+            .contains("power.hotel_w"));
+        assert!(check("f", "power.hotel_w", f64::NAN).is_err());
+        assert_eq!(check("f", "power.hotel_w", 20.0).unwrap(), 20.0);
+    }
+
+    #[test]
+    fn the_readme_prints_the_table() {
+        let readme =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
+                .unwrap();
+        assert!(
+            readme.contains(&markdown_table()),
+            "the README's table of bounds is not LIMITS; paste:\n{}",
+            markdown_table()
+        );
+    }
+}
