@@ -522,8 +522,28 @@ fn parse_simulation(
     });
     let dt = get(r.dt_s, "dt_s", 0.01)?;
     let rate = get(r.control_rate_hz, "control_rate_hz", 50.0)?;
+    if rate < 1.0 {
+        return Err(InputError::key(
+            src,
+            "simulation.control_rate_hz",
+            format!(
+                "{} Hz: a control loop slower than 1 Hz cannot track a vehicle",
+                crate::limits::num(rate)
+            ),
+        ));
+    }
     let steps = 1.0 / (rate * dt);
-    if steps < 0.999 || (steps - steps.round()).abs() > 1e-6 * steps {
+    if steps < 0.999 {
+        return Err(InputError::key(
+            src,
+            "simulation.dt_s",
+            format!(
+                "dt = {} s is longer than the control period 1/{rate} s",
+                crate::limits::num(dt)
+            ),
+        ));
+    }
+    if (steps - steps.round()).abs() > 1e-6 * steps {
         return Err(InputError::key(
             src,
             "simulation.control_rate_hz",
@@ -534,7 +554,18 @@ fn parse_simulation(
     let every = get(r.output_every_s, "output_every_s", 1.0)?;
     let tick = dt * steps as f64;
     let ticks = every / tick;
-    if ticks < 0.999 || (ticks - ticks.round()).abs() > 1e-6 * ticks {
+    if ticks < 0.999 {
+        return Err(InputError::key(
+            src,
+            "simulation.output_every_s",
+            format!(
+                "{} s is shorter than the control period {} s",
+                crate::limits::num(every),
+                crate::limits::num(tick)
+            ),
+        ));
+    }
+    if (ticks - ticks.round()).abs() > 1e-6 * ticks {
         return Err(InputError::key(
             src,
             "simulation.output_every_s",
