@@ -145,6 +145,20 @@ fn current_info_reports_what_the_file_holds() {
     assert!(out.status.success() && stdout(&out).contains("LRAUV"));
     let out = run(&["current-info", &fixture_path("no_velocity.nc")]);
     assert_eq!(out.status.code(), Some(2));
+    // A CSV whose velocities are all missing is all mask, and says so.
+    let dir = temp_dir("all-nan");
+    let text = std::fs::read_to_string(fixture_path("lrauv_grid.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut out_text = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        out_text.push_str(&format!("{},NaN,NaN\n", f[..4].join(",")));
+    }
+    let f = dir.join("nan.csv");
+    std::fs::write(&f, out_text).unwrap();
+    let out = run(&["current-info", f.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("100.00 %"), "{}", stdout(&out));
 }
 
 /// `simulate` runs the 6-DOF closed loop in a gridded current.

@@ -172,7 +172,14 @@ fn singularity_and_divergence_are_errors_not_nan() {
         "10",
     ]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("singularity"), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("singularity"), "{err}");
+    // Said once, with the numbers, and never "within reach" of what it passed.
+    assert_eq!(err.matches("singularity").count(), 1, "{err}");
+    assert!(
+        err.contains("deg") && !err.contains("within reach"),
+        "{err}"
+    );
     assert!(!stdout(&out).to_lowercase().contains("nan"));
     // A step far too large: exit 1, non-finite state reported.
     let out = run(&[

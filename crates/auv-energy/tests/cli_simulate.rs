@@ -196,6 +196,16 @@ fn calibrate_writes_a_monotone_power_table_and_the_fit() {
     std::fs::write(&f, sc).unwrap();
     let out = run(&["plan", f.to_str().unwrap(), "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
+    // As written: the table alone is a power curve, and the hotel load the calibration was
+    // asked for (below the table's power at rest, which holds station too) may stand beside it.
+    for hotel in ["", "hotel_w = 25\n"] {
+        let sc = format!(
+            "[power]\n{hotel}table = \"power.csv\"\n[battery]\ninitial_energy_j = 5e5\n[path]\nstraight_m = 1e6\n"
+        );
+        std::fs::write(&f, sc).unwrap();
+        let out = run(&["plan", f.to_str().unwrap(), "--json"]);
+        assert!(out.status.success(), "{hotel}: {}", stderr(&out));
+    }
     let out = run(&["calibrate", "--vehicle", "no-such"]);
     assert_eq!(out.status.code(), Some(2));
 }

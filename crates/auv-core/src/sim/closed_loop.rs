@@ -748,3 +748,36 @@ fn observe<C: CurrentField + ?Sized>(
         dvl_water_body: dvl,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unphysical_state_is_named_and_a_failure() {
+        let start = Vector3::zeros();
+        let mut x = Vector12::zeros();
+        assert!(unphysical(&x, start, 5e5, 9e5).is_none());
+        x[6] = 4.2e20;
+        assert!(unphysical(&x, start, 5e5, 9e5).unwrap().contains("speed"));
+        x[6] = f64::NAN;
+        assert!(unphysical(&x, start, 5e5, 9e5).is_some());
+        x[6] = 0.0;
+        x[11] = 50.0;
+        assert!(unphysical(&x, start, 5e5, 9e5)
+            .unwrap()
+            .contains("angular rate"));
+        x[11] = 0.0;
+        x[0] = -4.2e20;
+        assert!(unphysical(&x, start, 5e5, 9e5)
+            .unwrap()
+            .contains("from the start"));
+        x[0] = 0.0;
+        assert!(unphysical(&x, start, -1e7, 9e5)
+            .unwrap()
+            .contains("battery"));
+        assert!(unphysical(&x, start, 2e6, 9e5).unwrap().contains("battery"));
+        assert!(LoopStop::Diverged.is_failure() && LoopStop::NonFinite.is_failure());
+        assert!(!LoopStop::NoHeadway.is_failure() && !LoopStop::Saturation.is_failure());
+    }
+}
