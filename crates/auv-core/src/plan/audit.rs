@@ -22,7 +22,8 @@ use super::{Mission, Outcome};
 use crate::current::CurrentError;
 use crate::Vector3;
 
-/// Longest audit step in time (s).
+/// Longest audit step in time (s) for currents that change continuously (an hour where they
+/// are constant between events, which RK4 integrates exactly).
 pub const MAX_STEP_S: f64 = 20.0;
 
 /// A plan passes its audit when its discrepancies are within this fraction of its range (or
@@ -285,8 +286,14 @@ fn fly(
                 u,
             ))
         };
-        let last = t_end - st.t <= MAX_STEP_S;
-        let h = if last { t_end - st.t } else { MAX_STEP_S };
+        // Where the current is constant between events the motion is exact at any step.
+        let max_step = if m.current.is_piecewise_constant() {
+            3600.0
+        } else {
+            MAX_STEP_S
+        };
+        let last = t_end - st.t <= max_step;
+        let h = if last { t_end - st.t } else { max_step };
         let step = |h: f64| -> Result<(f64, bool), CurrentError> {
             let (k1, ok1) = rate(st.s, st.t)?;
             let (k2, ok2) = rate(st.s + 0.5 * h * k1, st.t + 0.5 * h)?;
@@ -310,20 +317,44 @@ fn fly(
             st.e -= p * h;
             continue;
         }
-        // The step reaches the next event: find when, by bisection on the step length.
+        // The step reaches the next event: find when, by regula falsi (Illinois) on the
+        // distance to it, bracketed.
         let (mut lo, mut hi) = (0.0, h);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
+        let (mut fa, mut fb) = (st.s - boundary, s_new - boundary);
+        let mut side = 0i8;
+        // The step that lands on the event: the last probe when it is there, else `hi`.
+        let mut landed = None;
+        for _ in 0..100 {
+            let mut c = (lo * fb - hi * fa) / (fb - fa);
+            if !(c > lo && c < hi) {
+                c = 0.5 * (lo + hi);
+                if c <= lo || c >= hi {
+                    break;
+                }
+            }
+            let f = step(c)?.0 - boundary;
+            if f < 0.0 {
+                (lo, fa) = (c, f);
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, fb) = (c, f);
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            }
+            if f.abs() <= 1e-10 * (1.0 + boundary) {
+                landed = Some(c);
                 break;
             }
-            if step(mid)?.0 < boundary {
-                lo = mid;
-            } else {
-                hi = mid;
+            if hi - lo <= 1e-12 * (1.0 + st.t) {
+                break;
             }
         }
-        let tau = hi;
+        let tau = landed.unwrap_or(hi);
         if !on_path {
             a.off_path_s += tau;
         }

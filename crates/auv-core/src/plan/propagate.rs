@@ -543,11 +543,61 @@ fn run_integrated(
                 (n, c, Limit::None)
             }
             hit_full => {
-                // Bisect for the longest step that stays clear of the limit.
-                let (mut lo, mut hi) = (0.0, dt);
+                // The longest step that stays clear of the limit: for the next event or the
+                // reserve, regula falsi (Illinois) on the distance to it, which converges in a
+                // few steps; for headway, or if another limit shows up, bisection.
+                let gap = |n: &State| match hit_full {
+                    Limit::Event => n.s - s_next,
+                    _ => m.final_energy_j - n.e,
+                };
+                let tol = match hit_full {
+                    Limit::Event => 1e-9 * (1.0 + s_next),
+                    _ => 1e-9 * m.budget_j().max(1.0),
+                };
                 let mut best: Option<(State, Choice)> = None;
                 let mut hit = hit_full;
-                for _ in 0..80 {
+                let (mut lo, mut hi) = (0.0, dt);
+                if matches!(hit_full, Limit::Event | Limit::Battery) {
+                    let (mut fa, mut fb) = (gap(st), full.as_ref().map_or(f64::NAN, |r| gap(&r.0)));
+                    let mut side = 0i8;
+                    for _ in 0..40 {
+                        if !(fa < 0.0 && fb >= 0.0) {
+                            break;
+                        }
+                        let mut c = (lo * fb - hi * fa) / (fb - fa);
+                        if !(c > lo && c < hi) {
+                            c = 0.5 * (lo + hi);
+                        }
+                        let r = step(m, policy, leg, st, c, s_next)?;
+                        match limit(&r) {
+                            Limit::None => {
+                                let f = gap(&r.as_ref().expect("a step").0);
+                                lo = c;
+                                fa = f;
+                                best = r;
+                                if side == -1 {
+                                    fb *= 0.5;
+                                }
+                                side = -1;
+                                if -f <= tol {
+                                    break;
+                                }
+                            }
+                            h if h == hit_full => {
+                                hi = c;
+                                fb = gap(&r.as_ref().expect("a step").0);
+                                if side == 1 {
+                                    fa *= 0.5;
+                                }
+                                side = 1;
+                            }
+                            // Another limit comes first: bisect below.
+                            _ => break,
+                        }
+                    }
+                }
+                let converged = best.as_ref().is_some_and(|(n, _)| -gap(n) <= tol);
+                for _ in 0..if converged { 0 } else { 80 } {
                     let mid = 0.5 * (lo + hi);
                     if mid <= lo || mid >= hi {
                         break;
@@ -570,8 +620,11 @@ fn run_integrated(
                 let (mut n, c) = best.unwrap_or((*st, ch0));
                 match hit {
                     Limit::Battery if c.p > 0.0 => {
-                        // The reserve is reached at the step's power: the books balance.
-                        n.t += (n.e - m.final_energy_j) / c.p;
+                        // The reserve is reached at the step's power: the books balance, and
+                        // the last instant is sailed at the step's speed.
+                        let extra_s = (n.e - m.final_energy_j) / c.p;
+                        n.t += extra_s;
+                        n.s += c.g * extra_s;
                         n.e = m.final_energy_j;
                     }
                     Limit::Event => n.s = n.s.max(s_next.min(n.s + 1e-6)),
