@@ -10,10 +10,10 @@ use std::path::PathBuf;
 /// Flags of `calibrate`.
 #[derive(clap::Args, Debug)]
 pub struct CalibrateArgs {
-    /// Vehicle: a preset name or a vehicle file with [[thrusters]].
+    /// Vehicle: a preset name or a vehicle file with `[[thrusters]]`.
     #[arg(long, value_name = "NAME|FILE")]
     vehicle: String,
-    /// Hotel load (W); default the vehicle's [hotel], else 20.
+    /// Hotel load (W); default the vehicle's `[hotel]`, else 20.
     #[arg(long, value_name = "W", value_parser = |s: &str| args::within(s, 0.0, 1e5, "W: above any vehicle's hotel load"), allow_hyphen_values = true)]
     hotel_w: Option<f64>,
     /// Write the curve (speed_mps,power_w) to this CSV file, usable as a scenario's power table.

@@ -14,8 +14,8 @@ pub struct CurrentInfoArgs {
     /// Reference time for the time axis (shown as hours from it).
     #[arg(long, value_name = "ISO8601", default_value = "2000-01-01T00:00:00Z")]
     start_time: String,
-    /// Variable names to use instead of detection: EAST,NORTH[,UP].
-    #[arg(long, value_name = "EAST,NORTH[,UP]")]
+    /// Variable names to use instead of detection: `EAST,NORTH[,UP]`.
+    #[arg(long, value_name = "`EAST,NORTH[,UP]`")]
     variables: Option<String>,
 }
 

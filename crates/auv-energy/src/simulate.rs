@@ -15,7 +15,7 @@ use std::path::PathBuf;
 /// Flags of `simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// The scenario file (TOML), with a [vehicle].
+    /// The scenario file (TOML), with a `[vehicle]`.
     scenario: PathBuf,
     /// Write timeseries.csv and summary.json into this directory (otherwise print the
     /// summary).
