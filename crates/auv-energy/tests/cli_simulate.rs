@@ -359,3 +359,60 @@ fn an_unreachable_ground_speed_ends_as_the_plan_says() {
     assert_eq!(s["planned"]["stop_reason"], "no_headway");
     assert_eq!(s["distance_m"].as_f64().unwrap(), 0.0);
 }
+
+/// A vehicle scenario's calibration is kept on disk: the second plan reads it back and prints
+/// the same bytes; a bad key elsewhere in the file is reported before any calibration runs.
+#[test]
+fn calibrations_are_cached_and_come_after_validation() {
+    let dir = temp_dir("cal-cache");
+    let cache = dir.join("cache");
+    let plan = |file: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_auv-energy"))
+            .args(["plan", file.to_str().unwrap(), "--json"])
+            .env("AUV_ENERGY_CACHE_DIR", &cache)
+            .output()
+            .unwrap()
+    };
+    let example = repo("examples/bluerov2-closed-loop.toml");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&example)
+            .unwrap()
+            .replace("dt_s = 0.01", "dt_s = -0.01"),
+    )
+    .unwrap();
+    let out = plan(&bad);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("simulation.dt_s"));
+    assert!(!cache.exists(), "calibrated before validating");
+    let first = plan(&example);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let stored: Vec<_> = std::fs::read_dir(&cache).unwrap().collect();
+    assert_eq!(stored.len(), 1);
+    let second = plan(&example);
+    assert_eq!(first.stdout, second.stdout);
+}
+
+/// `calibrate` runs its closed loops on every core and writes the same bytes on one.
+#[test]
+fn calibration_is_the_same_on_one_core_and_on_all() {
+    let dir = temp_dir("cal-threads");
+    let run_with = |threads: &str, name: &str| {
+        let f = dir.join(name);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_auv-energy"))
+            .args([
+                "calibrate",
+                "--vehicle",
+                "bluerov2-heavy",
+                "--out",
+                f.to_str().unwrap(),
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        (stdout(&out), std::fs::read(f).unwrap())
+    };
+    assert_eq!(run_with("1", "one.csv"), run_with("4", "four.csv"));
+}

@@ -13,7 +13,7 @@ use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::{Cubic, PowerModel, Table};
 use auv_core::plan::{Mission, Mode, Objective};
-use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationSettings};
+use auv_core::sim::calibrate::{Calibration, CalibrationSettings};
 use auv_core::sim::closed_loop::SensorNoise;
 use auv_core::sim::optimizer::EstimatorSettings;
 use auv_core::{Vector3, Vector6};
@@ -308,6 +308,40 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
     };
     let vehicle_hotel = vehicle.as_ref().and_then(|v| v.hotel_w);
     let mut hotel_w = hotel_given.or(vehicle_hotel).unwrap_or(20.0);
+    let simulation = parse_simulation(src, raw.simulation.as_ref(), raw.controller.as_ref())?;
+    let b = &raw.battery;
+    let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
+    let ee = non_negative(
+        src,
+        "battery.final_energy_j",
+        b.final_energy_j.unwrap_or(0.0),
+    )?;
+    if ee >= e0 {
+        return Err(InputError::key(
+            src,
+            "battery.final_energy_j",
+            format!("the reserve {ee} J must be below the initial energy {e0} J"),
+        ));
+    }
+    let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
+    let base_path = parse_path(src, &raw.path)?;
+    let out_and_back = raw.path.return_to_start.unwrap_or(false);
+    let path = if out_and_back {
+        base_path.out_and_back()
+    } else {
+        base_path.clone()
+    };
+    let ctx = GridContext {
+        dir,
+        plane: parse_plane(src, &raw.path)?,
+        path: &path,
+    };
+    let (kind, transient_j) = match &raw.current {
+        None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
+        Some(c) => parse_current(src, c, &ctx)?,
+    };
+    // Last, once everything else is known good: the power curve, which for a vehicle without
+    // one means calibrating it (cached on disk, see `crate::calibration_cache`).
     let (power, calibration) =
         parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel_w, dir)?;
     let table_given = raw.power.as_ref().is_some_and(|p| p.table.is_some());
@@ -342,38 +376,6 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, I
             "missing: the hotel load p_ns of P = hotel + c u^3 is needed with propulsion_coefficient",
         ));
     }
-    let simulation = parse_simulation(src, raw.simulation.as_ref(), raw.controller.as_ref())?;
-    let b = &raw.battery;
-    let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
-    let ee = non_negative(
-        src,
-        "battery.final_energy_j",
-        b.final_energy_j.unwrap_or(0.0),
-    )?;
-    if ee >= e0 {
-        return Err(InputError::key(
-            src,
-            "battery.final_energy_j",
-            format!("the reserve {ee} J must be below the initial energy {e0} J"),
-        ));
-    }
-    let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
-    let base_path = parse_path(src, &raw.path)?;
-    let out_and_back = raw.path.return_to_start.unwrap_or(false);
-    let path = if out_and_back {
-        base_path.out_and_back()
-    } else {
-        base_path.clone()
-    };
-    let ctx = GridContext {
-        dir,
-        plane: parse_plane(src, &raw.path)?,
-        path: &path,
-    };
-    let (kind, transient_j) = match &raw.current {
-        None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
-        Some(c) => parse_current(src, c, &ctx)?,
-    };
     let (mode, objective) = parse_planner(src, raw.planner.as_ref(), power.max_speed_mps())?;
     let forecast = match &raw.forecast {
         None => None,
@@ -656,7 +658,12 @@ fn parse_power(
         let v6 = v
             .vehicle6()
             .map_err(|e| InputError::key(src, "vehicle", e.to_string()))?;
-        let cal = calibrate(&v6, hotel, &CalibrationSettings::default());
+        let cal = crate::calibration_cache::calibrate_cached(
+            v,
+            &v6,
+            hotel,
+            &CalibrationSettings::default(),
+        );
         let rows: Vec<(f64, f64)> = cal
             .points
             .iter()

@@ -125,16 +125,19 @@ pub fn calibrate(vehicle: &Vehicle6, hotel_w: f64, s: &CalibrationSettings) -> C
     }
     let max_speed = ok;
     let n = s.speeds.max(2);
-    let mut points = Vec::with_capacity(n + 1);
-    for k in 0..=n {
-        let u = max_speed * k as f64 / n as f64;
-        if let Some(p) = measure(vehicle, hotel_w, u, s) {
-            points.push(CalibrationPoint {
+    // The speeds are measured independently, on every core (rayon); the points come back in
+    // speed order whatever the number of threads, so the result is the same bytes.
+    use rayon::prelude::*;
+    let points: Vec<CalibrationPoint> = (0..=n)
+        .into_par_iter()
+        .filter_map(|k| {
+            let u = max_speed * k as f64 / n as f64;
+            measure(vehicle, hotel_w, u, s).map(|p| CalibrationPoint {
                 speed_mps: u,
                 power_w: p,
-            });
-        }
-    }
+            })
+        })
+        .collect();
     // Least squares of P = a + c u^3.
     let m = points.len() as f64;
     let (sx, sy, sxx, sxy) = points.iter().fold((0.0, 0.0, 0.0, 0.0), |acc, p| {
