@@ -395,3 +395,26 @@ fn the_readme_choose_example_is_physically_possible() {
     assert!(j["range_error_m"].as_f64().unwrap() <= 24.0);
     assert!(j["energy_error_j"].as_f64().unwrap() <= 1628.0);
 }
+
+/// Found by mutating the examples: a survey box whose corners sit a few millimetres from the
+/// ends of its stretches (one waypoint moved in depth). Rotated and reversed, the stretches meet
+/// to within 1e-12 m; every alternative must still plan and pass its audit.
+#[test]
+fn stretches_a_hair_from_corners_plan_in_every_direction_and_start() {
+    let dir = temp_dir("stretch-corners");
+    let text = std::fs::read_to_string(repo("examples/survey-box-stretches.toml"))
+        .unwrap()
+        .replace(
+            "[8000, 0, 10], [8000, 3000, 10]",
+            "[8000, 0, 0], [8000, 3000, 10]",
+        );
+    for mode in ["optimal", "paper"] {
+        let f = write(
+            &dir,
+            &format!("{mode}.toml"),
+            &text.replace("mode = \"optimal\"", &format!("mode = \"{mode}\"")),
+        );
+        let out = run(&["choose", &f, "--directions", "--starts", "--json"]);
+        assert_eq!(out.status.code(), Some(0), "{mode}: {}", stderr(&out));
+    }
+}

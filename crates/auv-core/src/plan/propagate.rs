@@ -333,11 +333,16 @@ fn run_exact(
             return Ok(StopReason::EndOfPath);
         }
         let leg = path.leg_at(st.s);
-        let comps = m.current.components(path, leg, st.s, after(m, st.t))?;
+        let s_next = next_event(&events, &mut next_ev, st.s, l);
+        // The current between two events is one: sampled in the middle of the stretch ahead,
+        // which no rounding at its ends (stretches moved by a reversal or a rotation of the
+        // path meet to within 1e-12 m) can misplace.
+        let comps = m
+            .current
+            .components(path, leg, 0.5 * (st.s + s_next), after(m, st.t))?;
         let Ok(ch) = choose(m, policy, st.mu, comps) else {
             return Ok(StopReason::NoHeadway);
         };
-        let s_next = next_event(&events, &mut next_ev, st.s, l);
         let dt_space = (s_next - st.s) / ch.g;
         let t_event = m.current.next_time_event(st.t);
         let dt_time = t_event.map_or(f64::INFINITY, |te| te - st.t);
@@ -374,9 +379,14 @@ fn run_exact(
             return Ok(StopReason::EndOfPath);
         }
         let leg_after = path.leg_at(st.s);
+        let ahead = events
+            .get(events.partition_point(|e| *e <= st.s))
+            .copied()
+            .unwrap_or(l);
+        let s_mid = 0.5 * (st.s + ahead);
         let comps_after = m
             .current
-            .components(path, leg_after, st.s, after(m, st.t))?;
+            .components(path, leg_after, s_mid, after(m, st.t))?;
         if changed(comps, comps_after) && !pay_transient(m, st, log, st.t) {
             return Ok(StopReason::Battery);
         }
@@ -386,7 +396,7 @@ fn run_exact(
                 // the vehicle is on now.
                 let before =
                     m.current
-                        .components(path, leg_after, st.s, st.t - 1e-9 * (1.0 + st.t))?;
+                        .components(path, leg_after, s_mid, st.t - 1e-9 * (1.0 + st.t))?;
                 st.mu = jump_mu(m, st.mu, before, comps_after);
             }
         }
