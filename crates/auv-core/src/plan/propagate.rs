@@ -332,14 +332,13 @@ fn run_exact(
         if st.s >= l {
             return Ok(StopReason::EndOfPath);
         }
-        let leg = path.leg_at(st.s);
         let s_next = next_event(&events, &mut next_ev, st.s, l);
-        // The current between two events is one: sampled in the middle of the stretch ahead,
-        // which no rounding at its ends (stretches moved by a reversal or a rotation of the
-        // path meet to within 1e-12 m) can misplace.
-        let comps = m
-            .current
-            .components(path, leg, 0.5 * (st.s + s_next), after(m, st.t))?;
+        // The leg and the current between two events are one: taken in the middle of the
+        // stretch ahead, which no rounding at its ends (a corner and the end of a stretch a
+        // hair apart, stretches moved by a reversal or a rotation of the path) can misplace.
+        let mid = 0.5 * (st.s + s_next);
+        let leg = path.leg_at(mid);
+        let comps = m.current.components(path, leg, mid, after(m, st.t))?;
         let Ok(ch) = choose(m, policy, st.mu, comps) else {
             return Ok(StopReason::NoHeadway);
         };
@@ -378,12 +377,12 @@ fn run_exact(
         if st.s >= l {
             return Ok(StopReason::EndOfPath);
         }
-        let leg_after = path.leg_at(st.s);
         let ahead = events
             .get(events.partition_point(|e| *e <= st.s))
             .copied()
             .unwrap_or(l);
         let s_mid = 0.5 * (st.s + ahead);
+        let leg_after = path.leg_at(s_mid);
         let comps_after = m
             .current
             .components(path, leg_after, s_mid, after(m, st.t))?;
@@ -533,11 +532,12 @@ fn run_integrated(
         if st.s >= l {
             return Ok(StopReason::EndOfPath);
         }
-        let leg = path.leg_at(st.s);
+        let s_next = next_event(&events, &mut next_ev, st.s, l);
+        // The leg of the stretch ahead (a corner a hair from another event is not misread).
+        let leg = path.leg_at(0.5 * (st.s + s_next));
         let Ok((ch0, _)) = decide(m, policy, leg, st.s, st.t, st.mu)? else {
             return Ok(StopReason::NoHeadway);
         };
-        let s_next = next_event(&events, &mut next_ev, st.s, l);
         let dt = opt.max_step_s.min(opt.step_m / ch0.g.max(1e-300)).max(1e-6);
         // What stops a step of `h` seconds short: the battery, the next event, headway.
         let limit = |r: &Option<(State, Choice)>| match r {
@@ -663,7 +663,13 @@ fn run_integrated(
         }
         if st.s == s_next {
             let before = m.current.components(path, leg, st.s, st.t)?;
-            let after_c = m.current.components(path, path.leg_at(st.s), st.s, st.t)?;
+            let ahead = events
+                .get(events.partition_point(|e| *e <= st.s))
+                .copied()
+                .unwrap_or(l);
+            let after_c =
+                m.current
+                    .components(path, path.leg_at(0.5 * (st.s + ahead)), st.s, st.t)?;
             if changed(before, after_c) && !pay_transient(m, st, log, st.t) {
                 return Ok(StopReason::Battery);
             }
