@@ -5,6 +5,8 @@
 //! Everything here is in SI units (f64), the unit in the name (`speed_mps`, `energy_j`). Nothing
 //! in this crate reads files or prints: that is `auv-io` and the binary.
 
+#![warn(missing_docs)]
+
 pub use nalgebra;
 
 pub mod control;

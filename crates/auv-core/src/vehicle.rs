@@ -1,5 +1,5 @@
 //! The 6-DOF rigid-body vehicle in water (Fossen 2011, ch. 6-8; the project's
-//! `vehicle-model.md`):
+//! `docs/vehicle-model.md`):
 //!
 //! ```text
 //! M nu_dot = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r - g(eta) + M_A nu_c_dot
@@ -36,7 +36,7 @@ impl ParamError {
 }
 
 /// Hydrodynamic and rigid-body parameters of a vehicle, as in the vehicle file
-/// (`vehicle-model.md`, "Vehicle parameter file"). Build a [`VehicleModel`] from it.
+/// (`docs/vehicle-model.md`, "Vehicle parameter file"). Build a [`VehicleModel`] from it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleParams {
     /// Vehicle name.

@@ -2,6 +2,8 @@
 //! `auv-io`, computes with `auv-core`, and maps failures to exit codes
 //! (0 ok, 2 bad input, 1 anything else).
 
+#![warn(missing_docs)]
+
 mod args;
 mod calibrate;
 mod case_study;

@@ -2,6 +2,8 @@
 //! tables the tool writes. Every reader parses into raw serde structs first, then validates
 //! into the typed values of `auv-core`; every error names the file, the key and the reason.
 
+#![warn(missing_docs)]
+
 pub mod calibration_cache;
 pub mod case_study_report;
 pub mod current_file;

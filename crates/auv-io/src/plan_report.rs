@@ -1,4 +1,4 @@
-//! What `plan` prints: the JSON object of the contract (`scenario.md`) and a readable table.
+//! What `plan` prints: the JSON object of the contract (`docs/scenario.md`) and a readable table.
 
 use auv_core::plan::optimal::PlanReport;
 use auv_core::plan::{Mission, Objective, Segment};

@@ -1,4 +1,4 @@
-//! Scenario files (`scenario.md`): one TOML file describing a mission for `plan`, `choose`
+//! Scenario files (`docs/scenario.md`): one TOML file describing a mission for `plan`, `choose`
 //! and `simulate`. Parsed into raw serde structs, then validated into an
 //! [`auv_core::plan::Mission`]; every error names the file, the dotted key and the reason.
 

@@ -1,4 +1,4 @@
-//! Vehicle parameter files (`vehicle-model.md`, "Vehicle parameter file") and the shipped
+//! Vehicle parameter files (`docs/vehicle-model.md`, "Vehicle parameter file") and the shipped
 //! presets. A vehicle is named either by a preset name or by a path to such a file.
 
 use crate::toml_util::{finite, fixed, parse_toml};

@@ -152,7 +152,7 @@ impl Allocator {
 mod tests {
     use super::*;
 
-    /// The BlueROV2 Heavy layout (vehicle-model.md).
+    /// The BlueROV2 Heavy layout (docs/vehicle-model.md).
     pub(crate) fn heavy() -> Vec<ThrusterGeometry> {
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let t = |p: [f64; 3], d: [f64; 3]| ThrusterGeometry {

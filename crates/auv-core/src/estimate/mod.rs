@@ -1,5 +1,5 @@
 //! Estimating the unknown current from what the vehicle's sensors give (the paper's Section
-//! 3.1, eq. 18-21, and errata 6 of the notes), fusing the estimates, and telling a real change
+//! 3.1, eq. 18-21, and errata 6 of `docs/paper-notes.md`), fusing the estimates, and telling a real change
 //! of current from noise.
 //!
 //! - [`power_along_speed`] (the paper's estimator): the electrical power of the thrusters is a

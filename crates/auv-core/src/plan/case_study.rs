@@ -1,7 +1,7 @@
 //! The paper's case study (Section 4.1, Fig. 5): `E_0 = 1728 kJ`, `E_e = 0`, `p_ns = 20 W`,
 //! `c = 24 kg/m`, `v_c = +-0.2 m/s`, `Delta E_trans = 50 kJ` at each change of the current,
 //! which reverses every `period` in the reversing cases (the paper does not give the period;
-//! errata 8 of the notes: about 6 h). A straight path long enough that the battery ends
+//! errata 8 of `docs/paper-notes.md`: about 6 h). A straight path long enough that the battery ends
 //! every mission. "Optimal" as the paper means it is its rule (`paper` mode); cases 4, 5, 8 and
 //! 9 keep the no-current optimum speed `(p_ns / 2c)^(1/3)` whatever the current.
 

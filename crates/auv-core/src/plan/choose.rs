@@ -1,7 +1,7 @@
 //! Mission choices built on the planner (the paper's Section 3.4-3.5, Fig. 3): which way to
 //! sail a loop or an out-and-back, where to start, when to launch. Each alternative is planned
 //! in full and compared by the objective, rather than assuming the paper's claims: in a
-//! current steady in time the direction of a loop changes nothing (errata 7 of the notes),
+//! current steady in time the direction of a loop changes nothing (errata 7 of `docs/paper-notes.md`),
 //! but in a current that changes in time it can.
 
 use super::optimal::{plan, score, PlanReport, Settings};

@@ -8,7 +8,7 @@
 //! (the paper's rule is the special case `mu = 0`). The co-state evolves as
 //! `dmu/ds = -dH/dt = (P + alpha_b + mu) (dg/dt) / g^2`, so `mu` is constant while the current
 //! does not change in time (which is why the myopic rule is exact for currents frozen in
-//! time, errata 5 of the notes), and at an abrupt change in time `mu` jumps so that `H` is
+//! time, errata 5 of `docs/paper-notes.md`), and at an abrupt change in time `mu` jumps so that `H` is
 //! continuous. Every optimal schedule is therefore a member of a one-parameter family of
 //! extremals, indexed by the value of time at launch `mu0`; the transient energies of eq. 22,
 //! deadlines and the battery's end only decide which member is best.

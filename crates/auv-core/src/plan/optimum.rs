@@ -7,7 +7,7 @@
 //! - No current, `P = p + c u^3`: `u* = (p / 2c)^(1/3)` and `L_max = E (4 / (27 c p^2))^(1/3)`
 //!   (the paper's eq. 28-29).
 //! - Along-path current: `2c u^3 + 3c w u^2 - p = 0`, one positive root for every `w`
-//!   (errata 4 of the notes: eq. 30-31 as printed are wrong), found by Cardano's formula and
+//!   (errata 4 of `docs/paper-notes.md`: eq. 30-31 as printed are wrong), found by Cardano's formula and
 //!   polished by a bracketed Newton iteration, stable for strong favourable and adverse
 //!   currents.
 //! - Cross-path current or a measured curve: `g/P` is quasi-concave (concave over convex), so
