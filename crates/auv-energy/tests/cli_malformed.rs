@@ -457,140 +457,29 @@ fn cases() -> Vec<Case> {
             says: vec!["c.csv".into(), says],
         });
     }
-    // Flags.
-    for args in [
-        vec![
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1e12",
-        ],
-        vec![
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "nan",
-        ],
-        vec![
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "-1",
-        ],
-    ] {
-        v.push(flag_case(&args, "--duration"));
+    // Flags of `open-loop` (after `--vehicle bluerov2-heavy`), each with the flag at fault.
+    let open_loop: &[(&str, &str)] = &[
+        ("--duration 1e12", "--duration"),
+        ("--duration nan", "--duration"),
+        ("--duration -1", "--duration"),
+        ("--duration 10 --dt 1e-12", "--dt"),
+        ("--duration 10 --dt 0", "--dt"),
+        ("--duration 10 --dt nan", "--dt"),
+        ("--duration 10 --dt 100", "--dt"),
+        ("--duration 1e8", "--allow-large"),
+        ("--duration 100 --dt 1e-8", "--allow-large"),
+        ("--duration 1 --every 0.015", "--every"),
+        ("--duration 1 --current 1e30,0,0", "--current"),
+        ("--duration 1 --tau nan,0,0,0,0,0", "--tau"),
+        ("--duration 1 --tau 1e300,0,0,0,0,0", "--tau"),
+        ("--duration 1 --nu0 1e3,0,0,0,0,0", "--nu0"),
+        ("--duration 1 --eta0 0,0,0,0,1.5708,0", "--eta0"),
+    ];
+    for (rest, flag) in open_loop {
+        let mut args = vec!["open-loop", "--vehicle", "bluerov2-heavy"];
+        args.extend(rest.split(' '));
+        v.push(flag_case(&args, flag));
     }
-    for dt in ["1e-12", "0", "nan", "100"] {
-        v.push(flag_case(
-            &[
-                "open-loop",
-                "--vehicle",
-                "bluerov2-heavy",
-                "--duration",
-                "10",
-                "--dt",
-                dt,
-            ],
-            "--dt",
-        ));
-    }
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1e8",
-        ],
-        "--allow-large",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "100",
-            "--dt",
-            "1e-8",
-        ],
-        "--allow-large",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--every",
-            "0.015",
-        ],
-        "--every",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--current",
-            "1e30,0,0",
-        ],
-        "--current",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--tau",
-            "nan,0,0,0,0,0",
-        ],
-        "--tau",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--tau",
-            "1e300,0,0,0,0,0",
-        ],
-        "--tau",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--nu0",
-            "1e3,0,0,0,0,0",
-        ],
-        "--nu0",
-    ));
-    v.push(flag_case(
-        &[
-            "open-loop",
-            "--vehicle",
-            "bluerov2-heavy",
-            "--duration",
-            "1",
-            "--eta0",
-            "0,0,0,0,1.5708,0",
-        ],
-        "--eta0",
-    ));
     v.push(flag_case(
         &[
             "open-loop",
