@@ -72,6 +72,14 @@ impl DateTime {
     /// date and time taken as UTC (`2026-01-01T00:00:00`, `2026-01-01`). The day must exist
     /// in the Gregorian calendar and the time of day must be one (`2000-02-30`, `25:61` are
     /// refused). The error says why.
+    ///
+    /// ```
+    /// use auv_io::current_file::DateTime;
+    /// let t = DateTime::parse_mission("2026-01-01T02:30:00+02:00").unwrap();
+    /// assert_eq!((t.year, t.month, t.day, t.seconds), (2026, 1, 1, 1800.0));
+    /// assert!(DateTime::parse_mission("2000-02-30T00:00:00Z").is_err());
+    /// assert!(DateTime::parse_mission("2026-01-01T25:61:00Z").is_err());
+    /// ```
     pub fn parse_mission(s: &str) -> Result<Self, String> {
         let s = s.trim();
         let ts: jiff::Timestamp = match s.parse::<jiff::Timestamp>() {

@@ -160,6 +160,15 @@ pub fn limit_for(key: &str) -> &'static Limit {
 }
 
 /// Checks that `v` is a finite number within the bound of `key`.
+///
+/// ```
+/// use auv_io::limits::check;
+/// assert_eq!(check("s.toml", "power.hotel_w", 20.0).unwrap(), 20.0);
+/// let e = check("s.toml", "power.hotel_w", 1e308).unwrap_err();
+/// assert_eq!(e.key.as_deref(), Some("power.hotel_w"));
+/// assert!(check("s.toml", "current.velocity_ned_mps", 11.0).is_err()); // no ocean is that fast
+/// assert!(check("s.toml", "battery.initial_energy_j", f64::NAN).is_err());
+/// ```
 pub fn check(source_name: &str, key: &str, v: f64) -> Result<f64, InputError> {
     if !v.is_finite() {
         return Err(InputError::key(

@@ -13,6 +13,15 @@ pub fn partial_name(path: &Path) -> PathBuf {
 }
 
 /// Writes `bytes` to `path` through a temporary file renamed when complete.
+///
+/// ```
+/// let p = std::env::temp_dir().join(format!("auv-doc-{}.csv", std::process::id()));
+/// auv_io::output::write_atomic(&p, "speed_mps,power_w\n0,20\n")?;
+/// assert!(std::fs::read_to_string(&p)?.starts_with("speed_mps"));
+/// assert!(!auv_io::output::partial_name(&p).exists());
+/// # std::fs::remove_file(&p)?;
+/// # Ok::<(), std::io::Error>(())
+/// ```
 pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> std::io::Result<()> {
     let tmp = partial_name(path);
     std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path))

@@ -280,6 +280,28 @@ fn non_negative(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
 }
 
 /// Parses and validates scenario text; relative file names resolve against `dir`.
+///
+/// ```
+/// let text = r#"
+/// [power]
+/// hotel_w = 20.0
+/// propulsion_coefficient = 24.0
+/// max_speed_mps = 2.0
+/// [battery]
+/// initial_energy_j = 1.728e6
+/// [path]
+/// straight_m = 50000.0
+/// [planner]
+/// mode = "optimal"
+/// "#;
+/// let sc = auv_io::parse_scenario("s.toml", text, std::path::Path::new("."))?;
+/// assert_eq!(sc.mission.path.length_m(), 50000.0);
+/// // Errors name the file, the key and the reason.
+/// let bad = auv_io::parse_scenario("s.toml", &text.replace("20.0", "-20.0"), std::path::Path::new("."));
+/// let err = bad.err().expect("a negative hotel load is refused");
+/// assert!(err.to_string().contains("s.toml: key `power.hotel_w`"));
+/// # Ok::<(), auv_io::InputError>(())
+/// ```
 pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<Scenario, InputError> {
     let raw: RawScenario = parse_toml(src, text)?;
     let vehicle = match &raw.vehicle {

@@ -108,6 +108,32 @@ struct State {
 }
 
 /// Audits `o`, a plan of mission `m` with its segments recorded.
+///
+/// ```
+/// use auv_core::plan::along::{CurrentKind, PathCurrent};
+/// use auv_core::plan::audit::{audit, RELATIVE_TOLERANCE};
+/// use auv_core::plan::path::Path;
+/// use auv_core::plan::power::Cubic;
+/// use auv_core::plan::propagate::{run, Options, Policy};
+/// use auv_core::plan::Mission;
+/// use auv_core::Vector3;
+/// use std::sync::Arc;
+///
+/// let m = Mission {
+///     path: Path::straight(10_000.0)?,
+///     current: PathCurrent::new(CurrentKind::Uniform(Vector3::new(-0.3, 0.1, 0.0))),
+///     power: Arc::new(Cubic { hotel_w: 20.0, coefficient: 24.0, max_speed_mps: 2.0 }),
+///     leakage_w: 0.5,
+///     initial_energy_j: 1e6,
+///     final_energy_j: 1e5,
+///     transient_j: 0.0,
+/// };
+/// let o = run(&m, Policy::Constant(0.9), &Options::default())?;
+/// let a = audit(&m, &o)?;
+/// assert!(a.passes(&m, &o, RELATIVE_TOLERANCE));
+/// assert!((a.range_m - o.range_m).abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn audit(m: &Mission, o: &Outcome) -> Result<Audit, CurrentError> {
     let sampler = Sampler {
         m,

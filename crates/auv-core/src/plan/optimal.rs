@@ -119,6 +119,38 @@ pub fn score(m: &Mission, objective: Objective, o: &Outcome) -> f64 {
 /// (see [`super::audit`]): a plan whose independent re-evaluation disagrees by more than
 /// `settings.target_relative_error` is refined by halving the integration step, and refused
 /// with [`PlanError::AuditFailed`] if no refinement gets there.
+///
+/// ```
+/// use auv_core::current::Alternating;
+/// use auv_core::plan::along::{CurrentKind, PathCurrent};
+/// use auv_core::plan::optimal::{plan, Settings};
+/// use auv_core::plan::path::Path;
+/// use auv_core::plan::power::Cubic;
+/// use auv_core::plan::{Mission, Mode, Objective};
+/// use auv_core::Vector3;
+/// use std::sync::Arc;
+///
+/// // The paper's case study: 1728 kJ, P = 20 W + 24 u^3, +-0.2 m/s reversing every 6 h,
+/// // 50 kJ lost at each reversal.
+/// let mission = Mission {
+///     path: Path::straight(100_000.0)?,
+///     current: PathCurrent::new(CurrentKind::Alternating(Alternating {
+///         velocities_ned_mps: vec![Vector3::new(0.2, 0.0, 0.0), Vector3::new(-0.2, 0.0, 0.0)],
+///         period_s: 21_600.0,
+///     })),
+///     power: Arc::new(Cubic { hotel_w: 20.0, coefficient: 24.0, max_speed_mps: 2.0 }),
+///     leakage_w: 0.0,
+///     initial_energy_j: 1.728e6,
+///     final_energy_j: 0.0,
+///     transient_j: 50e3,
+/// };
+/// let settings = Settings::default();
+/// let optimal = plan(&mission, Mode::Optimal, Objective::MaxRange, &settings)?;
+/// let paper = plan(&mission, Mode::Paper, Objective::MaxRange, &settings)?;
+/// assert!(optimal.outcome.range_m > paper.outcome.range_m); // +3.5 % (README, case 3)
+/// assert!(optimal.range_error_m <= 1e-3 * optimal.outcome.range_m); // the audit's verdict
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan(
     m: &Mission,
     mode: Mode,

@@ -90,6 +90,12 @@ pub struct NoHeadway {
 }
 
 /// The speed that maximizes range with no current, `u* = (p / 2c)^(1/3)` (eq. 28).
+///
+/// ```
+/// // The case study's anchor: 20 W hotel, c = 24 kg/m.
+/// let u = auv_core::plan::optimum::no_current_speed(20.0, 24.0);
+/// assert!((u - 0.7469).abs() < 1e-4);
+/// ```
 pub fn no_current_speed(hotel_w: f64, c: f64) -> f64 {
     (hotel_w / (2.0 * c)).cbrt()
 }
@@ -103,6 +109,16 @@ pub fn no_current_range_m(energy_j: f64, hotel_w: f64, c: f64) -> f64 {
 /// The one positive root of `2c u^3 + 3c w u^2 - p = 0`: the range-optimal water speed in an
 /// along-path current `w` (positive = favourable), `P = p + c u^3`, unbounded speed. For
 /// `p <= 0` the optimum is to drift (`0`) in a favourable current and `-1.5 w` against it.
+///
+/// ```
+/// use auv_core::plan::optimum::{along_current_speed, no_current_speed};
+/// // Faster against the current, slower with it (errata 4: eq. 30-31 as printed are wrong).
+/// let still = no_current_speed(20.0, 24.0);
+/// assert!(along_current_speed(20.0, 24.0, -0.2) > still);
+/// assert!(along_current_speed(20.0, 24.0, 0.2) < still);
+/// let u = along_current_speed(20.0, 24.0, -0.2);
+/// assert!((2.0 * 24.0 * u.powi(3) + 3.0 * 24.0 * -0.2 * u * u - 20.0).abs() < 1e-9);
+/// ```
 pub fn along_current_speed(p: f64, c: f64, w: f64) -> f64 {
     if p <= 0.0 {
         return (-1.5 * w).max(0.0);
@@ -162,6 +178,19 @@ pub fn along_current_speed(p: f64, c: f64, w: f64) -> f64 {
 /// The range-optimal water speed for `power + extra_w` in a current, bounded by the vehicle's
 /// fastest speed. Closed form for a cubic model with no cross current, bisection on the sign
 /// of `d(g/P)/du` otherwise.
+///
+/// ```
+/// use auv_core::plan::optimum::{best_speed, PathComponents};
+/// use auv_core::plan::power::Cubic;
+/// let power = Cubic { hotel_w: 20.0, coefficient: 24.0, max_speed_mps: 2.0 };
+/// // A cross current costs speed: the vehicle crabs to stay on the path.
+/// let c = PathComponents { along_mps: 0.0, cross_mps: 0.3 };
+/// let b = best_speed(&power, 0.0, c).unwrap();
+/// assert!((b.ground_speed_mps - (b.water_speed_mps.powi(2) - 0.09).sqrt()).abs() < 1e-12);
+/// // Against a current faster than the vehicle there is no headway.
+/// let strong = PathComponents { along_mps: -2.5, cross_mps: 0.0 };
+/// assert!(best_speed(&power, 0.0, strong).is_err());
+/// ```
 pub fn best_speed<P: PowerModel + ?Sized>(
     power: &P,
     extra_w: f64,

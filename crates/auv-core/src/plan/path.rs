@@ -30,6 +30,21 @@ pub struct Path {
 
 impl Path {
     /// A path through `points` (at least two, consecutive ones distinct).
+    ///
+    /// ```
+    /// use auv_core::plan::path::Path;
+    /// use auv_core::Vector3;
+    /// let p = Path::new(vec![
+    ///     Vector3::zeros(),
+    ///     Vector3::new(3000.0, 0.0, 0.0),
+    ///     Vector3::new(3000.0, 4000.0, 0.0),
+    /// ])?;
+    /// assert_eq!(p.length_m(), 7000.0);
+    /// assert_eq!(p.corners_m(), &[3000.0]);
+    /// assert_eq!(p.leg_at(3500.0), 1);
+    /// assert!(Path::new(vec![Vector3::zeros()]).is_err());
+    /// # Ok::<(), auv_core::plan::path::PathError>(())
+    /// ```
     pub fn new(points: Vec<Vector3>) -> Result<Self, PathError> {
         if points.len() < 2 {
             return Err(PathError::TooShort(points.len()));
