@@ -67,6 +67,21 @@ pub fn rk4_step<D: Dynamics<N>, const N: usize>(
     Ok(())
 }
 
+/// A scalar equation `x_dot = f(t, x)` as a one-state [`Dynamics`], so that it steps with the
+/// same [`rk4_step`] (the planners' position along the path, `ds/dt = g(s, t)`).
+pub struct Scalar<F>(pub F);
+
+impl<F, E> Dynamics<1> for Scalar<F>
+where
+    F: Fn(f64, f64) -> Result<f64, E>,
+{
+    type Error = E;
+    #[inline]
+    fn derivative(&self, t_s: f64, x: &SVector<f64, 1>) -> Result<SVector<f64, 1>, E> {
+        Ok(SVector::<f64, 1>::new((self.0)(t_s, x[0])?))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

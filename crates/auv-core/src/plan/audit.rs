@@ -20,6 +20,7 @@ use super::along::CurrentKind;
 use super::optimum::PathComponents;
 use super::{Mission, Outcome};
 use crate::current::CurrentError;
+use crate::integrate::{rk4_step, Scalar, StepError};
 use crate::Vector3;
 
 /// Longest audit step in time (s) for currents that change continuously (an hour where they
@@ -306,12 +307,14 @@ fn fly(
         }
         let (ra, rb) = region(events, st.s);
         let leg = m.path.leg_at(inside(st.s, ra, rb));
-        let rate = |s: f64, t: f64| -> Result<(f64, bool), CurrentError> {
-            Ok(ground(
-                sm.components(leg, inside(s, ra, rb), clamp_t(t))?,
-                u,
-            ))
-        };
+        // Ground speed at the segment's water speed, the current sampled in this interval;
+        // whether a stage could hold the path is noted on the side.
+        let on_path = std::cell::Cell::new(true);
+        let rate = Scalar(|t: f64, s: f64| -> Result<f64, CurrentError> {
+            let (g, ok) = ground(sm.components(leg, inside(s, ra, rb), clamp_t(t))?, u);
+            on_path.set(on_path.get() && ok);
+            Ok(g)
+        });
         // Where the current is constant between events the motion is exact at any step.
         let max_step = if m.current.is_piecewise_constant() {
             3600.0
@@ -321,14 +324,14 @@ fn fly(
         let last = t_end - st.t <= max_step;
         let h = if last { t_end - st.t } else { max_step };
         let step = |h: f64| -> Result<(f64, bool), CurrentError> {
-            let (k1, ok1) = rate(st.s, st.t)?;
-            let (k2, ok2) = rate(st.s + 0.5 * h * k1, st.t + 0.5 * h)?;
-            let (k3, ok3) = rate(st.s + 0.5 * h * k2, st.t + 0.5 * h)?;
-            let (k4, ok4) = rate(st.s + h * k3, st.t + h)?;
-            Ok((
-                st.s + h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0,
-                ok1 && ok2 && ok3 && ok4,
-            ))
+            on_path.set(true);
+            let mut x = nalgebra::SVector::<f64, 1>::new(st.s);
+            match rk4_step(&rate, st.t, &mut x, h) {
+                Ok(()) => Ok((x[0], on_path.get())),
+                Err(StepError::Model { source, .. }) => Err(source),
+                // A non-finite position: not a position, and never on the path.
+                Err(StepError::NonFinite { .. }) => Ok((f64::INFINITY, false)),
+            }
         };
         let (s_new, on_path) = step(h)?;
         let boundary = rb.min(l);

@@ -10,6 +10,7 @@
 
 use super::optimum::{best_speed, NoHeadway, PathComponents};
 use super::{Mission, Outcome, PlanError, Segment, StopReason};
+use crate::integrate::{rk4_step, Scalar, StepError};
 
 /// How the water speed is chosen along the way.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -479,26 +480,30 @@ fn step(
         return Ok(None);
     };
     let path = &m.path;
-    let speed = |s: f64, t: f64| -> Result<Option<f64>, PlanError> {
-        let c = m.current.components(path, leg, on(s), t)?;
-        Ok(c.ground_speed(ch.u).filter(|g| *g >= 0.0))
-    };
-    let Some(k1) = speed(y.s, y.t)? else {
-        return Ok(None);
-    };
-    let Some(k2) = speed(y.s + 0.5 * dt * k1, y.t + 0.5 * dt)? else {
-        return Ok(None);
-    };
-    let Some(k3) = speed(y.s + 0.5 * dt * k2, y.t + 0.5 * dt)? else {
-        return Ok(None);
-    };
-    let Some(k4) = speed(y.s + dt * k3, y.t + dt)? else {
-        return Ok(None);
-    };
-    let ds = dt * (k1 + 2.0 * (k2 + k3) + k4) / 6.0;
-    if !ds.is_finite() {
-        return Ok(None);
+    // Position by RK4 in time at the frozen speed; a stage without headway ends the step.
+    enum Stop {
+        Current(PlanError),
+        NoHeadway,
     }
+    let speed = Scalar(|t: f64, s: f64| -> Result<f64, Stop> {
+        let c = m
+            .current
+            .components(path, leg, on(s), t)
+            .map_err(|e| Stop::Current(e.into()))?;
+        c.ground_speed(ch.u)
+            .filter(|g| *g >= 0.0)
+            .ok_or(Stop::NoHeadway)
+    });
+    let mut x = nalgebra::SVector::<f64, 1>::new(y.s);
+    match rk4_step(&speed, y.t, &mut x, dt) {
+        Ok(()) => {}
+        Err(StepError::Model {
+            source: Stop::Current(e),
+            ..
+        }) => return Err(e),
+        Err(_) => return Ok(None),
+    }
+    let ds = x[0] - y.s;
     let next = State {
         s: y.s + ds,
         t: y.t + dt,
