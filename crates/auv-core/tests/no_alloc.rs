@@ -6,48 +6,9 @@ use auv_core::integrate::rk4_step;
 use auv_core::sim::Plant;
 use auv_core::vehicle::{VehicleModel, VehicleParams};
 use auv_core::{Matrix3, Vector12, Vector3, Vector6};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::Ordering;
-
-/// Counts allocations per thread, so the test harness's own threads do not count.
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-/// Allocations made so far by this thread.
-struct Allocations;
-
-impl Allocations {
-    fn load(&self, _: Ordering) -> usize {
-        COUNT.with(|c| c.get())
-    }
-}
-
-static ALLOCATIONS: Allocations = Allocations;
-
-fn bump() {
-    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 fn model() -> VehicleModel {
     VehicleModel::new(VehicleParams {
@@ -74,11 +35,11 @@ fn steps_allocate<C: CurrentField>(model: &VehicleModel, current: C) -> usize {
     };
     let mut x = Vector12::zeros();
     rk4_step(&plant, 0.0, &mut x, 0.01).unwrap(); // warm-up
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 1..1000 {
         rk4_step(&plant, k as f64 * 0.01, &mut x, 0.01).unwrap();
     }
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    allocations() - before
 }
 
 #[test]

@@ -10,48 +10,9 @@ use auv_core::energy::{Battery, Ledger, TransientDetector};
 use auv_core::integrate::rk4_step;
 use auv_core::sim::Plant;
 use auv_core::{Vector12, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::Ordering;
-
-/// Counts allocations per thread, so the test harness's own threads do not count.
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-/// Allocations made so far by this thread.
-struct Allocations;
-
-impl Allocations {
-    fn load(&self, _: Ordering) -> usize {
-        COUNT.with(|c| c.get())
-    }
-}
-
-static ALLOCATIONS: Allocations = Allocations;
-
-fn bump() {
-    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 #[test]
 fn a_control_tick_does_not_allocate() {
@@ -77,7 +38,7 @@ fn a_control_tick_does_not_allocate() {
     let mut x = Vector12::zeros();
     x[2] = 2.0;
     let mut tick = |k: usize, count: bool| {
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         let t = k as f64 * 0.02;
         let (r, _) = reference(&path, &law);
         let eta = x.fixed_rows::<6>(0).into_owned();
@@ -102,7 +63,7 @@ fn a_control_tick_does_not_allocate() {
         battery.drain(&el, 20.0, 0.1, 0.0, 0.02, &mut ledger);
         let _ = detector.update(t, el.terminal_v * el.thrusters_a, 0.02);
         law.step(0.5, 0.02);
-        let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        let n = allocations() - before;
         assert!(!count || n == 0, "tick {k} allocated {n} times");
     };
     tick(0, false);
@@ -175,11 +136,11 @@ fn an_outer_loop_tick_does_not_allocate() {
     for k in 0..50 {
         opt.observe(&obs(k));
     }
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 50..1050 {
         opt.observe(&obs(k));
     }
-    let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let n = allocations() - before;
     assert_eq!(n, 0, "1000 outer-loop ticks allocated {n} times");
     assert!(opt.changes_s.is_empty());
 }
