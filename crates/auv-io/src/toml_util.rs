@@ -3,12 +3,38 @@
 
 use crate::InputError;
 
-/// Parses `text` into `T`, reporting errors with the offending key where it can be found.
+/// Parses `text` into `T`, reporting errors with the offending key: the exact path that
+/// serde was at (`serde_path_to_error`: `current.stretches[1].to_m`, inside inline tables and
+/// arrays of tables too), with the field a `missing field` error names appended; for a
+/// syntax error, the key of the line it is on.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(
     source_name: &str,
     text: &str,
 ) -> Result<T, InputError> {
-    toml::from_str(text).map_err(|e| toml_error(source_name, text, &e))
+    serde_path_to_error::deserialize(toml::de::Deserializer::new(text)).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().trim().to_string();
+        if path == "." {
+            return toml_error(source_name, text, &inner);
+        }
+        // An unknown field is in the path already; a missing one is not (the path is its
+        // table).
+        let mut key = path;
+        let marker = "missing field `";
+        if let Some(rest) = msg.find(marker).map(|i| &msg[i + marker.len()..]) {
+            if let Some(end) = rest.find('`') {
+                key = format!("{key}.{}", &rest[..end]);
+            }
+        }
+        let line = inner
+            .span()
+            .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
+        match line {
+            Some(l) => InputError::key(source_name, key, format!("line {l}: {msg}")),
+            None => InputError::key(source_name, key, msg),
+        }
+    })
 }
 
 fn toml_error(source_name: &str, text: &str, e: &toml::de::Error) -> InputError {

@@ -303,7 +303,8 @@ mod tests {
         let e = err_of(&format!("foo_bar = 1\n{GOOD}"));
         assert_eq!(e.key.as_deref(), Some("foo_bar"));
         let e = err_of(&format!("{GOOD}\nfoo_bar = 1\n"));
-        assert_eq!(e.key.as_deref(), Some("thrusters.foo_bar"));
+        // The exact place: the last `[[thrusters]]` table, by index.
+        assert_eq!(e.key.as_deref(), Some("thrusters[7].foo_bar"));
         let e = err_of(&GOOD.replace("mass_kg = 13.5", "mass_kg = \"heavy\""));
         assert_eq!(e.key.as_deref(), Some("mass_kg"));
         let e = err_of(&GOOD.replace(

@@ -54,7 +54,7 @@ impl Default for Settings {
         Self {
             scan_points: 64,
             refine_maxima: 3,
-            refine_iterations: 48,
+            refine_iterations: 32,
             options: Options::default(),
             target_relative_error: 1e-3,
             max_halvings: 4,
@@ -346,6 +346,13 @@ fn search(
     let path = &m.path;
     let c0 = m.current.components(path, path.leg_at(0.0), 0.0, 1e-9)?;
     let u_lo = c0.min_headway_speed();
+    // Edges between numbers of transients are searched where they are cheap and common: in
+    // currents constant between events (reversals, stretches).
+    let edges = if m.current.is_piecewise_constant() {
+        2
+    } else {
+        0
+    };
     // Candidates, each with its score.
     let mut out: Vec<(Policy, f64)> = Vec::with_capacity(3);
     if settings.paper_baseline || u_lo >= u_max {
@@ -358,7 +365,18 @@ fn search(
     // Constant speeds: scan then golden section.
     if settings.baselines {
         let const_policy = |x: f64| Policy::Constant(u_lo + (u_max - u_lo) * x.clamp(1e-9, 1.0));
-        let (score, policy, _) = maximize(&mut eval, &const_policy, 0.0, 1.0, 24, 1, 40)?;
+        let (score, policy, _) = maximize(
+            &mut eval,
+            &const_policy,
+            0.0,
+            1.0,
+            Scan {
+                points: 24,
+                maxima: 1,
+                iterations: 30,
+                edges,
+            },
+        )?;
         out.push((policy, score));
     }
     // The extremal family.
@@ -377,9 +395,12 @@ fn search(
         &ext_policy,
         -0.5,
         1.5,
-        settings.scan_points,
-        settings.refine_maxima,
-        settings.refine_iterations,
+        Scan {
+            points: settings.scan_points,
+            maxima: settings.refine_maxima,
+            iterations: settings.refine_iterations,
+            edges,
+        },
     )?;
     // The member with no value of time at launch (the myopic rule's, for a current frozen in
     // time), which a scan over initial speeds can step over when a measured curve's optimum
@@ -400,6 +421,16 @@ fn search(
     Ok(out)
 }
 
+/// How [`maximize`] searches: scan points, local maxima refined, golden-section iterations,
+/// edges between numbers of transients bisected.
+#[derive(Clone, Copy)]
+struct Scan {
+    points: usize,
+    maxima: usize,
+    iterations: usize,
+    edges: usize,
+}
+
 /// Maximizes `eval(policy(x))` over `x` in `[a, b]`: a scan of `n` points, then golden-section
 /// search on the brackets of the `k` best local maxima. Returns the best seen.
 fn maximize<E, F>(
@@ -407,14 +438,18 @@ fn maximize<E, F>(
     policy: &F,
     a: f64,
     b: f64,
-    n: usize,
-    k: usize,
-    iterations: usize,
+    how: Scan,
 ) -> Result<(f64, Policy, Outcome), PlanError>
 where
     E: FnMut(Policy) -> Result<(f64, Outcome), PlanError>,
     F: Fn(f64) -> Policy,
 {
+    let Scan {
+        points: n,
+        maxima: k,
+        iterations,
+        edges: edges_max,
+    } = how;
     let n = n.max(3);
     let xs: Vec<f64> = (0..n)
         .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
@@ -426,11 +461,42 @@ where
             *best = Some((s, p, o));
         }
     };
+    let mut transients = Vec::with_capacity(n);
     for &x in &xs {
         let p = policy(x);
         let (s, o) = eval(p)?;
         scores.push(s);
+        transients.push(o.transients);
         keep(s, p, o, &mut best);
+    }
+    // Where the number of transients changes between two scan points the score jumps, and the
+    // best schedule is often at the edge (arriving, or emptying the battery, just before a
+    // change of the current): bisect for each edge, the better side kept (the best two edges,
+    // by the better score of their two points, `edges_max` at most).
+    let mut edges: Vec<usize> = (0..n - 1)
+        .filter(|&i| transients[i] != transients[i + 1])
+        .collect();
+    edges.sort_by(|&i, &j| {
+        scores[j]
+            .max(scores[j + 1])
+            .total_cmp(&scores[i].max(scores[i + 1]))
+    });
+    edges.truncate(edges_max);
+    for &i in &edges {
+        let (mut lo, mut hi) = (xs[i], xs[i + 1]);
+        let t_lo = transients[i];
+        for _ in 0..16 {
+            let mid = 0.5 * (lo + hi);
+            let p = policy(mid);
+            let (s, o) = eval(p)?;
+            let same = o.transients == t_lo;
+            keep(s, p, o, &mut best);
+            if same {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
     }
     // Local maxima of the scan (plateaus count once), best first.
     let mut maxima: Vec<usize> = (0..n)
