@@ -47,6 +47,9 @@ pub struct Settings {
     /// Also evaluate the paper's rule (so the result is never worse than it). Off only to
     /// test the extremal search on its own.
     pub paper_baseline: bool,
+    /// Edges between numbers of transients bisected per family, for currents constant between
+    /// events (see `maximize`); 0 for the outer loop's real-time re-plans.
+    pub edges: usize,
 }
 
 impl Default for Settings {
@@ -60,6 +63,7 @@ impl Default for Settings {
             max_halvings: 4,
             baselines: true,
             paper_baseline: true,
+            edges: 2,
         }
     }
 }
@@ -349,7 +353,7 @@ fn search(
     // Edges between numbers of transients are searched where they are cheap and common: in
     // currents constant between events (reversals, stretches).
     let edges = if m.current.is_piecewise_constant() {
-        2
+        settings.edges
     } else {
         0
     };

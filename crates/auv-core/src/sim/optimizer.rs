@@ -163,6 +163,7 @@ impl Optimizer {
                 refine_maxima: 2,
                 refine_iterations: 24,
                 baselines: false,
+                edges: 0,
                 max_halvings: 0,
                 options: crate::plan::propagate::Options {
                     record: true,
