@@ -903,7 +903,8 @@ fn scattered(
     Ok((g, info))
 }
 
-/// A 4 x 4 solve by Gaussian elimination with partial pivoting (the moving least squares).
+/// The 4 x 4 normal equations of the moving least squares, solved by nalgebra's LU with
+/// partial pivoting.
 mod solve4 {
     /// A 4 x 4 matrix.
     pub struct M4(pub [[f64; 4]; 4]);
@@ -911,31 +912,15 @@ mod solve4 {
         pub fn zeros() -> Self {
             Self([[0.0; 4]; 4])
         }
-        /// The first unknown of `self x = b`, or `None` if singular.
-        pub fn solve_first(mut self, mut b: [f64; 4]) -> Option<f64> {
-            let a = &mut self.0;
-            for c in 0..4 {
-                let p = (c..4).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-                if a[p][c].abs() < 1e-12 {
-                    return None;
-                }
-                a.swap(c, p);
-                b.swap(c, p);
-                let pivot = a[c];
-                for r in c + 1..4 {
-                    let f = a[r][c] / pivot[c];
-                    for (x, p) in a[r][c..].iter_mut().zip(&pivot[c..]) {
-                        *x -= f * p;
-                    }
-                    b[r] -= f * b[c];
-                }
+        /// The first unknown of `self x = b`, or `None` if (nearly) singular: a pivot below
+        /// 1e-12.
+        pub fn solve_first(self, b: [f64; 4]) -> Option<f64> {
+            let a = nalgebra::Matrix4::from_fn(|i, j| self.0[i][j]);
+            let lu = a.lu();
+            if lu.u().diagonal().iter().any(|d| d.abs() < 1e-12) {
+                return None;
             }
-            let mut x = [0.0; 4];
-            for c in (0..4).rev() {
-                let s: f64 = (c + 1..4).map(|k| a[c][k] * x[k]).sum();
-                x[c] = (b[c] - s) / a[c][c];
-            }
-            Some(x[0])
+            lu.solve(&nalgebra::Vector4::from(b)).map(|x| x[0])
         }
     }
 }

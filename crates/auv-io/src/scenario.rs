@@ -51,8 +51,12 @@ struct RawEstimator {
     velocity_sigma_mps: Option<f64>,
     dvl_sigma_mps: Option<f64>,
     process_noise_m2ps3: Option<f64>,
-    cusum_drift: Option<f64>,
-    cusum_threshold: Option<f64>,
+    /// In standard deviations of the innovation; `cusum_drift` is the earlier name.
+    #[serde(alias = "cusum_drift")]
+    cusum_drift_sigma: Option<f64>,
+    /// In standard deviations of the innovation; `cusum_threshold` is the earlier name.
+    #[serde(alias = "cusum_threshold")]
+    cusum_threshold_sigma: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -496,8 +500,16 @@ fn parse_estimator(
         "process_noise_m2ps3",
         est.process_noise,
     )?;
-    est.cusum_drift = nonneg(r.cusum_drift, "cusum_drift", est.cusum_drift)?;
-    est.cusum_threshold = pos(r.cusum_threshold, "cusum_threshold", est.cusum_threshold)?;
+    est.cusum_drift_sigma = nonneg(
+        r.cusum_drift_sigma,
+        "cusum_drift_sigma",
+        est.cusum_drift_sigma,
+    )?;
+    est.cusum_threshold_sigma = pos(
+        r.cusum_threshold_sigma,
+        "cusum_threshold_sigma",
+        est.cusum_threshold_sigma,
+    )?;
     sen.seed = r.seed.unwrap_or(sen.seed);
     sen.voltage_sigma_v = nonneg(r.voltage_sigma_v, "voltage_sigma_v", sen.voltage_sigma_v)?;
     sen.current_sigma_a = nonneg(r.current_sigma_a, "current_sigma_a", sen.current_sigma_a)?;

@@ -27,9 +27,9 @@ pub struct PathPoint {
     /// Heading of the tangent (rad).
     pub heading_rad: f64,
     /// `dpsi/ds` (rad/m).
-    pub heading_rate: f64,
+    pub heading_rate_rad_per_m: f64,
     /// `d^2psi/ds^2` (rad/m^2).
-    pub heading_accel: f64,
+    pub heading_accel_rad_per_m2: f64,
     /// Whether the point is on a straight leg (not in a corner blend).
     pub on_straight: bool,
 }
@@ -293,8 +293,8 @@ impl SmoothPath {
             tangent: t,
             curvature: k,
             heading_rad: heading_of(&t, fallback),
-            heading_rate: rate,
-            heading_accel: accel,
+            heading_rate_rad_per_m: rate,
+            heading_accel_rad_per_m2: accel,
             on_straight: line,
         }
     }
@@ -376,7 +376,7 @@ pub fn reference(path: &SmoothPath, law: &TimingLaw) -> (Reference, PathPoint) {
             pos_dot.z,
             0.0,
             0.0,
-            pt.heading_rate * v,
+            pt.heading_rate_rad_per_m * v,
         ),
         eta_ddot: Vector6::new(
             pos_ddot.x,
@@ -384,7 +384,7 @@ pub fn reference(path: &SmoothPath, law: &TimingLaw) -> (Reference, PathPoint) {
             pos_ddot.z,
             0.0,
             0.0,
-            pt.heading_accel * v * v + pt.heading_rate * a,
+            pt.heading_accel_rad_per_m2 * v * v + pt.heading_rate_rad_per_m * a,
         ),
     };
     (r, pt)
@@ -424,7 +424,10 @@ mod tests {
             assert!((moved - ds).abs() < 1e-6, "s = {s}: moved {moved}");
             // Curvature (hence reference acceleration) has no jumps.
             assert!((q.curvature - prev.curvature).norm() < 0.02, "s = {s}");
-            assert!((q.heading_rate - prev.heading_rate).abs() < 0.02, "s = {s}");
+            assert!(
+                (q.heading_rate_rad_per_m - prev.heading_rate_rad_per_m).abs() < 0.02,
+                "s = {s}"
+            );
             prev = q;
             s += ds;
         }

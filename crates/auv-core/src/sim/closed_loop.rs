@@ -732,7 +732,7 @@ fn observe<C: CurrentField + ?Sized>(
         dt_s: dt,
         s_ref_m: law.s_m,
         ref_accel_mps2: law.accel_mps2,
-        ref_heading_rate_rad_s: pt.heading_rate * law.speed_mps,
+        ref_heading_rate_rad_s: pt.heading_rate_rad_per_m * law.speed_mps,
         tangent: pt.tangent,
         eta,
         nu,

@@ -36,10 +36,10 @@ pub struct EstimatorSettings {
     pub power_sigma_mps: f64,
     /// Measurement noise of the DVL estimator (m/s).
     pub dvl_sigma_mps: f64,
-    /// CUSUM allowance (per normalized sample).
-    pub cusum_drift: f64,
-    /// CUSUM alarm level.
-    pub cusum_threshold: f64,
+    /// CUSUM allowance per sample, in standard deviations of the innovation.
+    pub cusum_drift_sigma: f64,
+    /// CUSUM alarm level, in standard deviations of the innovation.
+    pub cusum_threshold_sigma: f64,
     /// Time the reference must be steady (no acceleration, no turn) before estimates count (s).
     pub quiet_s: f64,
     /// Delay from a detected change to the re-plan, for the estimate to settle (s).
@@ -58,8 +58,8 @@ impl Default for EstimatorSettings {
             thrust_sigma_mps: 0.02,
             power_sigma_mps: 0.02,
             dvl_sigma_mps: 0.015,
-            cusum_drift: 2.0,
-            cusum_threshold: 40.0,
+            cusum_drift_sigma: 2.0,
+            cusum_threshold_sigma: 40.0,
             quiet_s: 10.0,
             replan_delay_s: 10.0,
         }
@@ -141,7 +141,7 @@ impl Optimizer {
         let first_speed = schedule.water_speed_mps(0.0, 0.0);
         Self {
             filter: CurrentFilter::new(prior, s0 * s0, settings.process_noise),
-            cusum: Cusum::new(settings.cusum_drift, settings.cusum_threshold),
+            cusum: Cusum::new(settings.cusum_drift_sigma, settings.cusum_threshold_sigma),
             window: Window::default(),
             last_update_s: 0.0,
             quiet_since_s: 0.0,
