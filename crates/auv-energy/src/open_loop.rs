@@ -7,6 +7,7 @@ use auv_core::frames::{EulerTrig, EULER_SINGULARITY_COS};
 use auv_core::sim::{run_open_loop, Plant, Timing, TimingError};
 use auv_core::vehicle::VehicleModel;
 use auv_core::{Vector12, Vector3, Vector6};
+use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
 use auv_io::trajectory::{write_row, HEADER};
 use std::io::Write;
 
@@ -45,10 +46,6 @@ pub struct OpenLoopArgs {
     allow_large: bool,
 }
 
-/// Most integration steps a run takes without `--allow-large` (a few minutes).
-pub const MAX_STEPS: f64 = 1e9;
-/// Most output rows a run writes without `--allow-large` (about 2.5 GB of CSV).
-pub const MAX_ROWS: f64 = 1e7;
 /// Bytes of one output row, about (13 numbers in shortest round-trip form).
 const ROW_BYTES: f64 = 250.0;
 

@@ -8,6 +8,7 @@ use auv_core::plan::optimal::{plan, Settings};
 use auv_core::plan::Mission;
 use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig};
 use auv_core::sim::optimizer::Optimizer;
+use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
 use auv_io::simulate_out::{write_sample, SummaryJson, TIMESERIES_HEADER};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -27,11 +28,6 @@ pub struct SimulateArgs {
     #[command(flatten)]
     outputs: crate::report::Outputs,
 }
-
-/// Most integration steps a simulation takes without `--allow-large` (about 15 minutes).
-pub const MAX_STEPS: f64 = 1e9;
-/// Most time-series rows it writes without `--allow-large` (about 4 GB of CSV).
-pub const MAX_ROWS: f64 = 1e7;
 
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {

@@ -119,6 +119,13 @@ pub const LIMITS: &[Limit] = &[
     },
 ];
 
+/// Most integration steps a run (`simulate`, `open-loop`) takes unless told `--allow-large`
+/// (minutes of computing).
+pub const MAX_RUN_STEPS: f64 = 1e9;
+
+/// Most output rows a run writes unless told `--allow-large` (gigabytes of CSV).
+pub const MAX_RUN_ROWS: f64 = 1e7;
+
 /// The bound that applies to `key`.
 pub fn limit_for(key: &str) -> &'static Limit {
     // The last path element, without indices: `current.stretches[1].velocity_ned_mps`.

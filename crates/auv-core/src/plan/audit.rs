@@ -245,10 +245,7 @@ fn pay(
     st: &mut State,
     a: &mut Audit,
 ) -> bool {
-    let changed = (before.along_mps - after.along_mps).abs()
-        + (before.cross_mps - after.cross_mps).abs()
-        > 1e-12;
-    if !changed || m.transient_j <= 0.0 {
+    if !super::propagate::changed(before, after) || m.transient_j <= 0.0 {
         return false;
     }
     if st.e - m.final_energy_j <= 1e-9 * m.budget_j() {

@@ -151,7 +151,9 @@ pub(crate) fn jump_mu(m: &Mission, mu: f64, before: PathComponents, after: PathC
     0.5 * (lo + hi)
 }
 
-fn changed(a: PathComponents, b: PathComponents) -> bool {
+/// Whether the current differs (to 1e-12 m/s) on the two sides of an event: a change that
+/// costs a transient (eq. 22). The audit uses the same definition.
+pub(crate) fn changed(a: PathComponents, b: PathComponents) -> bool {
     (a.along_mps - b.along_mps).abs() + (a.cross_mps - b.cross_mps).abs() > 1e-12
 }
 
@@ -310,6 +312,15 @@ fn after(m: &Mission, t: f64) -> f64 {
     }
 }
 
+/// The first space event after `s` (or the path's end `l`), without a cursor.
+#[inline]
+fn event_after(events: &[f64], s: f64, l: f64) -> f64 {
+    events
+        .get(events.partition_point(|e| *e <= s))
+        .copied()
+        .unwrap_or(l)
+}
+
 /// The first space event after `s` (or the path's end `l`), moving the cursor `next` on.
 #[inline]
 fn next_event(events: &[f64], next: &mut usize, s: f64, l: f64) -> f64 {
@@ -378,11 +389,7 @@ fn run_exact(
         if st.s >= l {
             return Ok(StopReason::EndOfPath);
         }
-        let ahead = events
-            .get(events.partition_point(|e| *e <= st.s))
-            .copied()
-            .unwrap_or(l);
-        let s_mid = 0.5 * (st.s + ahead);
+        let s_mid = 0.5 * (st.s + event_after(&events, st.s, l));
         let leg_after = path.leg_at(s_mid);
         let comps_after = m
             .current
@@ -642,7 +649,6 @@ fn run_integrated(
                         n.s += c.g * extra_s;
                         n.e = m.final_energy_j;
                     }
-                    Limit::Event => n.s = n.s.max(s_next.min(n.s + 1e-6)),
                     _ => {}
                 }
                 (n, c, hit)
@@ -668,10 +674,7 @@ fn run_integrated(
         }
         if st.s == s_next {
             let before = m.current.components(path, leg, st.s, st.t)?;
-            let ahead = events
-                .get(events.partition_point(|e| *e <= st.s))
-                .copied()
-                .unwrap_or(l);
+            let ahead = event_after(&events, st.s, l);
             let after_c =
                 m.current
                     .components(path, path.leg_at(0.5 * (st.s + ahead)), st.s, st.t)?;
