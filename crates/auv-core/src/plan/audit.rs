@@ -17,6 +17,7 @@
 //! or refused, never printed (see [`super::optimal::plan`]).
 
 use super::along::CurrentKind;
+use super::numeric::{illinois, Probe};
 use super::optimum::PathComponents;
 use super::{Mission, Outcome};
 use crate::current::CurrentError;
@@ -345,42 +346,22 @@ fn fly(
         }
         // The step reaches the next event: find when, by regula falsi (Illinois) on the
         // distance to it, bracketed.
-        let (mut lo, mut hi) = (0.0, h);
-        let (mut fa, mut fb) = (st.s - boundary, s_new - boundary);
-        let mut side = 0i8;
-        // The step that lands on the event: the last probe when it is there, else `hi`.
-        let mut landed = None;
-        for _ in 0..100 {
-            let mut c = (lo * fb - hi * fa) / (fb - fa);
-            if !(c > lo && c < hi) {
-                c = 0.5 * (lo + hi);
-                if c <= lo || c >= hi {
-                    break;
-                }
-            }
-            let f = step(c)?.0 - boundary;
-            if f < 0.0 {
-                (lo, fa) = (c, f);
-                if side == -1 {
-                    fb *= 0.5;
-                }
-                side = -1;
-            } else {
-                (hi, fb) = (c, f);
-                if side == 1 {
-                    fa *= 0.5;
-                }
-                side = 1;
-            }
-            if f.abs() <= 1e-10 * (1.0 + boundary) {
-                landed = Some(c);
-                break;
-            }
-            if hi - lo <= 1e-12 * (1.0 + st.t) {
-                break;
-            }
-        }
-        let tau = landed.unwrap_or(hi);
+        let bracket = illinois(
+            (0.0, h),
+            (st.s - boundary, s_new - boundary),
+            100,
+            1e-12 * (1.0 + st.t),
+            |c| {
+                let f = step(c)?.0 - boundary;
+                Ok::<_, CurrentError>(Some(Probe {
+                    below: f < 0.0,
+                    f,
+                    done: f.abs() <= 1e-10 * (1.0 + boundary),
+                }))
+            },
+        )?;
+        // The step that lands on the event: the probe that was there, else the upper end.
+        let tau = bracket.landed.unwrap_or(bracket.hi);
         if !on_path {
             a.off_path_s += tau;
         }

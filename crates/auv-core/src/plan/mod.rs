@@ -24,6 +24,7 @@ pub mod along;
 pub mod audit;
 pub mod case_study;
 pub mod choose;
+mod numeric;
 pub mod optimal;
 pub mod optimum;
 pub mod path;

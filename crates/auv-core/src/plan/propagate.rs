@@ -8,6 +8,7 @@
 //! [`super::optimal`]), in steps of at most `step_m` and `max_step_s`; the end of the battery
 //! or of headway inside a step is found by bisection of the step.
 
+use super::numeric::{illinois, Probe};
 use super::optimum::{best_speed, NoHeadway, PathComponents};
 use super::{Mission, Outcome, PlanError, Segment, StopReason};
 use crate::integrate::{rk4_step, Scalar, StepError};
@@ -580,43 +581,29 @@ fn run_integrated(
                 let mut hit = hit_full;
                 let (mut lo, mut hi) = (0.0, dt);
                 if matches!(hit_full, Limit::Event | Limit::Battery) {
-                    let (mut fa, mut fb) = (gap(st), full.as_ref().map_or(f64::NAN, |r| gap(&r.0)));
-                    let mut side = 0i8;
-                    for _ in 0..40 {
-                        if !(fa < 0.0 && fb >= 0.0) {
-                            break;
-                        }
-                        let mut c = (lo * fb - hi * fa) / (fb - fa);
-                        if !(c > lo && c < hi) {
-                            c = 0.5 * (lo + hi);
-                        }
+                    let fb = full.as_ref().map_or(f64::NAN, |r| gap(&r.0));
+                    let bracket = illinois((lo, hi), (gap(st), fb), 40, 0.0, |c| {
                         let r = step(m, policy, leg, st, c, s_next)?;
-                        match limit(&r) {
+                        Ok::<_, PlanError>(match limit(&r) {
                             Limit::None => {
                                 let f = gap(&r.as_ref().expect("a step").0);
-                                lo = c;
-                                fa = f;
                                 best = r;
-                                if side == -1 {
-                                    fb *= 0.5;
-                                }
-                                side = -1;
-                                if -f <= tol {
-                                    break;
-                                }
+                                Some(Probe {
+                                    below: true,
+                                    f,
+                                    done: -f <= tol,
+                                })
                             }
-                            h if h == hit_full => {
-                                hi = c;
-                                fb = gap(&r.as_ref().expect("a step").0);
-                                if side == 1 {
-                                    fa *= 0.5;
-                                }
-                                side = 1;
-                            }
+                            h if h == hit_full => Some(Probe {
+                                below: false,
+                                f: gap(&r.as_ref().expect("a step").0),
+                                done: false,
+                            }),
                             // Another limit comes first: bisect below.
-                            _ => break,
-                        }
-                    }
+                            _ => None,
+                        })
+                    })?;
+                    (lo, hi) = (bracket.lo, bracket.hi);
                 }
                 let converged = best.as_ref().is_some_and(|(n, _)| -gap(n) <= tol);
                 for _ in 0..if converged { 0 } else { 80 } {

@@ -1,0 +1,95 @@
+//! Root finding shared by the propagator and the audit: where a step meets an event or the
+//! reserve, regula falsi in its Illinois form (the retained end's value halved when the same
+//! end is kept twice), which keeps the bracket and converges superlinearly.
+
+/// One evaluation inside the bracket.
+pub(crate) struct Probe {
+    /// Whether the point is on the lower side (replaces `lo`), else the upper (replaces `hi`).
+    pub below: bool,
+    /// The function's value there: negative below, non-negative above.
+    pub f: f64,
+    /// Whether this point is close enough to stop.
+    pub done: bool,
+}
+
+/// The bracket at the end, and the point that was close enough, if one was.
+pub(crate) struct Falsi {
+    /// Last point below.
+    pub lo: f64,
+    /// Last point above.
+    pub hi: f64,
+    /// The probe that was `done`.
+    pub landed: Option<f64>,
+}
+
+/// Illinois regula falsi on `[lo, hi]` with `f(lo) = fa < 0 <= fb = f(hi)`, at most
+/// `iterations` probes, stopping when a probe is `done`, the bracket is narrower than `x_tol`,
+/// or `probe` abandons (`None`).
+pub(crate) fn illinois<E>(
+    (mut lo, mut hi): (f64, f64),
+    (mut fa, mut fb): (f64, f64),
+    iterations: usize,
+    x_tol: f64,
+    mut probe: impl FnMut(f64) -> Result<Option<Probe>, E>,
+) -> Result<Falsi, E> {
+    let mut side = 0i8;
+    let mut landed = None;
+    for _ in 0..iterations {
+        if !(fa < 0.0 && fb >= 0.0) {
+            break;
+        }
+        let mut c = (lo * fb - hi * fa) / (fb - fa);
+        if !(c > lo && c < hi) {
+            c = 0.5 * (lo + hi);
+            if c <= lo || c >= hi {
+                break;
+            }
+        }
+        let Some(p) = probe(c)? else { break };
+        if p.below {
+            (lo, fa) = (c, p.f);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, fb) = (c, p.f);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+        if p.done {
+            landed = Some(c);
+            break;
+        }
+        if hi - lo <= x_tol {
+            break;
+        }
+    }
+    Ok(Falsi { lo, hi, landed })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_the_root_of_a_cubic_in_few_probes() {
+        let f = |x: f64| x * x * x - 2.0;
+        let mut probes = 0;
+        let r = illinois((0.0, 2.0), (f(0.0), f(2.0)), 100, 0.0, |x| {
+            probes += 1;
+            let v = f(x);
+            Ok::<_, ()>(Some(Probe {
+                below: v < 0.0,
+                f: v,
+                done: v.abs() < 1e-12,
+            }))
+        })
+        .unwrap();
+        assert!((r.landed.unwrap() - 2f64.cbrt()).abs() < 1e-12);
+        assert!(probes < 20, "{probes}");
+        assert!(r.lo <= 2f64.cbrt() && r.hi >= 2f64.cbrt());
+    }
+}
