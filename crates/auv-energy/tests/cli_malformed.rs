@@ -290,6 +290,24 @@ fn cases() -> Vec<Case> {
             v.push(scenario_case("simulate", SIM, table, key, value, 2));
         }
     }
+    // The change detector's levels, under their names with units and their earlier names.
+    for (line, key) in [
+        ("cusum_drift_sigma = -1.0", "estimator.cusum_drift_sigma"),
+        (
+            "cusum_threshold_sigma = 0.0",
+            "estimator.cusum_threshold_sigma",
+        ),
+        ("cusum_drift = nan", "estimator.cusum_drift_sigma"),
+        ("cusum_threshold = 1e300", "estimator.cusum_threshold_sigma"),
+    ] {
+        v.push(Case {
+            what: format!("estimator {line}"),
+            args: vec!["simulate".into(), "{dir}/s.toml".into()],
+            files: vec![("s.toml".into(), format!("{SIM}[estimator]\n{line}\n"))],
+            status: 2,
+            says: vec!["s.toml".into(), format!("`{key}`")],
+        });
+    }
     // Gains too high for the control rate: the remedy is a faster control rate.
     let hot = with(SIM, "kv", "[1e5, 40.0, 60.0, 2.0, 2.0, 2.0]");
     v.push(Case {
