@@ -168,7 +168,7 @@ fn check(m: &Mission, r: &PlanReport) -> Result<(), TestCaseError> {
             prop_assert!(
                 g.ground_speed_mps >= lo - tol && g.ground_speed_mps <= hi + tol,
                 "{g:?}: ground speed between {lo} and {hi}, plan {:?} of {m:?}",
-                r.mode
+                r.planner
             );
         }
         t = g.end_s;
@@ -182,7 +182,7 @@ fn check(m: &Mission, r: &PlanReport) -> Result<(), TestCaseError> {
             "books {} against {}: {:?} {:?} of {m:?}",
             m.initial_energy_j - e,
             o.energy_used_j,
-            r.mode,
+            r.planner,
             o.segments.last()
         );
     }

@@ -8,9 +8,7 @@
 
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::sim::closed_loop::{
-    run_closed_loop, ConstantSpeed, EnergySetup, LoopConfig, Summary, Vehicle6,
-};
+use auv_core::sim::closed_loop::{ConstantSpeed, EnergySetup, LoopConfig, Summary, Vehicle6};
 use auv_core::Vector3;
 
 fn main() {
@@ -44,16 +42,18 @@ fn mission(v: &Vehicle6, seconds: f64) -> Summary {
         max_duration_s: seconds,
         ..LoopConfig::default()
     };
-    run_closed_loop(
-        v,
-        &water,
-        &water,
-        &path,
+    auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: v,
+            current: &water,
+            forecast: &water,
+            path: &path,
+            energy,
+            config: cfg,
+        },
         &mut ConstantSpeed(0.12),
-        &energy,
-        &cfg,
-        |_| {},
     )
+    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {})
 }
 
 #[divan::bench(sample_count = 20)]

@@ -37,7 +37,14 @@ fn optimizer(kind: CurrentKind, mode: Mode, settings: EstimatorSettings) -> Opti
         .unwrap()
         .vehicle6()
         .unwrap();
-    Optimizer::new(v, mission(kind), mode, Objective::MaxRange, 20.0, settings)
+    Optimizer::new(
+        v,
+        mission(kind),
+        mode.planner(),
+        Objective::MaxRange,
+        20.0,
+        settings,
+    )
 }
 
 #[divan::bench]

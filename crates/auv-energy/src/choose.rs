@@ -30,7 +30,7 @@ pub struct ChooseArgs {
 
 /// Runs `choose`.
 pub fn run(a: ChooseArgs) -> Result<()> {
-    let sc = auv_io::load_scenario(&a.scenario)?;
+    let sc = crate::load_scenario(&a.scenario)?;
     let m = &sc.mission;
     let mut groups: Vec<(&str, Vec<Alternative>)> = Vec::new();
     let starts = start_points(m, &sc.base_path, sc.out_and_back);
@@ -66,7 +66,7 @@ pub fn run(a: ChooseArgs) -> Result<()> {
     let mut json_groups = Vec::new();
     let mut text = String::new();
     for (what, alts) in &groups {
-        let (res, best) = compare(alts, sc.mode, sc.objective, &settings)
+        let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)
             .map_err(|e| crate::plan_error(&a.scenario, e))?;
         if a.json {
             let opts: Vec<_> = res
@@ -87,7 +87,7 @@ pub fn run(a: ChooseArgs) -> Result<()> {
             json_groups.push(json!({"what": what, "options": opts, "best": res[best].label}));
             continue;
         }
-        writeln!(text, "{} ({} mode), {}:", sc.name, sc.mode.as_str(), what)?;
+        writeln!(text, "{} ({} mode), {}:", sc.name, sc.planner.name(), what)?;
         writeln!(
             text,
             "  {:<28} {:>10} {:>10} {:>12} {:>8} {:>12}",
@@ -123,7 +123,7 @@ pub fn run(a: ChooseArgs) -> Result<()> {
         writeln!(text)?;
     }
     if a.json {
-        let j = json!({"name": sc.name, "mode": sc.mode.as_str(), "comparisons": json_groups});
+        let j = json!({"name": sc.name, "mode": sc.planner.name(), "comparisons": json_groups});
         text = format!("{}\n", serde_json::to_string_pretty(&j)?);
     }
     emit(&text)

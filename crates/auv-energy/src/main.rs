@@ -90,6 +90,12 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// Reads, validates and completes a scenario: its power curve calibrated from its vehicle
+/// (cached on disk) when the file gives none. Every command that plans starts here.
+pub fn load_scenario(path: &std::path::Path) -> anyhow::Result<auv_io::Scenario> {
+    Ok(auv_io::load_scenario(path)?.resolve(auv_io::calibration_cache::calibrate_vehicle)?)
+}
+
 /// A planning failure for the scenario `file`: a current that cannot be evaluated on the way
 /// (outside the data, on land) or an impossible speed is bad input (exit 2); a plan that does
 /// not pass its audit is a failure of the program (exit 1), never printed as a plan.

@@ -21,14 +21,16 @@ pub struct PlanArgs {
 
 /// Runs `plan`.
 pub fn run(a: PlanArgs) -> Result<()> {
-    let sc = auv_io::load_scenario(&a.scenario)?;
+    let sc = crate::load_scenario(&a.scenario)?;
     let settings = Settings::default();
-    let report = plan(&sc.mission, sc.mode, sc.objective, &settings)
+    let report = sc
+        .planner
+        .plan(&sc.mission, sc.objective, &settings)
         .map_err(|e| crate::plan_error(&a.scenario, e))?;
     if a.outputs.any() {
         let o = &report.outcome;
         let rows = vec![
-            ("mode".to_string(), report.mode.as_str().to_string()),
+            ("mode".to_string(), report.planner.to_string()),
             (
                 "range".to_string(),
                 format!(
@@ -57,7 +59,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
         return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
     }
     let mut text = plan_table(&sc.name, &sc.mission, sc.objective, &report);
-    if sc.mode == Mode::Optimal {
+    if sc.planner.name() == "optimal" {
         let paper = plan(&sc.mission, Mode::Paper, sc.objective, &settings)
             .map_err(|e| crate::plan_error(&a.scenario, e))?;
         let (r, p) = (report.outcome.range_m, paper.outcome.range_m);

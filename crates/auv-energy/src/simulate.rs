@@ -3,11 +3,7 @@
 
 use crate::{emit, BadInput};
 use anyhow::{Context, Result};
-use auv_core::control::reference::SmoothPath;
-use auv_core::plan::optimal::{plan, Settings};
-use auv_core::plan::Mission;
-use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig};
-use auv_core::sim::optimizer::Optimizer;
+use auv_core::sim::mission::SetupError;
 use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
 use auv_io::simulate_out::{write_sample, SummaryJson, TIMESERIES_HEADER};
 use std::io::{IsTerminal, Write};
@@ -31,57 +27,32 @@ pub struct SimulateArgs {
 
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
-    let sc = auv_io::load_scenario(&a.scenario)?;
     let src = a.scenario.display().to_string();
-    let vf = sc.vehicle.as_ref().ok_or_else(|| {
-        BadInput(format!(
-            "{src}: key `vehicle`: missing: simulate needs a [vehicle] (preset or file)"
-        ))
-    })?;
-    let vehicle = vf.vehicle6().map_err(|e| BadInput(e.to_string()))?;
-    let full = vehicle.battery.full_energy_j();
-    let m = &sc.mission;
-    if m.initial_energy_j > full * (1.0 + 1e-9) {
-        return Err(BadInput(format!(
-            "{src}: key `battery.initial_energy_j`: {} J is more than the vehicle's battery holds when full ({full:.0} J)",
-            m.initial_energy_j
-        ))
-        .into());
-    }
-    // The planner and the outer loop believe the forecast; the vehicle meets the current.
-    let planning = Mission {
-        current: sc.forecast.clone().unwrap_or_else(|| m.current.clone()),
-        ..m.clone()
+    let sc = crate::load_scenario(&a.scenario)?;
+    let vehicle_name = match &sc.vehicle {
+        Some(v) => v.params.name.clone(),
+        None => {
+            return Err(BadInput(format!(
+                "{src}: key `vehicle`: missing: simulate needs a [vehicle] (preset or file)"
+            ))
+            .into())
+        }
     };
+    let mut prepared = sc
+        .mission_sim()
+        .map_err(|e| BadInput(e.to_string()))?
+        .prepare()
+        .map_err(|e| match e {
+            SetupError::Plan(p) => crate::plan_error(&a.scenario, p),
+            e => BadInput(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))).into(),
+        })?;
     let st = &sc.simulation;
-    auv_core::sim::stability::check(
-        &vehicle.model,
-        &st.gains,
-        st.dt_s,
-        st.dt_s * st.steps_per_tick as f64,
-    )
-    .map_err(|e| {
-        let key = match e {
-            auv_core::sim::stability::StabilityError::Step { .. } => "simulation.dt_s",
-            auv_core::sim::stability::StabilityError::Control { .. } => {
-                "simulation.control_rate_hz"
-            }
-        };
-        BadInput(format!("{src}: key `{key}`: {e}"))
-    })?;
-    let report = plan(&planning, sc.mode, sc.objective, &Settings::default())
-        .map_err(|e| crate::plan_error(&a.scenario, e))?;
-    // How long the run can be: the plan's endurance with a margin, at most the cap.
-    let horizon_s = st
-        .max_duration_s
-        .min((2.0 * report.outcome.endurance_s).max(3600.0));
-    let steps = horizon_s / st.dt_s;
-    let rows = horizon_s / (st.dt_s * (st.steps_per_tick * st.ticks_per_sample) as f64);
     let num = auv_io::limits::num;
+    let (steps, rows) = (prepared.steps(), prepared.rows());
     if !a.allow_large && steps > MAX_STEPS {
         return Err(BadInput(format!(
             "{src}: key `simulation.dt_s`: {} s steps over the mission (about {} s) are {} steps, beyond the limit of {MAX_STEPS:e}; pass --allow-large to run it anyway",
-            num(st.dt_s), num(horizon_s.round()), num(steps.ceil())
+            num(st.dt_s), num(prepared.horizon_s.round()), num(steps.ceil())
         ))
         .into());
     }
@@ -92,37 +63,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ))
         .into());
     }
-    let mut schedule = Optimizer::new(
-        vehicle.clone(),
-        planning.clone(),
-        sc.mode,
-        sc.objective,
-        sc.hotel_w,
-        sc.estimator,
-    );
-    let forecast_field = planning.current.field(&planning.path);
-    let path = SmoothPath::new(m.path.points(), sc.simulation.corner_blend_m)
-        .map_err(|e| BadInput(format!("{src}: key `path`: {e}")))?;
-    let field = m.current.field(&m.path);
-    let energy = EnergySetup {
-        initial_energy_j: m.initial_energy_j,
-        final_energy_j: m.final_energy_j,
-        hotel_w: sc.hotel_w,
-        leakage_w: m.leakage_w,
-    };
-    let cfg = LoopConfig {
-        dt_s: st.dt_s,
-        steps_per_tick: st.steps_per_tick,
-        ticks_per_sample: st.ticks_per_sample,
-        saturation_limit_s: st.saturation_limit_s,
-        max_duration_s: st.max_duration_s,
-        gains: st.gains,
-        timing_omega_rad_s: st.timing_bandwidth_rad_s,
-        sensors: sc.sensors,
-        fixed_heading_rad: st.fixed_heading_rad,
-        feed_forward_estimate: sc.feed_forward,
-        ..LoopConfig::default()
-    };
     let mut series = match &a.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
@@ -135,7 +75,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         None => None,
     };
     let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(path.length_m().ceil() as u64);
+        let b = indicatif::ProgressBar::new(prepared.path().length_m().ceil() as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} m  {msg}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -145,52 +85,44 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let mut io_err = None;
     let mut store = auv_io::figures::SampleStore::new(4000);
     let keep = a.outputs.any();
-    let summary = run_closed_loop(
-        &vehicle,
-        &*field,
-        &*forecast_field,
-        &path,
-        &mut schedule,
-        &energy,
-        &cfg,
-        |s| {
-            if keep {
-                store.push(s);
+    let summary = prepared.simulation().run(&mut |s: &_| {
+        if keep {
+            store.push(s);
+        }
+        if let Some(w) = series.as_mut() {
+            if io_err.is_none() {
+                io_err = write_sample(w, s).err();
             }
-            if let Some(w) = series.as_mut() {
-                if io_err.is_none() {
-                    io_err = write_sample(w, s).err();
-                }
-            }
-            if let Some(b) = &bar {
-                b.set_position(s.s_ref_m as u64);
-                b.set_message(format!(
-                    "{:.1} h, {:.0} kJ",
-                    s.t_s / 3600.0,
-                    s.energy_j / 1e3
-                ));
-            }
-        },
-    );
+        }
+        if let Some(b) = &bar {
+            b.set_position(s.s_ref_m as u64);
+            b.set_message(format!(
+                "{:.1} h, {:.0} kJ",
+                s.t_s / 3600.0,
+                s.energy_j / 1e3
+            ));
+        }
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     if let Some(e) = io_err {
         return Err(e).context("writing timeseries.csv");
     }
+    let m = &sc.mission;
     let json = SummaryJson::new(
         &sc.name,
-        &vf.params.name,
+        &vehicle_name,
         m.initial_energy_j,
         &summary,
-        &report,
-        &schedule.replans_s,
-        &schedule.changes_s,
+        &prepared.launch,
+        &prepared.optimizer.replans_s,
+        &prepared.optimizer.changes_s,
     );
     let text = serde_json::to_string_pretty(&json)? + "\n";
     if keep {
         let rows = vec![
-            ("vehicle".to_string(), vf.params.name.clone()),
+            ("vehicle".to_string(), vehicle_name.clone()),
             (
                 "distance".to_string(),
                 format!("{:.1} m", summary.distance_m),

@@ -11,6 +11,7 @@
 //! parsed or written is ignored (the calibration is run).
 
 use crate::vehicle_file::VehicleFile;
+use crate::InputError;
 use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationPoint, CalibrationSettings};
 use auv_core::sim::closed_loop::Vehicle6;
 use std::path::PathBuf;
@@ -119,6 +120,21 @@ pub fn calibrate_cached(
         }
     }
     c
+}
+
+/// The calibration of `vehicle` at `hotel_w` with the default settings, cached on disk: what
+/// a command passes to [`crate::scenario::ScenarioFile::resolve`]. A vehicle the closed loop
+/// cannot fly is refused naming the key `vehicle`.
+pub fn calibrate_vehicle(vehicle: &VehicleFile, hotel_w: f64) -> Result<Calibration, InputError> {
+    let v6 = vehicle
+        .vehicle6()
+        .map_err(|e| InputError::key(&vehicle.source, "vehicle", e.to_string()))?;
+    Ok(calibrate_cached(
+        vehicle,
+        &v6,
+        hotel_w,
+        &CalibrationSettings::default(),
+    ))
 }
 
 #[cfg(test)]

@@ -73,7 +73,7 @@ impl PlanJson {
         };
         Self {
             name: name.to_string(),
-            mode: r.mode.as_str(),
+            mode: r.planner,
             objective: objective_name(objective),
             deadline_s,
             deadline_met: deadline_s.map(|d| o.reached_end && o.endurance_s <= d * (1.0 + 1e-12)),
@@ -100,7 +100,7 @@ pub fn plan_table(name: &str, m: &Mission, objective: Objective, r: &PlanReport)
     let _ = writeln!(
         s,
         "mode         {} (objective {})",
-        r.mode.as_str(),
+        r.planner,
         objective_name(objective)
     );
     let _ = writeln!(

@@ -162,7 +162,7 @@ impl SummaryJson {
                 })
                 .collect(),
             planned: PlannedJson {
-                mode: plan.mode.as_str(),
+                mode: plan.planner,
                 range_m: o.range_m,
                 endurance_s: o.endurance_s,
                 energy_used_j: o.energy_used_j,

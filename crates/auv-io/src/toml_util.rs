@@ -122,3 +122,29 @@ pub fn finite_all(source_name: &str, key: &str, values: &[f64]) -> Result<(), In
 pub fn finite(source_name: &str, key: &str, v: f64) -> Result<f64, InputError> {
     crate::limits::check(source_name, key, v)
 }
+
+/// Deserializes a table already read (a section whose shape depends on one of its keys, like
+/// `[current]` by its `kind`) into `T`, reporting errors with the exact key under `prefix`
+/// (`current.stretches[1].to_m`), as [`parse_toml`] does for a whole file.
+pub fn parse_table<T: serde::de::DeserializeOwned>(
+    source_name: &str,
+    prefix: &str,
+    table: toml::Table,
+) -> Result<T, InputError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let msg = e.inner().message().trim().to_string();
+        let mut key = if path == "." {
+            prefix.to_string()
+        } else {
+            format!("{prefix}.{path}")
+        };
+        let marker = "missing field `";
+        if let Some(rest) = msg.find(marker).map(|i| &msg[i + marker.len()..]) {
+            if let Some(end) = rest.find('`') {
+                key = format!("{key}.{}", &rest[..end]);
+            }
+        }
+        InputError::key(source_name, key, msg)
+    })
+}

@@ -4,7 +4,6 @@
 use crate::toml_util::{finite, fixed, parse_toml};
 use crate::InputError;
 use auv_core::control::allocation::{Allocator, ThrusterGeometry};
-use auv_core::control::thruster::{BollardPoint, ThrusterModel};
 use auv_core::energy::{default_ocv, BatteryParams};
 use auv_core::sim::closed_loop::Vehicle6;
 use auv_core::vehicle::{VehicleModel, VehicleParams};
@@ -80,27 +79,7 @@ pub struct VehicleFile {
     pub source: String,
 }
 
-/// The T200 bollard data (Blue Robotics, 2019), 10-20 V.
-pub const T200_CSV: &str = include_str!("../data/t200_performance_2019.csv");
-
-/// The T200 thruster model from the shipped bollard data.
-pub fn t200() -> ThrusterModel {
-    let mut pts = Vec::new();
-    for line in T200_CSV.lines().skip(1) {
-        let f: Vec<f64> = line
-            .split(',')
-            .filter_map(|x| x.trim().parse().ok())
-            .collect();
-        if f.len() == 8 {
-            pts.push(BollardPoint {
-                supply_voltage_v: f[0],
-                thrust_n: f[6] * 9.80665,
-                current_a: f[3],
-            });
-        }
-    }
-    ThrusterModel::from_bollard(&pts).expect("the shipped T200 data are valid")
-}
+pub use auv_core::control::thruster::{t200, T200_CSV};
 
 /// Parses and validates a vehicle file's text; `source_name` is used in errors.
 pub fn parse_vehicle(source_name: &str, text: &str) -> Result<VehicleParams, InputError> {

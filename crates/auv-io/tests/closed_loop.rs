@@ -3,9 +3,7 @@
 
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::sim::closed_loop::{
-    run_closed_loop, ConstantSpeed, EnergySetup, LoopConfig, LoopStop, Summary,
-};
+use auv_core::sim::closed_loop::{ConstantSpeed, EnergySetup, LoopConfig, LoopStop, Summary};
 use auv_core::Vector3;
 
 fn energy() -> EnergySetup {
@@ -29,22 +27,24 @@ fn run(
         .unwrap();
     let mut ct = Vec::new();
     let field = Uniform::new(current);
-    let s = run_closed_loop(
-        &v,
-        &field,
-        &field,
-        path,
-        &mut ConstantSpeed(speed),
-        &energy(),
-        cfg,
-        |smp| {
-            ct.push((
-                smp.t_s,
-                smp.cross_track_m,
-                path.is_straight(smp.s_ref_m, 2.0),
-            ));
+    let s = auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: &v,
+            current: &field,
+            forecast: &field,
+            path,
+            energy: energy(),
+            config: *cfg,
         },
-    );
+        &mut ConstantSpeed(speed),
+    )
+    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+        ct.push((
+            smp.t_s,
+            smp.cross_track_m,
+            path.is_straight(smp.s_ref_m, 2.0),
+        ));
+    });
     (s, ct)
 }
 
@@ -171,21 +171,23 @@ fn ledger_balances_over_a_long_run() {
     let field = Uniform::new(Vector3::new(-0.1, 0.2, 0.0));
     let mut last_e = f64::INFINITY;
     let mut rising = 0;
-    let s = run_closed_loop(
-        &v,
-        &field,
-        &field,
-        &path,
-        &mut ConstantSpeed(0.4),
-        &energy(),
-        &LoopConfig::default(),
-        |smp| {
-            if smp.energy_j > last_e {
-                rising += 1;
-            }
-            last_e = smp.energy_j;
+    let s = auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: &v,
+            current: &field,
+            forecast: &field,
+            path: &path,
+            energy: energy(),
+            config: LoopConfig::default(),
         },
-    );
+        &mut ConstantSpeed(0.4),
+    )
+    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+        if smp.energy_j > last_e {
+            rising += 1;
+        }
+        last_e = smp.energy_j;
+    });
     assert!(s.duration_s > 3000.0, "{s:?}");
     assert_eq!(rising, 0);
     let used = s.energy_used_j;
@@ -271,18 +273,20 @@ fn holds_a_fixed_heading_when_told() {
         ..LoopConfig::default()
     };
     let mut worst_heading: f64 = 0.0;
-    let s = run_closed_loop(
-        &v,
-        &water,
-        &water,
-        &path,
-        &mut ConstantSpeed(0.3),
-        &energy(),
-        &cfg,
-        |smp| {
-            worst_heading = worst_heading.max((smp.x[5] - heading).abs());
+    let s = auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: &v,
+            current: &water,
+            forecast: &water,
+            path: &path,
+            energy: energy(),
+            config: cfg,
         },
-    );
+        &mut ConstantSpeed(0.3),
+    )
+    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+        worst_heading = worst_heading.max((smp.x[5] - heading).abs());
+    });
     assert_eq!(s.stop_reason, LoopStop::EndOfPath, "{s:?}");
     assert!(
         worst_heading < 0.02,

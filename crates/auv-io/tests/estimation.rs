@@ -7,7 +7,7 @@ use auv_core::plan::along::{CurrentKind, PathCurrent};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::Cubic;
 use auv_core::plan::{Mission, Mode, Objective};
-use auv_core::sim::closed_loop::{run_closed_loop, EnergySetup, LoopConfig};
+use auv_core::sim::closed_loop::{EnergySetup, LoopConfig};
 use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
 use auv_core::Vector3;
 use std::sync::Arc;
@@ -80,7 +80,7 @@ fn each_estimator_finds_a_steady_current_within_a_minute() {
         let mut opt = Optimizer::new(
             v.clone(),
             blind_mission(&path),
-            Mode::Constant(0.4),
+            Mode::Constant(0.4).planner(),
             Objective::MaxRange,
             20.0,
             est,
@@ -93,7 +93,18 @@ fn each_estimator_finds_a_steady_current_within_a_minute() {
         };
         let mut worst_after = 0.0f64;
         let mut first_within = None;
-        run_closed_loop(&v, &water, &water, &smooth, &mut opt, &energy, &cfg, |s| {
+        auv_core::sim::closed_loop::Simulation::new(
+            auv_core::sim::closed_loop::Loop {
+                vehicle: &v,
+                current: &water,
+                forecast: &water,
+                path: &smooth,
+                energy,
+                config: cfg,
+            },
+            &mut opt,
+        )
+        .run(&mut |s: &auv_core::sim::closed_loop::Sample| {
             let (e, _) = s.estimate.unwrap();
             let err = (e - truth).norm();
             if err < 0.02 && first_within.is_none() {
@@ -130,7 +141,7 @@ fn a_reversal_is_detected_within_30_s() {
     let mut opt = Optimizer::new(
         v.clone(),
         blind_mission(&path),
-        Mode::Constant(0.4),
+        Mode::Constant(0.4).planner(),
         Objective::MaxRange,
         20.0,
         EstimatorSettings::default(),
@@ -139,7 +150,18 @@ fn a_reversal_is_detected_within_30_s() {
         max_duration_s: 2100.0,
         ..LoopConfig::default()
     };
-    run_closed_loop(&v, &field, &field, &smooth, &mut opt, &energy, &cfg, |_| {});
+    auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: &v,
+            current: &field,
+            forecast: &field,
+            path: &smooth,
+            energy,
+            config: cfg,
+        },
+        &mut opt,
+    )
+    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
     for reversal in [600.0, 1200.0, 1800.0] {
         assert!(
             opt.changes_s
@@ -176,7 +198,7 @@ fn no_false_alarm_in_an_hour_of_steady_current() {
     let mut opt = Optimizer::new(
         v.clone(),
         m,
-        Mode::Constant(0.4),
+        Mode::Constant(0.4).planner(),
         Objective::MaxRange,
         20.0,
         EstimatorSettings::default(),
@@ -185,7 +207,18 @@ fn no_false_alarm_in_an_hour_of_steady_current() {
         max_duration_s: 3600.0,
         ..LoopConfig::default()
     };
-    let s = run_closed_loop(&v, &water, &water, &smooth, &mut opt, &energy, &cfg, |_| {});
+    let s = auv_core::sim::closed_loop::Simulation::new(
+        auv_core::sim::closed_loop::Loop {
+            vehicle: &v,
+            current: &water,
+            forecast: &water,
+            path: &smooth,
+            energy,
+            config: cfg,
+        },
+        &mut opt,
+    )
+    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
     assert!(s.duration_s >= 3599.0, "{:?}", s.stop_reason);
     assert!(
         opt.changes_s.is_empty(),
@@ -246,21 +279,23 @@ mod against_the_planner {
         let mut opt = Optimizer::new(
             v.clone(),
             m.clone(),
-            mode,
+            mode.planner(),
             Objective::MaxRange,
             20.0,
             EstimatorSettings::default(),
         );
-        let s = run_closed_loop(
-            &v,
-            &*field,
-            &*field,
-            &smooth,
+        let s = auv_core::sim::closed_loop::Simulation::new(
+            auv_core::sim::closed_loop::Loop {
+                vehicle: &v,
+                current: &*field,
+                forecast: &*field,
+                path: &smooth,
+                energy,
+                config: LoopConfig::default(),
+            },
             &mut opt,
-            &energy,
-            &LoopConfig::default(),
-            |_| {},
-        );
+        )
+        .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
         assert_eq!(s.stop_reason, LoopStop::Battery, "{s:?}");
         (s, opt)
     }

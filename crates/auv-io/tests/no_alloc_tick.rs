@@ -110,7 +110,7 @@ fn an_outer_loop_tick_does_not_allocate() {
     let mut opt = Optimizer::new(
         v.clone(),
         m,
-        Mode::Paper,
+        Mode::Paper.planner(),
         Objective::MaxRange,
         20.0,
         settings,

@@ -176,3 +176,18 @@ fn huge_step_diverges_into_an_error() {
         StepError::NonFinite { .. } | StepError::Model { .. }
     ));
 }
+
+/// The preset file and the preset built in `auv-core` are the same vehicle, number for number.
+#[test]
+fn the_core_preset_is_the_preset_file() {
+    let file = auv_io::load_vehicle_file("bluerov2-heavy").unwrap();
+    assert_eq!(file.params, auv_core::sim::presets::bluerov2_heavy_params());
+    let v = file.vehicle6().unwrap();
+    let core = auv_core::sim::presets::bluerov2_heavy();
+    assert_eq!(
+        v.allocator.matrix(),
+        core.allocator.matrix(),
+        "thruster layout"
+    );
+    assert_eq!(v.battery, core.battery);
+}

@@ -168,6 +168,28 @@ impl ThrusterModel {
     }
 }
 
+/// The T200 bollard data (Blue Robotics, 2019), 10-20 V, as published (CSV, thrust in kgf).
+pub const T200_CSV: &str = include_str!("../../data/t200_performance_2019.csv");
+
+/// The T200 thruster model from the published bollard data ([`T200_CSV`]).
+pub fn t200() -> ThrusterModel {
+    let mut pts = Vec::new();
+    for line in T200_CSV.lines().skip(1) {
+        let f: Vec<f64> = line
+            .split(',')
+            .filter_map(|x| x.trim().parse().ok())
+            .collect();
+        if f.len() == 8 {
+            pts.push(BollardPoint {
+                supply_voltage_v: f[0],
+                thrust_n: f[6] * 9.80665,
+                current_a: f[3],
+            });
+        }
+    }
+    ThrusterModel::from_bollard(&pts).expect("the shipped T200 data are valid")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

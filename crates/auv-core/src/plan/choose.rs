@@ -4,9 +4,10 @@
 //! current steady in time the direction of a loop changes nothing (errata 7 of `docs/paper-notes.md`),
 //! but in a current that changes in time it can.
 
-use super::optimal::{plan, score, PlanReport, Settings};
+use super::optimal::{score, PlanReport, Settings};
 use super::path::Path;
-use super::{Mission, Mode, Objective, PlanError};
+use super::planner::Planner;
+use super::{Mission, Objective, PlanError};
 
 /// One alternative: a label and the mission it stands for.
 #[derive(Clone)]
@@ -118,13 +119,13 @@ pub struct Compared {
 /// Plans every alternative and returns them with the index of the best.
 pub fn compare(
     alternatives: &[Alternative],
-    mode: Mode,
+    planner: &dyn Planner,
     objective: Objective,
     settings: &Settings,
 ) -> Result<(Vec<Compared>, usize), PlanError> {
     let mut out = Vec::with_capacity(alternatives.len());
     for a in alternatives {
-        let report = plan(&a.mission, mode, objective, settings)?;
+        let report = planner.plan(&a.mission, objective, settings)?;
         let score = score(&a.mission, objective, &report.outcome);
         out.push(Compared {
             label: a.label.clone(),

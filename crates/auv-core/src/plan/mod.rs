@@ -18,16 +18,21 @@
 //!
 //! Modules: [`power`] (power curves), [`optimum`] (closed forms and 1-D optima), [`path`],
 //! [`along`] (the current seen along the path), [`propagate`] (running a schedule exactly),
-//! [`optimal`] (the optimal planner), [`choose`] (mission choices).
+//! [`costate`] (the value of time), [`planner`] (the seam and its registry), the planners
+//! [`constant`], [`paper`] and [`optimal`], [`audit`], [`choose`] (mission choices).
 
 pub mod along;
 pub mod audit;
 pub mod case_study;
 pub mod choose;
+pub mod constant;
+pub mod costate;
 mod numeric;
 pub mod optimal;
 pub mod optimum;
+pub mod paper;
 pub mod path;
+pub mod planner;
 pub mod power;
 pub mod propagate;
 
@@ -142,7 +147,8 @@ pub struct Outcome {
     pub segments: Vec<Segment>,
 }
 
-/// How the planner chooses speeds.
+/// The built-in planners, for code that names one (a scenario file selects any registered
+/// [`planner::Planner`] by name, see [`planner::REGISTRY`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
     /// One water speed (m/s).
@@ -158,10 +164,16 @@ pub enum Mode {
 impl Mode {
     /// The contract's name: `constant`, `paper`, `optimal`.
     pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::Constant(_) | Self::ConstantGround(_) => "constant",
-            Self::Paper => "paper",
-            Self::Optimal => "optimal",
+        self.planner().name()
+    }
+
+    /// The planner this names.
+    pub fn planner(&self) -> Arc<dyn planner::Planner> {
+        match *self {
+            Self::Constant(u) => Arc::new(constant::Constant::Water(u)),
+            Self::ConstantGround(g) => Arc::new(constant::Constant::Ground(g)),
+            Self::Paper => Arc::new(paper::Paper),
+            Self::Optimal => Arc::new(optimal::Optimal),
         }
     }
 }

@@ -21,10 +21,11 @@
 //! the integration step is halved until the range changes by less than 0.1 %, and the
 //! remaining change is reported as the discretization error.
 
-use super::audit::{audit, Audit};
 use super::optimum::{extra_load_for_speed, PathComponents};
+use super::planner::{audit_failed, audited, halvings, refined, report, Planner, Registration};
 use super::propagate::{run, Options, Policy};
 use super::{Mission, Mode, Objective, Outcome, PlanError};
+use std::sync::Arc;
 
 /// Settings of the optimal planner.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,8 +85,8 @@ pub enum Source {
 pub struct PlanReport {
     /// The schedule and what it achieves.
     pub outcome: Outcome,
-    /// The mode asked for.
-    pub mode: Mode,
+    /// The planner's name (`constant`, `paper`, `optimal`, or a registered one's).
+    pub planner: &'static str,
     /// Where the optimal schedule came from (`None` for `constant` and `paper`).
     pub source: Option<Source>,
     /// Estimated error of `range_m` from discretization and search (m).
@@ -119,10 +120,12 @@ pub fn score(m: &Mission, objective: Objective, o: &Outcome) -> f64 {
     }
 }
 
-/// Plans the mission in `mode` (the objective matters to `optimal` only), and audits the plan
-/// (see [`super::audit`]): a plan whose independent re-evaluation disagrees by more than
-/// `settings.target_relative_error` is refined by halving the integration step, and refused
-/// with [`PlanError::AuditFailed`] if no refinement gets there.
+/// Plans the mission with the built-in planner `mode` (the objective matters to `optimal`
+/// only), and audits the plan (see [`super::audit`]): a plan whose independent re-evaluation
+/// disagrees by more than `settings.target_relative_error` is refined by halving the
+/// integration step, and refused with [`PlanError::AuditFailed`] if no refinement gets there.
+/// The same as `mode.planner().plan(m, objective, settings)`; any [`Planner`] plans the same
+/// way.
 ///
 /// ```
 /// use auv_core::current::Alternating;
@@ -161,89 +164,35 @@ pub fn plan(
     objective: Objective,
     settings: &Settings,
 ) -> Result<PlanReport, PlanError> {
-    let policy = match mode {
-        Mode::Optimal => return optimal(m, objective, settings),
-        Mode::Paper => Policy::Paper,
-        Mode::Constant(u) => Policy::Constant(u),
-        Mode::ConstantGround(g) => Policy::ConstantGround(g),
-    };
-    let mut opt = settings.options;
-    let mut evaluations = 0;
-    let mut last = None;
-    for _ in 0..=halvings(m, settings) {
-        let (outcome, a) = audited(m, policy, &opt)?;
-        evaluations += 1;
-        if a.passes(m, &outcome, settings.target_relative_error) {
-            return Ok(report(outcome, a, mode, None, evaluations));
-        }
-        last = Some((outcome, a));
-        opt = refined(&opt);
-    }
-    let (o, a) = last.expect("at least one attempt");
-    Err(audit_failed(&o, &a, settings))
+    mode.planner().plan(m, objective, settings)
 }
 
-/// Step halvings worth trying: none where propagation is exact.
-fn halvings(m: &Mission, settings: &Settings) -> usize {
-    if m.current.is_piecewise_constant() {
-        0
-    } else {
-        settings.max_halvings
+/// The globally optimal planner: the best member of the extremal family, never worse than the
+/// paper's rule or the best constant speed (see the module's documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Optimal;
+
+impl Planner for Optimal {
+    fn name(&self) -> &'static str {
+        "optimal"
+    }
+
+    fn plan(
+        &self,
+        m: &Mission,
+        objective: Objective,
+        settings: &Settings,
+    ) -> Result<PlanReport, PlanError> {
+        optimal(m, objective, settings)
     }
 }
 
-/// The same settings at half the step.
-fn refined(opt: &Options) -> Options {
-    Options {
-        step_m: opt.step_m / 2.0,
-        max_step_s: opt.max_step_s / 2.0,
-        ..*opt
-    }
-}
-
-/// Runs `policy` with its schedule recorded, and audits it.
-fn audited(m: &Mission, policy: Policy, opt: &Options) -> Result<(Outcome, Audit), PlanError> {
-    let mut outcome = run(
-        m,
-        policy,
-        &Options {
-            record: true,
-            ..*opt
-        },
-    )?;
-    outcome.segments.shrink_to_fit();
-    let a = audit(m, &outcome)?;
-    Ok((outcome, a))
-}
-
-fn report(
-    outcome: Outcome,
-    a: Audit,
-    mode: Mode,
-    source: Option<Source>,
-    evaluations: usize,
-) -> PlanReport {
-    PlanReport {
-        outcome,
-        mode,
-        source,
-        range_error_m: a.range_error_m,
-        energy_error_j: a.energy_error_j,
-        evaluations,
-    }
-}
-
-fn audit_failed(o: &Outcome, a: &Audit, settings: &Settings) -> PlanError {
-    PlanError::AuditFailed {
-        range_m: o.range_m,
-        energy_j: o.energy_used_j,
-        audited_range_m: a.range_m,
-        audited_energy_j: a.energy_used_j,
-        range_error_m: a.range_error_m,
-        energy_error_j: a.energy_error_j,
-        tolerance: settings.target_relative_error,
-    }
-}
+/// `mode = "optimal"`: no settings besides the objective.
+pub const REGISTRATION: Registration = Registration {
+    name: "optimal",
+    keys: &[],
+    build: |_| Ok(Arc::new(Optimal)),
+};
 
 /// Maps the search parameter `x` to an initial value of time: `x` in `[0, 1]` spans the
 /// initial speeds from the slowest with headway to the fastest; beyond, `mu0` keeps falling
@@ -299,7 +248,7 @@ fn optimal(
                     // The search sails constant water speeds, never ground speeds.
                     Policy::ConstantGround(g) => Source::Constant(g),
                 };
-                return Ok(report(outcome, a, Mode::Optimal, Some(source), evaluations));
+                return Ok(report(outcome, a, "optimal", Some(source), evaluations));
             }
             if last.is_none() {
                 last = Some((outcome, a));

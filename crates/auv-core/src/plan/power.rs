@@ -260,6 +260,38 @@ impl<P: PowerModel + ?Sized> PowerModel for WithLeakage<'_, P> {
     }
 }
 
+/// A power curve capped at a lower fastest speed than its own (a table measured beyond what
+/// the operator allows, `power.max_speed_mps`): the same power, a lower `max_speed_mps`.
+#[derive(Clone, Debug)]
+pub struct Capped<P> {
+    /// The curve.
+    pub inner: P,
+    /// The fastest water speed allowed (m/s), at most the curve's own.
+    pub max_speed_mps: f64,
+}
+
+impl<P: PowerModel> PowerModel for Capped<P> {
+    #[inline]
+    fn power_w(&self, u: f64) -> f64 {
+        self.inner.power_w(u)
+    }
+    fn max_speed_mps(&self) -> f64 {
+        self.max_speed_mps
+    }
+    fn hotel_w(&self) -> f64 {
+        self.inner.hotel_w()
+    }
+    fn cubic_coefficient(&self) -> Option<f64> {
+        self.inner.cubic_coefficient()
+    }
+    fn slope_w_per_mps(&self, u: f64) -> f64 {
+        self.inner.slope_w_per_mps(u)
+    }
+    fn curvature(&self, u: f64) -> f64 {
+        self.inner.curvature(u)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

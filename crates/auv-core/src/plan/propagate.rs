@@ -3,11 +3,13 @@
 //!
 //! For currents that are constant between events (uniform, alternating, stretches) the
 //! motion is propagated analytically from event to event: no discretization at all. For
-//! currents that vary continuously (tides, gridded fields) it is integrated in arc length
-//! with RK4 on `dt/ds = 1/g`, `dE/ds = -P/g` (and the planner's co-state, see
-//! [`super::optimal`]), in steps of at most `step_m` and `max_step_s`; the end of the battery
-//! or of headway inside a step is found by bisection of the step.
+//! currents that vary continuously (tides, gridded fields) it is marched in time: each step
+//! (at most `step_m` and `max_step_s`) is sailed at one water speed chosen at its middle, the
+//! position by RK4 in time, the battery as that speed's power over the step, the planner's
+//! co-state (see [`super::costate`]) by the midpoint rule; events, the end of headway and the
+//! battery's reserve inside a step are located by regula falsi (Illinois).
 
+use super::costate::jump_mu;
 use super::numeric::{illinois, Probe};
 use super::optimum::{best_speed, NoHeadway, PathComponents};
 use super::{Mission, Outcome, PlanError, Segment, StopReason};
@@ -105,51 +107,6 @@ fn choose(m: &Mission, policy: Policy, mu: f64, c: PathComponents) -> Result<Cho
             p: power.power_w(b.water_speed_mps) + leak,
         }),
     }
-}
-
-/// The planner's Hamiltonian `H = min_u (P(u) + alpha_b + mu) / g(u)` (J/m), or `None` without
-/// headway.
-pub(crate) fn hamiltonian(m: &Mission, mu: f64, c: PathComponents) -> Option<f64> {
-    best_speed(m.power.as_ref(), m.leakage_w + mu, c)
-        .ok()
-        .map(|b| b.power_w / b.ground_speed_mps)
-}
-
-/// The value of time after an abrupt change in time of the current from `before` to `after`:
-/// the Hamiltonian is continuous across it (the switching surface `t = T` does not depend on
-/// `s`), and `H` increases with `mu`, so bisection finds the one solution.
-pub(crate) fn jump_mu(m: &Mission, mu: f64, before: PathComponents, after: PathComponents) -> f64 {
-    if before == after {
-        return mu;
-    }
-    let Some(h0) = hamiltonian(m, mu, before) else {
-        return mu;
-    };
-    let h = |x: f64| hamiltonian(m, x, after);
-    let scale = m.power.hotel_w() + m.leakage_w + mu.abs() + 1.0;
-    let (mut lo, mut hi) = (mu - scale, mu + scale);
-    let mut tries = 0;
-    while h(lo).is_some_and(|v| v > h0) && tries < 60 {
-        lo -= scale * (1u64 << tries.min(40)) as f64;
-        tries += 1;
-    }
-    tries = 0;
-    while h(hi).is_none_or(|v| v < h0) && tries < 60 {
-        hi += scale * (1u64 << tries.min(40)) as f64;
-        tries += 1;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        match h(mid) {
-            Some(v) if v < h0 => lo = mid,
-            Some(_) => hi = mid,
-            None => lo = mid,
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 /// Whether the current differs (to 1e-12 m/s) on the two sides of an event: a change that
@@ -413,7 +370,7 @@ fn run_exact(
 
 /// The policy's choice at `(s, t)` on leg `leg` with value of time `mu`, and the rate of
 /// change in time of the value of time there, `dmu/dt = (P + alpha_b + mu) (dg/dt) / g`
-/// (the co-state equation `dmu/ds = (P + alpha_b + mu) (dg/dt) / g^2` of [`super::optimal`]
+/// (the co-state equation `dmu/ds = (P + alpha_b + mu) (dg/dt) / g^2` of [`super::costate`]
 /// times `ds/dt = g`; zero for every policy but the extremals). Near a hold (`g -> 0`) the
 /// equation is singular; `g` is floored at [`HOLD_FLOOR_MPS`] there, which keeps the family
 /// well defined (the audit checks whatever schedule results).

@@ -4,7 +4,9 @@
 //! (the drop of stored energy, leakage excluded) is the vehicle's power at that speed. A
 //! least-squares fit of `P = hotel + c u^3` gives the paper's two numbers and its error.
 
-use super::closed_loop::{run_closed_loop, ConstantSpeed, EnergySetup, LoopConfig, Vehicle6};
+use super::closed_loop::{
+    ConstantSpeed, EnergySetup, Loop, LoopConfig, Sample, Simulation, Vehicle6,
+};
 use crate::control::reference::SmoothPath;
 use crate::current::Uniform;
 use crate::Vector3;
@@ -84,23 +86,23 @@ fn measure(vehicle: &Vehicle6, hotel_w: f64, speed: f64, s: &CalibrationSettings
     let mut at_start: Option<(f64, f64)> = None;
     let mut at_end = (0.0, 0.0);
     let mut saturated = false;
-    run_closed_loop(
+    let mut schedule = ConstantSpeed(speed);
+    let parts = Loop {
         vehicle,
-        &water,
-        &water,
-        &path,
-        &mut ConstantSpeed(speed),
-        &energy,
-        &cfg,
-        |smp| {
-            if smp.t_s >= s.settle_s {
-                let e = smp.ledger.total.value();
-                at_start.get_or_insert((smp.t_s, e));
-                at_end = (smp.t_s, e);
-                saturated |= smp.saturated;
-            }
-        },
-    );
+        current: &water,
+        forecast: &water,
+        path: &path,
+        energy,
+        config: cfg,
+    };
+    Simulation::new(parts, &mut schedule).run(&mut |smp: &Sample| {
+        if smp.t_s >= s.settle_s {
+            let e = smp.ledger.total.value();
+            at_start.get_or_insert((smp.t_s, e));
+            at_end = (smp.t_s, e);
+            saturated |= smp.saturated;
+        }
+    });
     let (t0, e0) = at_start?;
     let (t1, e1) = at_end;
     (!saturated && t1 > t0).then(|| (e1 - e0) / (t1 - t0))

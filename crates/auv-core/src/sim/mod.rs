@@ -14,7 +14,9 @@
 
 pub mod calibrate;
 pub mod closed_loop;
+pub mod mission;
 pub mod optimizer;
+pub mod presets;
 pub mod stability;
 
 use crate::current::{CurrentError, CurrentField};

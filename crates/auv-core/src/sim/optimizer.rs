@@ -10,10 +10,11 @@ use super::closed_loop::{Observation, PlanSchedule, SpeedSchedule, Vehicle6};
 use crate::estimate::{power_along_speed, thrust_relative_velocity, CurrentFilter, Cusum};
 use crate::frames::{rotation_body_to_ned, EulerTrig};
 use crate::plan::along::split;
-use crate::plan::optimal::{plan, Settings};
-use crate::plan::optimum::best_speed;
-use crate::plan::{Mission, Mode, Objective};
+use crate::plan::optimal::Settings;
+use crate::plan::planner::{InFlight, Planner};
+use crate::plan::{Mission, Objective};
 use crate::{Matrix3, Vector3, Vector6};
+use std::sync::Arc;
 
 /// Which estimators feed the filter, and how it is tuned.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +85,8 @@ struct Window {
 pub struct Optimizer {
     vehicle: Vehicle6,
     mission: Mission,
-    mode: Mode,
+    planner: Arc<dyn Planner>,
+    flight: InFlight,
     objective: Objective,
     settings: EstimatorSettings,
     plan_settings: Settings,
@@ -98,7 +100,7 @@ pub struct Optimizer {
     energy_j: f64,
     schedule: PlanSchedule,
     schedule_t0_s: f64,
-    paper_speed_mps: f64,
+    rule_speed_mps: f64,
     replans: usize,
     pending_replan_s: Option<f64>,
     /// Times of detected changes (s).
@@ -118,7 +120,7 @@ impl Optimizer {
     pub fn new(
         vehicle: Vehicle6,
         mission: Mission,
-        mode: Mode,
+        planner: Arc<dyn Planner>,
         objective: Objective,
         hotel_w: f64,
         settings: EstimatorSettings,
@@ -129,7 +131,7 @@ impl Optimizer {
             .sample(&mission.path.position(0.0), 0.0, &Vector3::zeros())
             .map_or(Vector3::zeros(), |c| c.velocity_ned_mps);
         let s0 = settings.initial_sigma_mps;
-        let launch = plan(&mission, mode, objective, &Settings::default());
+        let launch = planner.plan(&mission, objective, &Settings::default());
         let (schedule, range, energy) = match &launch {
             Ok(r) => (
                 PlanSchedule::new(&r.outcome.segments, 0.0),
@@ -148,7 +150,7 @@ impl Optimizer {
             energy_j: mission.initial_energy_j,
             schedule,
             schedule_t0_s: 0.0,
-            paper_speed_mps: first_speed,
+            rule_speed_mps: first_speed,
             replans: 1,
             pending_replan_s: None,
             changes_s: Vec::new(),
@@ -174,7 +176,8 @@ impl Optimizer {
             },
             vehicle,
             mission,
-            mode,
+            flight: planner.in_flight(),
+            planner,
             objective,
             settings,
             hotel_w,
@@ -208,7 +211,10 @@ impl Optimizer {
             initial_energy_j: self.energy_j.max(self.mission.final_energy_j + 1.0),
             ..self.mission.clone()
         };
-        if let Ok(r) = plan(&rest, self.mode, self.objective, &self.plan_settings) {
+        if let Ok(r) = self
+            .planner
+            .plan(&rest, self.objective, &self.plan_settings)
+        {
             self.schedule = PlanSchedule::new(
                 &r.outcome.segments,
                 self.schedule.water_speed_mps(t - self.schedule_t0_s, 0.0),
@@ -271,21 +277,21 @@ impl Optimizer {
             self.filter.reopen();
             self.pending_replan_s = Some(t + st.replan_delay_s);
         }
-        if let Mode::Paper = self.mode {
+        if let InFlight::Rule(rule) = self.flight {
             let c = split(&self.filter.estimate, &tangent);
-            if let Ok(b) = best_speed(self.mission.power.as_ref(), self.mission.leakage_w, c) {
-                self.paper_speed_mps = b.water_speed_mps;
+            if let Some(u) = rule(&self.mission, c) {
+                self.rule_speed_mps = u;
             }
         }
         if self.pending_replan_s.is_some_and(|at| t >= at) {
             self.pending_replan_s = None;
-            match self.mode {
-                Mode::Optimal => self.replan(s, t),
-                Mode::Paper => {
+            match self.flight {
+                InFlight::Replan => self.replan(s, t),
+                InFlight::Rule(_) => {
                     self.replans += 1;
                     self.replans_s.push(t);
                 }
-                Mode::Constant(_) | Mode::ConstantGround(_) => {}
+                InFlight::WaterSpeed(_) | InFlight::GroundSpeed(_) => {}
             }
         }
     }
@@ -293,15 +299,15 @@ impl Optimizer {
 
 impl SpeedSchedule for Optimizer {
     fn water_speed_mps(&self, t_s: f64, s_m: f64) -> f64 {
-        match self.mode {
-            Mode::Constant(u) => u,
+        match self.flight {
+            InFlight::WaterSpeed(u) => u,
             // The water speed that gives `g` through the estimated current (what the time
             // series reports; the reference moves at `g` itself).
-            Mode::ConstantGround(g) => {
+            InFlight::GroundSpeed(g) => {
                 split(&self.filter.estimate, &self.last_tangent).water_speed_for(g)
             }
-            Mode::Paper => self.paper_speed_mps,
-            Mode::Optimal => self.schedule.water_speed_mps(t_s - self.schedule_t0_s, s_m),
+            InFlight::Rule(_) => self.rule_speed_mps,
+            InFlight::Replan => self.schedule.water_speed_mps(t_s - self.schedule_t0_s, s_m),
         }
     }
 
@@ -327,7 +333,7 @@ impl SpeedSchedule for Optimizer {
             // The estimate says the scheduled speed makes no headway, but the vehicle could:
             // a re-planning mode waits on the path for the estimate and the re-plan to catch up
             // (a change of the current just met), rather than give up.
-            None if matches!(self.mode, Mode::Optimal | Mode::Paper)
+            None if matches!(self.flight, InFlight::Replan | InFlight::Rule(_))
                 && c.ground_speed(self.mission.power.max_speed_mps())
                     .is_some_and(|g| g > 0.0) =>
             {
@@ -338,7 +344,8 @@ impl SpeedSchedule for Optimizer {
     }
 
     fn holds(&self, t_s: f64, s_m: f64) -> bool {
-        self.mode == Mode::Optimal && self.schedule.holds(t_s - self.schedule_t0_s, s_m)
+        matches!(self.flight, InFlight::Replan)
+            && self.schedule.holds(t_s - self.schedule_t0_s, s_m)
     }
 
     fn observe(&mut self, o: &Observation) {

@@ -1,0 +1,173 @@
+//! A simulated mission from its parts: the paper's whole system (Fig. 1 and Fig. 4) on one
+//! vehicle along one path. [`MissionSim::prepare`] checks what can be checked before flying
+//! (the battery holds the energy asked for, the integration step and the control rate suit
+//! the vehicle, [`super::stability`]), plans at launch with the mission's planner, and builds
+//! the outer loop ([`super::optimizer::Optimizer`]); [`Prepared::simulation`] gives the
+//! steppable closed loop ([`super::closed_loop::Simulation`]).
+
+use super::closed_loop::{EnergySetup, Loop, LoopConfig, Simulation, Vehicle6};
+use super::optimizer::{EstimatorSettings, Optimizer};
+use super::stability::{self, StabilityError};
+use crate::control::reference::{SmoothPath, SmoothPathError};
+use crate::current::CurrentField;
+use crate::plan::optimal::{PlanReport, Settings};
+use crate::plan::planner::Planner;
+use crate::plan::{Mission, Objective, PlanError};
+use std::sync::Arc;
+
+/// Everything a simulated mission needs.
+#[derive(Clone)]
+pub struct MissionSim {
+    /// The vehicle.
+    pub vehicle: Vehicle6,
+    /// The mission with the true current (what the vehicle meets).
+    pub mission: Mission,
+    /// The mission the planner and the outer loop believe in (the forecast's current).
+    pub planning: Mission,
+    /// The planner, at launch and for re-plans.
+    pub planner: Arc<dyn Planner>,
+    /// What it optimizes.
+    pub objective: Objective,
+    /// Hotel load `p_ns` (W).
+    pub hotel_w: f64,
+    /// The outer loop's estimators.
+    pub estimator: EstimatorSettings,
+    /// The loop's settings.
+    pub config: LoopConfig,
+}
+
+/// Why a mission cannot be simulated; [`SetupError::key`] names the scenario key at fault.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// More energy at launch than the vehicle's battery holds when full.
+    #[error("{initial_j} J is more than the vehicle's battery holds when full ({full_j:.0} J)")]
+    TooMuchEnergy {
+        /// Energy asked for (J).
+        initial_j: f64,
+        /// The battery's full energy (J).
+        full_j: f64,
+    },
+    /// The integration step or the control period does not suit the vehicle.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
+    /// The path cannot be smoothed for the reference generator.
+    #[error(transparent)]
+    Path(#[from] SmoothPathError),
+    /// The launch plan failed.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+impl SetupError {
+    /// The scenario key at fault (`None` for a planning failure, which says its own).
+    pub fn key(&self) -> Option<&'static str> {
+        match self {
+            Self::TooMuchEnergy { .. } => Some("battery.initial_energy_j"),
+            Self::Stability(StabilityError::Step { .. }) => Some("simulation.dt_s"),
+            Self::Stability(StabilityError::Control { .. }) => Some("simulation.control_rate_hz"),
+            Self::Path(_) => Some("path"),
+            Self::Plan(_) => None,
+        }
+    }
+}
+
+/// A mission checked and planned, ready to fly.
+pub struct Prepared {
+    /// The launch plan (what the planner predicts).
+    pub launch: PlanReport,
+    /// How long the run may be: the plan's endurance with a margin, at most the loop's cap (s).
+    pub horizon_s: f64,
+    /// The outer loop (its re-plans and detected changes are public).
+    pub optimizer: Optimizer,
+    vehicle: Vehicle6,
+    path: SmoothPath,
+    current: Arc<dyn CurrentField>,
+    forecast: Arc<dyn CurrentField>,
+    energy: EnergySetup,
+    config: LoopConfig,
+}
+
+impl MissionSim {
+    /// Checks, plans at launch, and builds the outer loop.
+    pub fn prepare(self) -> Result<Prepared, SetupError> {
+        let full_j = self.vehicle.battery.full_energy_j();
+        let m = &self.mission;
+        if m.initial_energy_j > full_j * (1.0 + 1e-9) {
+            return Err(SetupError::TooMuchEnergy {
+                initial_j: m.initial_energy_j,
+                full_j,
+            });
+        }
+        let c = &self.config;
+        stability::check(
+            &self.vehicle.model,
+            &c.gains,
+            c.dt_s,
+            c.dt_s * c.steps_per_tick as f64,
+        )?;
+        let launch = self
+            .planner
+            .plan(&self.planning, self.objective, &Settings::default())?;
+        let horizon_s = c
+            .max_duration_s
+            .min((2.0 * launch.outcome.endurance_s).max(3600.0));
+        let path = SmoothPath::new(m.path.points(), c.corner_blend_m)?;
+        let optimizer = Optimizer::new(
+            self.vehicle.clone(),
+            self.planning.clone(),
+            self.planner.clone(),
+            self.objective,
+            self.hotel_w,
+            self.estimator,
+        );
+        Ok(Prepared {
+            launch,
+            horizon_s,
+            optimizer,
+            forecast: self.planning.current.field(&self.planning.path),
+            current: m.current.field(&m.path),
+            energy: EnergySetup {
+                initial_energy_j: m.initial_energy_j,
+                final_energy_j: m.final_energy_j,
+                hotel_w: self.hotel_w,
+                leakage_w: m.leakage_w,
+            },
+            path,
+            config: self.config,
+            vehicle: self.vehicle,
+        })
+    }
+}
+
+impl Prepared {
+    /// Integration steps over the horizon.
+    pub fn steps(&self) -> f64 {
+        self.horizon_s / self.config.dt_s
+    }
+
+    /// Output rows over the horizon.
+    pub fn rows(&self) -> f64 {
+        let c = &self.config;
+        self.horizon_s / (c.dt_s * (c.steps_per_tick * c.ticks_per_sample) as f64)
+    }
+
+    /// The smoothed path the reference follows.
+    pub fn path(&self) -> &SmoothPath {
+        &self.path
+    }
+
+    /// The closed loop, at launch, with the outer loop as its speed schedule.
+    pub fn simulation(&mut self) -> Simulation<'_, dyn CurrentField, dyn CurrentField, Optimizer> {
+        Simulation::new(
+            Loop {
+                vehicle: &self.vehicle,
+                current: &*self.current,
+                forecast: &*self.forecast,
+                path: &self.path,
+                energy: self.energy,
+                config: self.config,
+            },
+            &mut self.optimizer,
+        )
+    }
+}

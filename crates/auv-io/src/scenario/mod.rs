@@ -1,0 +1,425 @@
+//! Scenario files (`docs/scenario.md`): one TOML file describing a mission for `plan`, `choose`
+//! and `simulate`. Read in two steps, so that reading a file never runs a simulation:
+//!
+//! 1. [`parse_scenario`] / [`load_scenario`] parse and validate every key into a
+//!    [`ScenarioFile`] (each section by its own module: [`power`], [`path`], [`current`],
+//!    [`planner`], [`simulation`], [`estimator`]); every error names the file, the exact key
+//!    (`current.stretches[1].to_m`) and the reason.
+//! 2. [`ScenarioFile::resolve`] completes it into a [`Scenario`] (with the planner's
+//!    [`auv_core::plan::Mission`]): a scenario whose `[vehicle]` has no power curve gets one from
+//!    the calibration it is given, normally [`crate::calibration_cache::calibrate_vehicle`],
+//!    which the command that needs it calls.
+//!
+//! ```
+//! let text = r#"
+//! [vehicle]
+//! preset = "bluerov2-heavy"
+//! [battery]
+//! initial_energy_j = 5.0e5
+//! [path]
+//! straight_m = 200.0
+//! [simulation]
+//! dt_s = -1.0
+//! "#;
+//! // A bad key is reported at once: nothing was calibrated to find it.
+//! let err = auv_io::parse_scenario("s.toml", text, std::path::Path::new(".")).err().unwrap();
+//! assert!(err.to_string().contains("key `simulation.dt_s`"));
+//! let file = auv_io::parse_scenario("s.toml", &text.replace("-1.0", "0.01"), ".".as_ref())?;
+//! // The power curve is to come from the vehicle: the file says so, and who calibrates.
+//! let (vehicle, hotel_w) = file.needs_calibration().expect("no [power] curve given");
+//! assert_eq!((vehicle.params.name.as_str(), hotel_w), ("bluerov2-heavy", 20.0));
+//! # Ok::<(), auv_io::InputError>(())
+//! ```
+
+pub mod current;
+pub mod estimator;
+pub mod path;
+pub mod planner;
+pub mod power;
+pub mod simulation;
+
+use crate::toml_util::{finite, fixed, parse_toml};
+use crate::vehicle_file::VehicleFile;
+use crate::InputError;
+use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::path::Path;
+use auv_core::plan::planner::Planner;
+use auv_core::plan::power::PowerModel;
+use auv_core::plan::{Mission, Objective};
+use auv_core::sim::calibrate::Calibration;
+use auv_core::sim::mission::MissionSim;
+use auv_core::sim::optimizer::EstimatorSettings;
+use auv_core::Vector3;
+use serde::Deserialize;
+use std::path::{Path as FsPath, PathBuf};
+use std::sync::Arc;
+
+pub use current::MIN_CURRENT_PERIOD_S;
+pub use simulation::SimulationSettings;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Option<String>,
+    vehicle: Option<RawVehicleRef>,
+    power: Option<power::RawPower>,
+    battery: RawBattery,
+    path: path::RawPath,
+    current: Option<toml::Table>,
+    planner: Option<toml::Table>,
+    simulation: Option<simulation::RawSimulation>,
+    controller: Option<simulation::RawController>,
+    forecast: Option<toml::Table>,
+    estimator: Option<estimator::RawEstimator>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVehicleRef {
+    preset: Option<String>,
+    file: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBattery {
+    initial_energy_j: f64,
+    final_energy_j: Option<f64>,
+    leakage_w: Option<f64>,
+}
+
+/// A validated scenario, ready to plan and simulate.
+#[derive(Clone)]
+pub struct Scenario {
+    /// The scenario's name (the file name if it has none).
+    pub name: String,
+    /// The mission for the planner.
+    pub mission: Mission,
+    /// The planner (`[planner] mode`, from [`auv_core::plan::planner::REGISTRY`]).
+    pub planner: Arc<dyn Planner>,
+    /// What the planner optimizes.
+    pub objective: Objective,
+    /// The 6-DOF vehicle, when the scenario names one.
+    pub vehicle: Option<VehicleFile>,
+    /// Hotel load for simulation (W): `power.hotel_w`, else the vehicle's `[hotel]`, else 20.
+    pub hotel_w: f64,
+    /// The calibration behind the power curve, when it came from the vehicle.
+    pub calibration: Option<Calibration>,
+    /// The closed loop's settings (`[simulation]`, `[controller]`, and the sensors and
+    /// feed-forward of `[estimator]`).
+    pub simulation: SimulationSettings,
+    /// `[forecast]`: the current the planner and the outer loop believe in (the true
+    /// `[current]` when absent).
+    pub forecast: Option<PathCurrent>,
+    /// `[estimator]`: which estimators, their tuning.
+    pub estimator: EstimatorSettings,
+    /// `return_to_start` was set: the path is an out-and-back.
+    pub out_and_back: bool,
+    /// The path as given (before `return_to_start` doubled it).
+    pub base_path: Path,
+}
+
+impl Scenario {
+    /// The mission the planner and the outer loop believe in: the scenario's, with the
+    /// `[forecast]` current in place of the true one when there is a forecast.
+    pub fn planning_mission(&self) -> Mission {
+        Mission {
+            current: self
+                .forecast
+                .clone()
+                .unwrap_or_else(|| self.mission.current.clone()),
+            ..self.mission.clone()
+        }
+    }
+}
+
+impl Scenario {
+    /// The simulated mission: the vehicle in the true current, the planner and the outer loop
+    /// on the forecast. A scenario without a `[vehicle]` is refused naming the key.
+    pub fn mission_sim(&self) -> Result<MissionSim, InputError> {
+        let src = &self.name;
+        let vf = self.vehicle.as_ref().ok_or_else(|| {
+            InputError::key(
+                src,
+                "vehicle",
+                "missing: simulate needs a [vehicle] (preset or file)",
+            )
+        })?;
+        Ok(MissionSim {
+            vehicle: vf.vehicle6()?,
+            mission: self.mission.clone(),
+            planning: self.planning_mission(),
+            planner: self.planner.clone(),
+            objective: self.objective,
+            hotel_w: self.hotel_w,
+            estimator: self.estimator,
+            config: self.simulation,
+        })
+    }
+}
+
+/// A scenario file read and validated, its power curve still to be completed (see
+/// [`ScenarioFile::resolve`]).
+pub struct ScenarioFile {
+    src: String,
+    name: String,
+    vehicle: Option<VehicleFile>,
+    hotel: power::Hotel,
+    power: power::PowerSpec,
+    planner: planner::PlannerSpec,
+    path: Path,
+    current: CurrentKind,
+    transient_j: f64,
+    leakage_w: f64,
+    initial_energy_j: f64,
+    final_energy_j: f64,
+    simulation: SimulationSettings,
+    forecast: Option<PathCurrent>,
+    estimator: estimator::EstimatorSpec,
+    out_and_back: bool,
+    base_path: Path,
+}
+
+impl ScenarioFile {
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The vehicle and hotel load (W) to calibrate, when the power curve is to come from the
+    /// vehicle (a `[vehicle]` without `[power] propulsion_coefficient` or `table`).
+    pub fn needs_calibration(&self) -> Option<(&VehicleFile, f64)> {
+        match (&self.power, &self.vehicle) {
+            (power::PowerSpec::Calibrate { .. }, Some(v)) => Some((v, self.hotel.load_w)),
+            _ => None,
+        }
+    }
+
+    /// Completes the scenario: when [`Self::needs_calibration`], `calibrate(vehicle, hotel_w)`
+    /// gives the calibration whose table becomes the power curve (it is not called otherwise);
+    /// then the checks that need the power curve (the hotel load against a table's power at
+    /// rest, a constant speed against the fastest).
+    pub fn resolve(
+        self,
+        calibrate: impl FnOnce(&VehicleFile, f64) -> Result<Calibration, InputError>,
+    ) -> Result<Scenario, InputError> {
+        let src = self.src.as_str();
+        let (power, calibration): (Arc<dyn PowerModel>, Option<Calibration>) = match self.power {
+            power::PowerSpec::Given(p) => (p, None),
+            power::PowerSpec::Calibrate { max_speed_mps } => {
+                let v = self
+                    .vehicle
+                    .as_ref()
+                    .expect("a calibrated curve needs a vehicle");
+                let cal = calibrate(v, self.hotel.load_w)?;
+                (
+                    power::from_calibration(src, &cal, max_speed_mps)?,
+                    Some(cal),
+                )
+            }
+        };
+        let hotel_w = self.hotel.resolve(src, power.as_ref())?;
+        let planner = self.planner.build(src, power.max_speed_mps())?;
+        let (estimator, sensors, feed_forward) = self.estimator;
+        Ok(Scenario {
+            name: self.name,
+            mission: Mission {
+                path: self.path,
+                current: PathCurrent::new(self.current),
+                power,
+                leakage_w: self.leakage_w,
+                initial_energy_j: self.initial_energy_j,
+                final_energy_j: self.final_energy_j,
+                transient_j: self.transient_j,
+            },
+            planner,
+            objective: self.planner.objective,
+            vehicle: self.vehicle,
+            hotel_w,
+            calibration,
+            simulation: SimulationSettings {
+                sensors,
+                feed_forward_estimate: feed_forward,
+                ..self.simulation
+            },
+            forecast: self.forecast,
+            estimator,
+            out_and_back: self.out_and_back,
+            base_path: self.base_path,
+        })
+    }
+
+    /// Completes a scenario whose power curve is given in the file; one that needs a
+    /// calibration is refused (use [`Self::resolve`]).
+    pub fn into_scenario(self) -> Result<Scenario, InputError> {
+        let src = self.src.clone();
+        self.resolve(|_, _| {
+            Err(InputError::key(
+                &src,
+                "power",
+                "the power curve is to come from calibrating the vehicle: resolve the scenario with a calibration",
+            ))
+        })
+    }
+}
+
+/// Reads and validates a scenario file (no calibration: see [`ScenarioFile::resolve`]).
+pub fn load_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+    parse_scenario(&name, &text, path.parent().unwrap_or(FsPath::new(".")))
+}
+
+/// Parses and validates scenario text; relative file names resolve against `dir`.
+///
+/// ```
+/// let text = r#"
+/// [power]
+/// hotel_w = 20.0
+/// propulsion_coefficient = 24.0
+/// max_speed_mps = 2.0
+/// [battery]
+/// initial_energy_j = 1.728e6
+/// [path]
+/// straight_m = 50000.0
+/// [planner]
+/// mode = "optimal"
+/// "#;
+/// let sc = auv_io::parse_scenario("s.toml", text, std::path::Path::new("."))?.into_scenario()?;
+/// assert_eq!(sc.mission.path.length_m(), 50000.0);
+/// assert_eq!(sc.planner.name(), "optimal");
+/// // Errors name the file, the key and the reason.
+/// let bad = auv_io::parse_scenario("s.toml", &text.replace("20.0", "-20.0"), std::path::Path::new("."));
+/// let err = bad.err().expect("a negative hotel load is refused");
+/// assert!(err.to_string().contains("s.toml: key `power.hotel_w`"));
+/// # Ok::<(), auv_io::InputError>(())
+/// ```
+pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFile, InputError> {
+    let raw: RawScenario = parse_toml(src, text)?;
+    let vehicle = match &raw.vehicle {
+        None => None,
+        Some(v) => Some(match (&v.preset, &v.file) {
+            (Some(p), None) => crate::load_vehicle_file(p)
+                .map_err(|e| InputError::key(src, "vehicle.preset", e.to_string()))?,
+            (None, Some(f)) => {
+                let p = resolve(dir, f);
+                crate::load_vehicle_file(&p.display().to_string())
+                    .map_err(|e| InputError::key(src, "vehicle.file", e.to_string()))?
+            }
+            (Some(_), Some(_)) => {
+                return Err(InputError::key(
+                    src,
+                    "vehicle",
+                    "give either preset or file, not both",
+                ))
+            }
+            (None, None) => return Err(InputError::key(src, "vehicle", "needs preset or file")),
+        }),
+    };
+    let hotel = power::Hotel::parse(src, raw.power.as_ref(), vehicle.as_ref())?;
+    let simulation =
+        simulation::parse_simulation(src, raw.simulation.as_ref(), raw.controller.as_ref())?;
+    let b = &raw.battery;
+    let e0 = positive(src, "battery.initial_energy_j", b.initial_energy_j)?;
+    let ee = non_negative(
+        src,
+        "battery.final_energy_j",
+        b.final_energy_j.unwrap_or(0.0),
+    )?;
+    if ee >= e0 {
+        return Err(InputError::key(
+            src,
+            "battery.final_energy_j",
+            format!("the reserve {ee} J must be below the initial energy {e0} J"),
+        ));
+    }
+    let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
+    let base_path = path::parse_path(src, &raw.path)?;
+    let out_and_back = raw.path.return_to_start.unwrap_or(false);
+    let full_path = if out_and_back {
+        base_path.out_and_back()
+    } else {
+        base_path.clone()
+    };
+    let plane = path::parse_plane(src, &raw.path)?;
+    let ctx = |table: &'static str| current::Context {
+        src,
+        table,
+        dir,
+        plane,
+        path: &full_path,
+    };
+    let (kind, transient_j) = match raw.current.clone() {
+        None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
+        Some(c) => current::parse_current(c, &ctx("current"))?,
+    };
+    let power = power::parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel.load_w, dir)?;
+    let planner = planner::parse_planner(src, raw.planner.clone())?;
+    let forecast = match raw.forecast.clone() {
+        None => None,
+        Some(c) => Some(PathCurrent::new(
+            current::parse_current(c, &ctx("forecast"))?.0,
+        )),
+    };
+    let estimator = estimator::parse_estimator(src, raw.estimator.as_ref())?;
+    let name = raw.name.clone().unwrap_or_else(|| {
+        FsPath::new(src)
+            .file_stem()
+            .map_or(src.to_string(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(ScenarioFile {
+        src: src.to_string(),
+        name,
+        vehicle,
+        hotel,
+        power,
+        planner,
+        path: full_path,
+        current: kind,
+        transient_j,
+        leakage_w: leak,
+        initial_energy_j: e0,
+        final_energy_j: ee,
+        simulation,
+        forecast,
+        estimator,
+        out_and_back,
+        base_path,
+    })
+}
+
+/// Three finite numbers within the bounds of `key`.
+pub(crate) fn vec3(src: &str, key: &str, v: &[f64]) -> Result<Vector3, InputError> {
+    fixed::<3>(src, key, v).map(Vector3::from)
+}
+
+/// A finite number within the bounds of `key`, above zero.
+pub(crate) fn positive(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    let v = finite(src, key, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::key(src, key, format!("must be > 0, got {v}")))
+    }
+}
+
+/// A finite number within the bounds of `key`, zero or above.
+pub(crate) fn non_negative(src: &str, key: &str, v: f64) -> Result<f64, InputError> {
+    let v = finite(src, key, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::key(src, key, format!("must be >= 0, got {v}")))
+    }
+}
+
+/// A file name relative to the scenario's directory.
+pub(crate) fn resolve(dir: &FsPath, file: &str) -> PathBuf {
+    let p = FsPath::new(file);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        dir.join(p)
+    }
+}

@@ -1,0 +1,104 @@
+//! `[path]`: the fixed path, as a straight line (`straight_m`), NED waypoints
+//! (`waypoints_ned_m`) or geographic waypoints (`waypoints_geo`, `[lat, lon, depth]`, placed on
+//! the local tangent plane at `origin_geo` or the first waypoint), optionally flown out and
+//! back (`return_to_start`).
+
+use super::positive;
+use super::vec3;
+use crate::toml_util::fixed;
+use crate::InputError;
+use auv_core::current::grid::LocalTangentPlane;
+use auv_core::plan::path::Path;
+use auv_core::Vector3;
+use serde::Deserialize;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPath {
+    straight_m: Option<f64>,
+    waypoints_ned_m: Option<Vec<Vec<f64>>>,
+    waypoints_geo: Option<Vec<Vec<f64>>>,
+    origin_geo: Option<Vec<f64>>,
+    pub(crate) return_to_start: Option<bool>,
+}
+
+/// The local tangent plane of the path: `origin_geo`, else the first geographic waypoint.
+pub(crate) fn parse_plane(src: &str, p: &RawPath) -> Result<Option<LocalTangentPlane>, InputError> {
+    if let Some(o) = &p.origin_geo {
+        let [lat, lon] = fixed::<2>(src, "path.origin_geo", o)?;
+        if lat.abs() > 89.0 {
+            return Err(InputError::key(
+                src,
+                "path.origin_geo",
+                "latitude must be within +-89 deg",
+            ));
+        }
+        return Ok(Some(LocalTangentPlane::new(lat, lon)));
+    }
+    match &p.waypoints_geo {
+        Some(w) if !w.is_empty() => {
+            let a = fixed::<3>(src, "path.waypoints_geo[0]", &w[0])?;
+            Ok(Some(LocalTangentPlane::new(a[0], a[1])))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The path as given (before `return_to_start`).
+pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
+    if let Some(w) = &p.waypoints_geo {
+        if p.straight_m.is_some() || p.waypoints_ned_m.is_some() {
+            return Err(InputError::key(
+                src,
+                "path",
+                "give one of straight_m, waypoints_ned_m or waypoints_geo",
+            ));
+        }
+        let plane = parse_plane(src, p)?.ok_or_else(|| {
+            InputError::key(src, "path.waypoints_geo", "needs at least 2 waypoints")
+        })?;
+        let pts = w
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let k = format!("path.waypoints_geo[{i}]");
+                let [lat, lon, depth] = fixed::<3>(src, &k, q)?;
+                if lat.abs() > 89.0 || lon.abs() > 360.0 {
+                    return Err(InputError::key(
+                        src,
+                        k,
+                        "latitude within +-89 deg, longitude within +-360 deg",
+                    ));
+                }
+                let (n, e) = plane.to_ned(lat, lon);
+                Ok(Vector3::new(n, e, depth))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        return Path::new(pts)
+            .map_err(|e| InputError::key(src, "path.waypoints_geo", e.to_string()));
+    }
+    match (p.straight_m, &p.waypoints_ned_m) {
+        (Some(_), Some(_)) => Err(InputError::key(
+            src,
+            "path",
+            "give either straight_m or waypoints_ned_m, not both",
+        )),
+        (Some(l), None) => {
+            let l = positive(src, "path.straight_m", l)?;
+            Path::straight(l).map_err(|e| InputError::key(src, "path.straight_m", e.to_string()))
+        }
+        (None, Some(w)) => {
+            let pts = w
+                .iter()
+                .enumerate()
+                .map(|(i, p)| vec3(src, &format!("path.waypoints_ned_m[{i}]"), p))
+                .collect::<Result<Vec<_>, _>>()?;
+            Path::new(pts).map_err(|e| InputError::key(src, "path.waypoints_ned_m", e.to_string()))
+        }
+        (None, None) => Err(InputError::key(
+            src,
+            "path",
+            "needs straight_m, waypoints_ned_m or waypoints_geo",
+        )),
+    }
+}
