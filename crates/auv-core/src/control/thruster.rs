@@ -20,8 +20,8 @@ pub struct BollardPoint {
 #[derive(Clone, Debug, PartialEq)]
 struct Curve {
     voltage_v: f64,
-    forward: Vec<(f64, f64)>,
-    reverse: Vec<(f64, f64)>,
+    forward: Branch,
+    reverse: Branch,
 }
 
 /// Why bollard data cannot be used.
@@ -60,21 +60,70 @@ fn branch(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     out
 }
 
-fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
-    let n = pts.len();
-    if x.is_nan() {
-        // Never an index from a NaN: the caller's check reports it.
-        return f64::NAN;
+/// Buckets of the uniform index over a branch's thrusts.
+const BUCKETS: usize = 64;
+
+/// One branch of a curve: `(thrust, current)` points from `(0, 0)`, thrust strictly
+/// increasing, with a uniform index over thrust so that a lookup is a couple of comparisons
+/// rather than a binary search (the same segment, so the same numbers, as a binary search).
+#[derive(Clone, Debug, PartialEq)]
+struct Branch {
+    pts: Vec<(f64, f64)>,
+    /// Buckets per newton.
+    inv_width: f64,
+    /// For each bucket `k`, the first point whose thrust exceeds `k / inv_width`.
+    first_above: Vec<usize>,
+}
+
+impl Branch {
+    fn new(pts: Vec<(f64, f64)>) -> Self {
+        let top = pts[pts.len() - 1].0;
+        let inv_width = BUCKETS as f64 / top;
+        let first_above = (0..=BUCKETS)
+            .map(|k| {
+                let x = k as f64 / inv_width;
+                pts.partition_point(|p| p.0 <= x)
+            })
+            .collect();
+        Self {
+            pts,
+            inv_width,
+            first_above,
+        }
     }
-    if x <= pts[0].0 {
-        return pts[0].1;
+
+    fn last_thrust_n(&self) -> f64 {
+        self.pts[self.pts.len() - 1].0
     }
-    if x >= pts[n - 1].0 {
-        return pts[n - 1].1;
+
+    /// Current at thrust `x`, linear between points, constant beyond the ends.
+    #[inline]
+    fn interp(&self, x: f64) -> f64 {
+        let pts = &self.pts;
+        let n = pts.len();
+        if x.is_nan() {
+            // Never an index from a NaN: the caller's check reports it.
+            return f64::NAN;
+        }
+        if x <= pts[0].0 {
+            return pts[0].1;
+        }
+        if x >= pts[n - 1].0 {
+            return pts[n - 1].1;
+        }
+        // The first point above `x` (as `partition_point` finds it): start from the bucket's,
+        // and step to it (one or two steps; rounding of the bucket's edge either way).
+        let k = ((x * self.inv_width) as usize).min(BUCKETS);
+        let mut i = self.first_above[k].clamp(1, n - 1);
+        while i > 1 && pts[i - 1].0 > x {
+            i -= 1;
+        }
+        while pts[i].0 <= x {
+            i += 1;
+        }
+        let (a, b) = (pts[i - 1], pts[i]);
+        a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
     }
-    let i = pts.partition_point(|p| p.0 <= x);
-    let (a, b) = (pts[i - 1], pts[i]);
-    a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
 }
 
 impl ThrusterModel {
@@ -115,8 +164,8 @@ impl ThrusterModel {
             }
             curves.push(Curve {
                 voltage_v: v,
-                forward: fwd,
-                reverse: rev,
+                forward: Branch::new(fwd),
+                reverse: Branch::new(rev),
             });
         }
         Ok(Self { curves })
@@ -142,9 +191,47 @@ impl ThrusterModel {
     /// Largest forward and reverse thrust (N, both >= 0) at supply voltage `v`.
     pub fn max_thrust_n(&self, v: f64) -> (f64, f64) {
         let (i, j, w) = self.bracket(v);
-        let f = |c: &Curve| (c.forward.last().unwrap().0, c.reverse.last().unwrap().0);
+        let f = |c: &Curve| (c.forward.last_thrust_n(), c.reverse.last_thrust_n());
         let (a, b) = (f(&self.curves[i]), f(&self.curves[j]));
         (a.0 + w * (b.0 - a.0), a.1 + w * (b.1 - a.1))
+    }
+
+    /// Total current (A) of thrusters giving `thrusts_n` at supply voltage `v`: the sum of
+    /// [`Self::current_a`] in order, the voltage bracketed once.
+    #[inline]
+    pub fn total_current_a(&self, thrusts_n: &[f64], v: f64) -> f64 {
+        let (i, j, w) = self.bracket(v);
+        let (ci, cj) = (&self.curves[i], &self.curves[j]);
+        thrusts_n
+            .iter()
+            .map(|&f| {
+                let one = |c: &Curve| {
+                    if f >= 0.0 {
+                        c.forward.interp(f)
+                    } else {
+                        c.reverse.interp(-f)
+                    }
+                };
+                let a = one(ci);
+                if w == 0.0 {
+                    a
+                } else {
+                    a + w * (one(cj) - a)
+                }
+            })
+            .sum()
+    }
+
+    /// The total current of `N` thrusters giving `thrusts_n`, as a function of the supply
+    /// voltage, for a battery solve that evaluates it at a few nearby voltages: each measured
+    /// curve's currents are interpolated once and kept (the same numbers as
+    /// [`Self::total_current_a`], without repeating the lookups). Allocation-free.
+    pub fn total_current_at<const N: usize>(&self, thrusts_n: &[f64; N]) -> TotalCurrent<'_, N> {
+        TotalCurrent {
+            model: self,
+            thrusts_n: *thrusts_n,
+            kept: [std::cell::Cell::new(None), std::cell::Cell::new(None)],
+        }
     }
 
     /// Current (A) drawn for `thrust_n` (negative = reverse) at supply voltage `v`. Thrust
@@ -154,9 +241,9 @@ impl ThrusterModel {
         let (i, j, w) = self.bracket(v);
         let one = |c: &Curve| {
             if thrust_n >= 0.0 {
-                interp(&c.forward, thrust_n)
+                c.forward.interp(thrust_n)
             } else {
-                interp(&c.reverse, -thrust_n)
+                c.reverse.interp(-thrust_n)
             }
         };
         let a = one(&self.curves[i]);
@@ -165,6 +252,52 @@ impl ThrusterModel {
         } else {
             a + w * (one(&self.curves[j]) - a)
         }
+    }
+}
+
+/// The total current of a set of thrusters against supply voltage (see
+/// [`ThrusterModel::total_current_at`]).
+#[derive(Debug)]
+pub struct TotalCurrent<'a, const N: usize> {
+    model: &'a ThrusterModel,
+    thrusts_n: [f64; N],
+    /// The currents on the last two curves used, by curve index.
+    kept: [std::cell::Cell<Option<(usize, [f64; N])>>; 2],
+}
+
+impl<const N: usize> TotalCurrent<'_, N> {
+    /// Each thruster's current on curve `c`.
+    fn on_curve(&self, c: usize) -> [f64; N] {
+        for k in &self.kept {
+            if let Some((i, v)) = k.get() {
+                if i == c {
+                    return v;
+                }
+            }
+        }
+        let curve = &self.model.curves[c];
+        let v = self.thrusts_n.map(|f| {
+            if f >= 0.0 {
+                curve.forward.interp(f)
+            } else {
+                curve.reverse.interp(-f)
+            }
+        });
+        // Keep it in place of the older one.
+        let old = self.kept[0].replace(Some((c, v)));
+        self.kept[1].set(old);
+        v
+    }
+
+    /// The total current (A) at supply voltage `v`.
+    pub fn at(&self, v: f64) -> f64 {
+        let (i, j, w) = self.model.bracket(v);
+        let a = self.on_curve(i);
+        if w == 0.0 {
+            return a.iter().copied().sum();
+        }
+        let b = self.on_curve(j);
+        (0..N).map(|k| a[k] + w * (b[k] - a[k])).sum()
     }
 }
 
@@ -224,5 +357,49 @@ mod tests {
         // Beyond the table: clamped.
         assert_eq!(m.current_a(20.0, 30.0), m.current_a(20.0, 16.0));
         assert_eq!(m.current_a(1e6, 16.0), m.current_a(50.0, 16.0));
+    }
+
+    /// The indexed lookup finds the same segment as a binary search, so the same numbers,
+    /// at every thrust (dense sweep including the points themselves), and the kept totals
+    /// are the sums of the single lookups.
+    #[test]
+    fn indexed_lookup_is_the_binary_search() {
+        let m = t200();
+        let reference = |pts: &[(f64, f64)], x: f64| {
+            let n = pts.len();
+            if x <= pts[0].0 {
+                return pts[0].1;
+            }
+            if x >= pts[n - 1].0 {
+                return pts[n - 1].1;
+            }
+            let i = pts.partition_point(|p| p.0 <= x);
+            let (a, b) = (pts[i - 1], pts[i]);
+            a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+        };
+        for c in &m.curves {
+            for b in [&c.forward, &c.reverse] {
+                let top = b.last_thrust_n();
+                let mut xs: Vec<f64> = (0..=20_000)
+                    .map(|k| top * 1.01 * k as f64 / 20_000.0)
+                    .collect();
+                xs.extend(b.pts.iter().map(|p| p.0));
+                xs.extend(b.pts.iter().map(|p| p.0.next_up()));
+                for x in xs {
+                    assert_eq!(
+                        b.interp(x).to_bits(),
+                        reference(&b.pts, x).to_bits(),
+                        "x = {x}"
+                    );
+                }
+            }
+        }
+        let thrusts = [12.0, -3.5, 0.0, 40.0, -40.0, 0.25, 7.0, -0.1];
+        let total = m.total_current_at(&thrusts);
+        for v in [9.0, 12.3, 14.8, 15.9, 16.0, 16.1, 21.0] {
+            let direct: f64 = thrusts.iter().map(|&f| m.current_a(f, v)).sum();
+            assert_eq!(total.at(v).to_bits(), direct.to_bits(), "v = {v}");
+            assert_eq!(m.total_current_a(&thrusts, v).to_bits(), direct.to_bits());
+        }
     }
 }

@@ -22,7 +22,7 @@ pub use schedule::{ConstantSpeed, PlanSchedule, SpeedSchedule, HOLD_GROUND_SPEED
 pub use sensors::{Observation, SensorNoise};
 
 use super::{Plant, PlantError};
-use crate::control::allocation::{Allocator, Forces, N_THRUSTERS};
+use crate::control::allocation::{Allocator, Forces};
 use crate::control::reference::{reference, SmoothPath, TimingLaw};
 use crate::control::thruster::ThrusterModel;
 use crate::control::tracking::Tracker;
@@ -422,9 +422,8 @@ where
         self.saturated = alloc.saturated;
         let forces = alloc.forces;
         let th = &vehicle.thruster;
-        let el = self.battery.solve(energy.hotel_w, |v| {
-            (0..N_THRUSTERS).map(|i| th.current_a(forces[i], v)).sum()
-        });
+        let total = th.total_current_at(&forces.into());
+        let el = self.battery.solve(energy.hotel_w, |v| total.at(v));
         // Integrate the plant over the tick, the mechanical power by the trapezoidal rule.
         let plant = Plant {
             model,
