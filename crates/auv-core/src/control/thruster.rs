@@ -255,6 +255,9 @@ impl ThrusterModel {
     }
 }
 
+/// One curve's currents for each thruster, by the curve's index.
+type Kept<const N: usize> = (usize, [f64; N]);
+
 /// The total current of a set of thrusters against supply voltage (see
 /// [`ThrusterModel::total_current_at`]).
 #[derive(Debug)]
@@ -262,7 +265,7 @@ pub struct TotalCurrent<'a, const N: usize> {
     model: &'a ThrusterModel,
     thrusts_n: [f64; N],
     /// The currents on the last two curves used, by curve index.
-    kept: [std::cell::Cell<Option<(usize, [f64; N])>>; 2],
+    kept: [std::cell::Cell<Option<Kept<N>>>; 2],
 }
 
 impl<const N: usize> TotalCurrent<'_, N> {
