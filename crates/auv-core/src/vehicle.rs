@@ -204,6 +204,10 @@ pub struct VehicleModel {
     inertia_origin: Matrix3,
     mass: Matrix6,
     mass_inv: Matrix6,
+    /// The diagonal of `M^-1` when `M^-1` is diagonal (a vehicle whose centre of gravity is at
+    /// the origin, like the BlueROV2): then `M^-1 rhs` is 6 products instead of 36 (the
+    /// others multiply zeros, so the result is the same).
+    mass_inv_diagonal: Option<Vector6>,
     weight_n: f64,
     buoyancy_n: f64,
 }
@@ -224,6 +228,9 @@ impl VehicleModel {
                 * params.gravity_mps2
                 * params.displaced_volume_m3,
             mass,
+            mass_inv_diagonal: (0..6)
+                .all(|i| (0..6).all(|j| i == j || mass_inv[(i, j)] == 0.0))
+                .then(|| mass_inv.diagonal()),
             mass_inv,
             params,
         })
@@ -259,8 +266,13 @@ impl VehicleModel {
         let v1 = nu.fixed_rows::<3>(0).into_owned();
         let w = nu.fixed_rows::<3>(3).into_owned();
         let wxv = w.cross(&v1);
+        let iw = w.cross(&(self.inertia_origin * w));
+        if *rg == Vector3::zeros() {
+            // The centre of gravity at the origin (the BlueROV2): the terms in r_g vanish.
+            return stack(&(m * wxv), &iw);
+        }
         let lin = m * (wxv + w.cross(&w.cross(rg)));
-        let ang = w.cross(&(self.inertia_origin * w)) + m * rg.cross(&wxv);
+        let ang = iw + m * rg.cross(&wxv);
         stack(&lin, &ang)
     }
 
@@ -322,7 +334,10 @@ impl VehicleModel {
             - self.damping(nu_r)
             - self.restoring(e)
             + added;
-        self.mass_inv * rhs
+        match &self.mass_inv_diagonal {
+            Some(d) if rhs.iter().all(|v| v.is_finite()) => rhs.component_mul(d),
+            _ => self.mass_inv * rhs,
+        }
     }
 
     /// Kinetic energy `1/2 nu^T M nu` (J).

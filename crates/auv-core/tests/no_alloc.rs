@@ -28,11 +28,7 @@ fn model() -> VehicleModel {
 }
 
 fn steps_allocate<C: CurrentField>(model: &VehicleModel, current: C) -> usize {
-    let plant = Plant {
-        model,
-        current,
-        tau: Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3),
-    };
+    let plant = Plant::new(model, current, Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3));
     let mut x = Vector12::zeros();
     rk4_step(&plant, 0.0, &mut x, 0.01).unwrap(); // warm-up
     let before = allocations();

@@ -13,11 +13,11 @@ fn main() {
 }
 
 fn plant_and_state(model: &VehicleModel) -> (Plant<'_, Uniform>, Vector12) {
-    let plant = Plant {
+    let plant = Plant::new(
         model,
-        current: Uniform::new(Vector3::new(0.2, 0.1, 0.0)),
-        tau: Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3),
-    };
+        Uniform::new(Vector3::new(0.2, 0.1, 0.0)),
+        Vector6::new(30.0, 5.0, -2.0, 0.0, 0.0, 0.3),
+    );
     let x = Vector12::from_column_slice(&[
         3.0, 1.0, 0.5, 0.01, 0.02, 0.7, 0.6, 0.1, -0.02, 0.01, -0.03, 0.3,
     ]);

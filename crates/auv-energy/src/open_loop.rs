@@ -82,11 +82,11 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
         ))
         .into());
     }
-    let plant = Plant {
-        model: &model,
-        current: Uniform::new(Vector3::from(a.current)),
-        tau: Vector6::from(a.tau),
-    };
+    let plant = Plant::new(
+        &model,
+        Uniform::new(Vector3::from(a.current)),
+        Vector6::from(a.tau),
+    );
     let mut x0 = Vector12::zeros();
     x0.fixed_rows_mut::<6>(0).copy_from(&Vector6::from(a.eta0));
     x0.fixed_rows_mut::<6>(6).copy_from(&Vector6::from(a.nu0));

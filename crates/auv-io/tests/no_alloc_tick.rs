@@ -53,11 +53,7 @@ fn a_control_tick_does_not_allocate() {
                 .map(|i| v.thruster.current_a(a.forces[i], volts))
                 .sum()
         });
-        let plant = Plant {
-            model: &v.model,
-            current: water,
-            tau: a.tau,
-        };
+        let plant = Plant::new(&v.model, water, a.tau);
         rk4_step(&plant, t, &mut x, 0.01).unwrap();
         rk4_step(&plant, t + 0.01, &mut x, 0.01).unwrap();
         battery.drain(&el, 20.0, 0.1, 0.0, 0.02, &mut ledger);

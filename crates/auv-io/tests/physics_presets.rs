@@ -48,7 +48,7 @@ proptest! {
         angles in prop::array::uniform3(-0.5f64..0.5),
     ) {
         let model = neutral(PRESETS[which]);
-        let plant = Plant { model: &model, current: Uniform::still(), tau: Vector6::zeros() };
+        let plant = Plant::new(&model, Uniform::still(), Vector6::zeros());
         let mut x = state([0.0, 0.0, 0.0, angles[0], angles[1], angles[2]], nu);
         let mut ke = model.kinetic_energy_j(&split_state(&x).1);
         for k in 0..2000 {
@@ -72,7 +72,7 @@ proptest! {
     ) {
         let model = neutral(PRESETS[which]);
         let vc = Vector3::new(vc[0], vc[1], 0.0);
-        let plant = Plant { model: &model, current: Uniform::new(vc), tau: Vector6::zeros() };
+        let plant = Plant::new(&model, Uniform::new(vc), Vector6::zeros());
         let x0 = state([0.0, 0.0, 5.0, 0.0, 0.0, psi], [0.0; 6]);
         let x = run_open_loop(&plant, x0, Timing::new(0.05, 10.0, 3000.0).unwrap(), |_, _| {}).unwrap();
         let (eta, nu) = split_state(&x);
@@ -100,11 +100,11 @@ fn steady_surge_speed_balances_drag() {
         p.added_mass[2] = p.added_mass[0];
         let model = VehicleModel::new(p.clone()).unwrap();
         for x_n in [5.0, 30.0, 80.0] {
-            let plant = Plant {
-                model: &model,
-                current: Uniform::still(),
-                tau: Vector6::new(x_n, 0.0, 0.0, 0.0, 0.0, 0.0),
-            };
+            let plant = Plant::new(
+                &model,
+                Uniform::still(),
+                Vector6::new(x_n, 0.0, 0.0, 0.0, 0.0, 0.0),
+            );
             let x = run_open_loop(
                 &plant,
                 Vector12::zeros(),
@@ -127,11 +127,11 @@ fn steady_surge_speed_balances_drag() {
 #[test]
 fn pitching_through_ninety_degrees_is_an_error() {
     let model = VehicleModel::new(preset("bluerov2-heavy")).unwrap();
-    let plant = Plant {
-        model: &model,
-        current: Uniform::still(),
-        tau: Vector6::new(0.0, 0.0, 0.0, 0.0, 20.0, 0.0),
-    };
+    let plant = Plant::new(
+        &model,
+        Uniform::still(),
+        Vector6::new(0.0, 0.0, 0.0, 0.0, 20.0, 0.0),
+    );
     let x0 = state([0.0; 6], [0.0, 0.0, 0.0, 0.0, 3.0, 0.0]);
     let mut last = Vector12::zeros();
     let err = run_open_loop(
@@ -159,11 +159,11 @@ fn pitching_through_ninety_degrees_is_an_error() {
 #[test]
 fn huge_step_diverges_into_an_error() {
     let model = VehicleModel::new(preset("bluerov2-heavy")).unwrap();
-    let plant = Plant {
-        model: &model,
-        current: Uniform::still(),
-        tau: Vector6::new(100.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    };
+    let plant = Plant::new(
+        &model,
+        Uniform::still(),
+        Vector6::new(100.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    );
     let err = run_open_loop(
         &plant,
         Vector12::zeros(),

@@ -134,8 +134,24 @@ impl Tracker {
         dt_s: f64,
         integrate: bool,
     ) -> Result<Command, EulerSingularity> {
-        let g = &self.gains;
         let e = EulerTrig::new(eta[3], eta[4], eta[5]);
+        self.update_with(model, &e, eta, nu, r, dt_s, integrate)
+    }
+
+    /// [`Self::update`] with the sines and cosines `e` of `eta`'s attitude already known.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_with(
+        &mut self,
+        model: &VehicleModel,
+        e: &EulerTrig,
+        eta: &Vector6,
+        nu: &Vector6,
+        r: &Reference,
+        dt_s: f64,
+        integrate: bool,
+    ) -> Result<Command, EulerSingularity> {
+        let e = *e;
+        let g = &self.gains;
         let rot = rotation_body_to_ned(&e);
         let t = euler_rate_matrix(&e)?;
         let ti = t_inv(&e);

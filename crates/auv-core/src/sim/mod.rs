@@ -24,6 +24,7 @@ use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, E
 use crate::integrate::{rk4_step, Dynamics, StepError};
 use crate::vehicle::{stack, VehicleModel};
 use crate::{Vector12, Vector3, Vector6};
+use std::cell::Cell;
 
 /// Why the vehicle's derivative cannot be evaluated.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -36,6 +37,9 @@ pub enum PlantError {
     Current(#[from] CurrentError),
 }
 
+/// An attitude `[phi, theta, psi]` and its sines and cosines.
+pub type KeptTrig = ([f64; 3], EulerTrig);
+
 /// The vehicle in a current under body force/moment `tau` (N, N m).
 #[derive(Clone, Debug)]
 pub struct Plant<'a, C> {
@@ -45,6 +49,52 @@ pub struct Plant<'a, C> {
     pub current: C,
     /// Body-frame force and moment `[X, Y, Z, K, M, N]`, held over the step.
     pub tau: Vector6,
+    /// The sines and cosines of the last attitude evaluated: a step's first stage is the
+    /// previous step's end, which the closed loop has evaluated already.
+    trig: Cell<Option<KeptTrig>>,
+}
+
+impl<'a, C> Plant<'a, C> {
+    /// The vehicle `model` in `current` under `tau`.
+    pub fn new(model: &'a VehicleModel, current: C, tau: Vector6) -> Self {
+        Self::with_trig(model, current, tau, None)
+    }
+
+    /// [`Self::new`], knowing already the sines and cosines `kept` of an attitude (from
+    /// [`Self::kept_trig`] of the previous tick's plant).
+    pub fn with_trig(
+        model: &'a VehicleModel,
+        current: C,
+        tau: Vector6,
+        kept: Option<KeptTrig>,
+    ) -> Self {
+        Self {
+            model,
+            current,
+            tau,
+            trig: Cell::new(kept),
+        }
+    }
+
+    /// The sines and cosines of the last attitude evaluated.
+    pub fn kept_trig(&self) -> Option<KeptTrig> {
+        self.trig.get()
+    }
+
+    /// The sines and cosines of the attitude of `x`, kept for the next call at the same
+    /// attitude (the same numbers, computed once).
+    #[inline]
+    pub fn trig(&self, x: &Vector12) -> EulerTrig {
+        let a = [x[3], x[4], x[5]];
+        if let Some((k, e)) = self.trig.get() {
+            if k == a {
+                return e;
+            }
+        }
+        let e = EulerTrig::new(a[0], a[1], a[2]);
+        self.trig.set(Some((a, e)));
+        e
+    }
 }
 
 /// Splits the state `[eta; nu]`.
@@ -61,7 +111,7 @@ impl<C: CurrentField> Dynamics<12> for Plant<'_, C> {
 
     #[inline]
     fn derivative(&self, t_s: f64, x: &Vector12) -> Result<Vector12, PlantError> {
-        let e = EulerTrig::new(x[3], x[4], x[5]);
+        let e = self.trig(x);
         let r = rotation_body_to_ned(&e);
         let t = euler_rate_matrix(&e)?;
         let (_, nu) = split_state(x);

@@ -117,14 +117,16 @@ impl LoopStop {
     }
 }
 
-/// Relative velocity `nu_r` of state `x` in `current` at `t`.
-pub(crate) fn relative_velocity<C: CurrentField + ?Sized>(
+/// Relative velocity `nu_r` of state `x` in `current` at `t`, the sines and cosines `e` of its
+/// attitude known.
+#[inline]
+pub(crate) fn relative_velocity_with<C: CurrentField + ?Sized>(
+    e: &EulerTrig,
     x: &Vector12,
     current: &C,
     t: f64,
 ) -> Result<Vector6, PlantError> {
-    let e = EulerTrig::new(x[3], x[4], x[5]);
-    let r = rotation_body_to_ned(&e);
+    let r = rotation_body_to_ned(e);
     let nu = x.fixed_rows::<6>(6).into_owned();
     let c = current.sample(&Vector3::new(x[0], x[1], x[2]), t, &Vector3::zeros())?;
     Ok(nu - stack(&(r.transpose() * c.velocity_ned_mps), &Vector3::zeros()))
@@ -214,6 +216,8 @@ pub struct Simulation<'a, C: ?Sized, F: ?Sized, S> {
     tick: usize,
     rng: crate::estimate::Rng,
     stop: Option<LoopStop>,
+    /// The sines and cosines of the last attitude evaluated, for the next use of the same.
+    trig: Option<super::KeptTrig>,
 }
 
 /// Time after launch before the cross-track error on straight legs counts (s).
@@ -258,6 +262,7 @@ where
             tick: 0,
             rng: crate::estimate::Rng::new(cfg.sensors.seed),
             stop: None,
+            trig: None,
             parts,
             schedule,
         }
@@ -400,13 +405,19 @@ where
                 self.tracker.current_estimate_ned_mps = e;
             }
         }
-        let cmd = match self
-            .tracker
-            .update(model, &eta, &nu, &r, tick_s, !self.saturated)
-        {
-            Ok(c) => c,
-            Err(e) => return Err(self.fail(LoopStop::EulerSingularity, e.to_string())),
+        let trig = match self.trig {
+            Some((a, e)) if a == [x[3], x[4], x[5]] => e,
+            _ => EulerTrig::new(x[3], x[4], x[5]),
         };
+        self.trig = Some(([x[3], x[4], x[5]], trig));
+        let cmd =
+            match self
+                .tracker
+                .update_with(model, &trig, &eta, &nu, &r, tick_s, !self.saturated)
+            {
+                Ok(c) => c,
+                Err(e) => return Err(self.fail(LoopStop::EulerSingularity, e.to_string())),
+            };
         if let Some(i) = cmd.tau.iter().position(|v| !v.is_finite()) {
             let why = format!(
                 "the controller's command tau[{i}] = {} is not a number (gains or vehicle parameters beyond what can be computed)",
@@ -425,13 +436,9 @@ where
         let total = th.total_current_at(&forces.into());
         let el = self.battery.solve(energy.hotel_w, |v| total.at(v));
         // Integrate the plant over the tick, the mechanical power by the trapezoidal rule.
-        let plant = Plant {
-            model,
-            current,
-            tau: alloc.tau,
-        };
+        let plant = Plant::with_trig(model, current, alloc.tau, self.trig);
         let mut mech = 0.0;
-        let mut p_prev = match relative_velocity(&self.x, current, t) {
+        let mut p_prev = match relative_velocity_with(&plant.trig(&self.x), &self.x, current, t) {
             Ok(nr) => alloc.tau.dot(&nr),
             Err(e) => return Err(self.fail(LoopStop::CurrentData, e.to_string())),
         };
@@ -451,8 +458,9 @@ where
                 };
                 return Err(self.fail(stop, e.to_string()));
             }
-            let p_next = relative_velocity(&self.x, current, ts + cfg.dt_s)
-                .map_or(p_prev, |nr| alloc.tau.dot(&nr));
+            let p_next =
+                relative_velocity_with(&plant.trig(&self.x), &self.x, current, ts + cfg.dt_s)
+                    .map_or(p_prev, |nr| alloc.tau.dot(&nr));
             mech += 0.5 * (p_prev + p_next) * cfg.dt_s;
             p_prev = p_next;
         }
@@ -470,9 +478,12 @@ where
         {
             self.transients.push(ev);
         }
+        let trig_end = plant.trig(&self.x);
+        self.trig = plant.kept_trig();
         // The outer loop sees the sensors.
         let obs = sensors::observe(
             &mut self.rng,
+            &trig_end,
             &cfg.sensors,
             &self.x,
             current,

@@ -2,10 +2,11 @@
 //! voltage and current (noisy, quantized), the applied force, and a DVL's water track, each
 //! with Gaussian noise from a seeded generator.
 
-use super::relative_velocity;
+use super::relative_velocity_with;
 use crate::control::reference::{PathPoint, TimingLaw};
 use crate::current::CurrentField;
 use crate::energy::Electrical;
+use crate::frames::EulerTrig;
 use crate::{Vector12, Vector3, Vector6};
 
 /// What the sensors tell the outer loop at a control tick (noisy, quantized).
@@ -90,6 +91,7 @@ fn quantize(x: f64, step: f64) -> f64 {
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn observe<C: CurrentField + ?Sized>(
     rng: &mut crate::estimate::Rng,
+    trig: &EulerTrig,
     n: &SensorNoise,
     x: &Vector12,
     current: &C,
@@ -109,7 +111,7 @@ pub(crate) fn observe<C: CurrentField + ?Sized>(
         nu[i + 3] += 0.1 * n.attitude_sigma_rad * rng.normal();
     }
     let dvl = n.dvl_sigma_mps.and_then(|sig| {
-        relative_velocity(x, current, t).ok().map(|nr| {
+        relative_velocity_with(trig, x, current, t).ok().map(|nr| {
             Vector3::new(nr[0], nr[1], nr[2])
                 + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * sig
         })
