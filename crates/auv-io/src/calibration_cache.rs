@@ -42,8 +42,9 @@ pub fn key(vehicle: &VehicleFile, hotel_w: f64, settings: &CalibrationSettings) 
         .map(|m| format!("{} {:?}", m.len(), m.modified().ok()))
         .unwrap_or_default();
     let text = format!(
-        "{} | {program} | {:?} | {:?} | {:?} | {:?} | {settings:?}",
+        "{} | {program} | {} | {:?} | {:?} | {:?} | {:?} | {settings:?}",
         env!("CARGO_PKG_VERSION"),
+        vehicle.kind.name,
         vehicle.params,
         vehicle.battery,
         vehicle.thrusters,

@@ -27,6 +27,7 @@ pub const PRESETS: &[(&str, &str)] = &[
 #[serde(deny_unknown_fields)]
 struct RawVehicle {
     name: String,
+    kind: Option<String>,
     mass_kg: f64,
     gravity_mps2: f64,
     water_density_kgpm3: f64,
@@ -75,11 +76,16 @@ pub struct VehicleFile {
     pub battery: Option<BatteryParams>,
     /// `[[thrusters]]`.
     pub thrusters: Option<Vec<ThrusterGeometry>>,
+    /// `kind`: the vehicle kind's entry in [`KINDS`] (default `thrusters`).
+    pub kind: &'static KindEntry,
     /// Where it came from (for errors).
     pub source: String,
 }
 
 pub use auv_core::control::thruster::{t200, T200_CSV};
+use auv_core::sim::kind::thrusters::Thrusters;
+use auv_core::sim::kind::VehicleKind;
+use std::sync::Arc;
 
 /// Parses and validates a vehicle file's text; `source_name` is used in errors.
 pub fn parse_vehicle(source_name: &str, text: &str) -> Result<VehicleParams, InputError> {
@@ -193,13 +199,59 @@ pub fn parse_vehicle_file(source_name: &str, text: &str) -> Result<VehicleFile, 
         }
         None => None,
     };
+    let kind_name = raw.kind.as_deref().unwrap_or("thrusters");
+    let kind = KINDS.iter().find(|k| k.name == kind_name).ok_or_else(|| {
+        let names: Vec<&str> = KINDS.iter().map(|k| k.name).collect();
+        InputError::key(
+            source_name,
+            "kind",
+            format!(
+                "unknown kind `{kind_name}`: expected {}",
+                names.join(" or ")
+            ),
+        )
+    })?;
     Ok(VehicleFile {
         params,
         hotel_w,
         battery,
         thrusters,
+        kind,
         source: source_name.to_string(),
     })
+}
+
+/// A vehicle kind as vehicle files name it: how the closed loop's kind is built from the
+/// file (see `auv_core::sim::kind`).
+#[derive(Debug)]
+pub struct KindEntry {
+    /// The `kind` key's value.
+    pub name: &'static str,
+    /// Builds the kind from the file (its own tables: `[[thrusters]]` for `thrusters`).
+    pub build: fn(&VehicleFile) -> Result<Arc<dyn VehicleKind>, InputError>,
+}
+
+/// The vehicle kinds a vehicle file can name: a new kind is one file in
+/// `auv_core::sim::kind` and one entry here.
+pub const KINDS: &[KindEntry] = &[KindEntry {
+    name: "thrusters",
+    build: thrusters_kind,
+}];
+
+/// `kind = "thrusters"`: the `[[thrusters]]` tables (T200 curves).
+fn thrusters_kind(v: &VehicleFile) -> Result<Arc<dyn VehicleKind>, InputError> {
+    let th = v.thrusters.as_ref().ok_or_else(|| {
+        InputError::key(
+            &v.source,
+            "thrusters",
+            "missing: a closed-loop run needs [[thrusters]] tables",
+        )
+    })?;
+    Ok(Arc::new(Thrusters {
+        allocator: Allocator::new(th)
+            .map_err(|e| InputError::key(&v.source, "thrusters", e.to_string()))?,
+        thruster: t200(),
+    }))
 }
 
 /// A vehicle file by preset name or path, with its optional tables.
@@ -221,22 +273,14 @@ pub fn load_vehicle_file(name_or_path: &str) -> Result<VehicleFile, InputError> 
 }
 
 impl VehicleFile {
-    /// The vehicle for a closed-loop run: needs `[[thrusters]]`; the battery defaults to the
-    /// BlueROV2's.
+    /// The vehicle for a closed-loop run, its kind built by its entry in [`KINDS`] (for
+    /// `thrusters`, from the `[[thrusters]]` tables); the battery defaults to the BlueROV2's.
     pub fn vehicle6(&self) -> Result<Vehicle6, InputError> {
-        let th = self.thrusters.as_ref().ok_or_else(|| {
-            InputError::key(
-                &self.source,
-                "thrusters",
-                "missing: a closed-loop run needs [[thrusters]] tables",
-            )
-        })?;
+        let kind = (self.kind.build)(self)?;
         Ok(Vehicle6 {
             model: VehicleModel::new(self.params.clone())
                 .map_err(|e| InputError::key(&self.source, e.key, e.reason))?,
-            allocator: Allocator::new(th)
-                .map_err(|e| InputError::key(&self.source, "thrusters", e.to_string()))?,
-            thruster: t200(),
+            kind,
             battery: self.battery.clone().unwrap_or_else(BatteryParams::bluerov2),
         })
     }
@@ -334,5 +378,24 @@ mod tests {
     fn unknown_vehicle_lists_presets() {
         let e = load_vehicle("no-such-vehicle").unwrap_err();
         assert!(e.reason.contains("bluerov2-heavy"));
+    }
+
+    #[test]
+    fn the_kind_is_named_and_checked() {
+        let v = parse_vehicle_file("v.toml", GOOD).unwrap();
+        assert_eq!(v.kind.name, "thrusters");
+        assert_eq!(v.vehicle6().unwrap().kind.name(), "thrusters");
+        let t = GOOD.replace("name = ", "kind = \"thrusters\"\nname = ");
+        assert_eq!(
+            parse_vehicle_file("v.toml", &t).unwrap().kind.name,
+            "thrusters"
+        );
+        let e = err_of(&GOOD.replace("name = ", "kind = \"glider\"\nname = "));
+        assert_eq!(e.key.as_deref(), Some("kind"));
+        assert!(
+            e.reason
+                .contains("unknown kind `glider`: expected thrusters"),
+            "{e}"
+        );
     }
 }

@@ -1,15 +1,13 @@
 //! The closed loop's per-tick work (reference, controller, allocation, thrusters, battery,
-//! ledger, transient detection, RK4 steps) does not allocate: a counting global allocator
-//! watches a thousand ticks.
+//! ledger, transient detection, RK4 steps, sensors, checks) does not allocate: a counting
+//! global allocator watches the ticks of a real `Simulation`, stepped one at a time.
 
-use auv_core::control::allocation::{Forces, N_THRUSTERS};
-use auv_core::control::reference::{reference, SmoothPath, TimingLaw};
-use auv_core::control::tracking::{Gains, Tracker};
+use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::energy::{Battery, Ledger, TransientDetector};
-use auv_core::integrate::rk4_step;
-use auv_core::sim::Plant;
-use auv_core::{Vector12, Vector3};
+use auv_core::sim::closed_loop::{
+    ConstantSpeed, EnergySetup, Loop, LoopConfig, Sample, Simulation,
+};
+use auv_core::Vector3;
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::allocations;
@@ -30,43 +28,38 @@ fn a_control_tick_does_not_allocate() {
     )
     .unwrap();
     let water = Uniform::new(Vector3::new(0.1, 0.2, 0.0));
-    let mut law = TimingLaw::at_rest(0.2);
-    let mut tracker = Tracker::new(Gains::default());
-    let mut battery = Battery::with_energy(v.battery.clone(), 5e5);
-    let mut ledger = Ledger::default();
-    let mut detector = TransientDetector::new();
-    let mut x = Vector12::zeros();
-    x[2] = 2.0;
-    let mut tick = |k: usize, count: bool| {
-        let before = allocations();
-        let t = k as f64 * 0.02;
-        let (r, _) = reference(&path, &law);
-        let eta = x.fixed_rows::<6>(0).into_owned();
-        let nu = x.fixed_rows::<6>(6).into_owned();
-        let cmd = tracker.update(&v.model, &eta, &nu, &r, 0.02, true).unwrap();
-        let (f, rv) = v.thruster.max_thrust_n(battery.terminal_v);
-        let a = v
-            .allocator
-            .allocate(&cmd.tau, &Forces::repeat(f), &Forces::repeat(rv));
-        let el = battery.solve(20.0, |volts| {
-            (0..N_THRUSTERS)
-                .map(|i| v.thruster.current_a(a.forces[i], volts))
-                .sum()
-        });
-        let plant = Plant::new(&v.model, water, a.tau);
-        rk4_step(&plant, t, &mut x, 0.01).unwrap();
-        rk4_step(&plant, t + 0.01, &mut x, 0.01).unwrap();
-        battery.drain(&el, 20.0, 0.1, 0.0, 0.02, &mut ledger);
-        let _ = detector.update(t, el.terminal_v * el.thrusters_a, 0.02);
-        law.step(0.5, 0.02);
-        let n = allocations() - before;
-        assert!(!count || n == 0, "tick {k} allocated {n} times");
+    let energy = EnergySetup {
+        initial_energy_j: 5e5,
+        final_energy_j: 1e5,
+        hotel_w: 20.0,
+        leakage_w: 0.1,
     };
-    tick(0, false);
+    let mut schedule = ConstantSpeed(0.5);
+    let mut sim = Simulation::new(
+        Loop {
+            vehicle: &v,
+            current: &water,
+            forecast: &water,
+            path: &path,
+            energy,
+            config: LoopConfig::default(),
+        },
+        &mut schedule,
+    );
+    let mut samples = 0usize;
+    let mut observer = |_: &Sample| samples += 1;
+    assert_eq!(sim.step(&mut observer), None);
     for k in 1..15000 {
-        tick(k, true);
+        let before = allocations();
+        let stop = sim.step(&mut observer);
+        let n = allocations() - before;
+        assert_eq!(n, 0, "tick {k} allocated {n} times");
+        if stop.is_some() {
+            break;
+        }
     }
-    assert!(law.s_m > 100.0, "the run went round the corner");
+    assert!(sim.reference_m() > 100.0, "the run went round the corner");
+    assert!(samples > 100);
 }
 
 /// A tick of the outer loop (sensor bookkeeping, the three estimators, the filter, the change

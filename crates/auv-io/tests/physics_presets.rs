@@ -184,10 +184,7 @@ fn the_core_preset_is_the_preset_file() {
     assert_eq!(file.params, auv_core::sim::presets::bluerov2_heavy_params());
     let v = file.vehicle6().unwrap();
     let core = auv_core::sim::presets::bluerov2_heavy();
-    assert_eq!(
-        v.allocator.matrix(),
-        core.allocator.matrix(),
-        "thruster layout"
-    );
+    // The kinds (thruster layout and curves), by their full description.
+    assert_eq!(format!("{:?}", v.kind), format!("{:?}", core.kind));
     assert_eq!(v.battery, core.battery);
 }

@@ -4,6 +4,7 @@
 //! characteristic from bollard data ([`thruster`], the paper's eq. 9 read backwards: the
 //! current a thrust costs).
 
+pub mod actuators;
 pub mod allocation;
 pub mod reference;
 pub mod thruster;

@@ -5,6 +5,8 @@
 //! the largest forward and reverse thrusts at a voltage bound what the allocation may ask.
 //! Bollard data ignore the inflow speed; at the BlueROV2's speeds (< 1 m/s) the error is small.
 
+use super::actuators::{Commands, Memo, MAX_ACTUATORS};
+
 /// One bollard measurement.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BollardPoint {
@@ -222,16 +224,37 @@ impl ThrusterModel {
             .sum()
     }
 
-    /// The total current of `N` thrusters giving `thrusts_n`, as a function of the supply
-    /// voltage, for a battery solve that evaluates it at a few nearby voltages: each measured
-    /// curve's currents are interpolated once and kept (the same numbers as
-    /// [`Self::total_current_a`], without repeating the lookups). Allocation-free.
-    pub fn total_current_at<const N: usize>(&self, thrusts_n: &[f64; N]) -> TotalCurrent<'_, N> {
-        TotalCurrent {
-            model: self,
-            thrusts_n: *thrusts_n,
-            kept: [std::cell::Cell::new(None), std::cell::Cell::new(None)],
+    /// [`Self::total_current_a`] for a battery solve that evaluates it at a few nearby
+    /// voltages: each measured curve's currents are interpolated once and kept in `memo` (by
+    /// the curve's index; the same numbers, without repeating the lookups). Allocation-free.
+    pub fn total_current_kept<const N: usize>(
+        &self,
+        thrusts_n: &[f64; N],
+        v: f64,
+        memo: &Memo,
+    ) -> f64 {
+        const { assert!(N <= MAX_ACTUATORS) };
+        let on = |c: usize| {
+            memo.get_or(c, || {
+                let curve = &self.curves[c];
+                let mut out = Commands::zeros();
+                for (k, &f) in thrusts_n.iter().enumerate() {
+                    out[k] = if f >= 0.0 {
+                        curve.forward.interp(f)
+                    } else {
+                        curve.reverse.interp(-f)
+                    };
+                }
+                out
+            })
+        };
+        let (i, j, w) = self.bracket(v);
+        let a = on(i);
+        if w == 0.0 {
+            return (0..N).map(|k| a[k]).sum();
         }
+        let b = on(j);
+        (0..N).map(|k| a[k] + w * (b[k] - a[k])).sum()
     }
 
     /// Current (A) drawn for `thrust_n` (negative = reverse) at supply voltage `v`. Thrust
@@ -252,55 +275,6 @@ impl ThrusterModel {
         } else {
             a + w * (one(&self.curves[j]) - a)
         }
-    }
-}
-
-/// One curve's currents for each thruster, by the curve's index.
-type Kept<const N: usize> = (usize, [f64; N]);
-
-/// The total current of a set of thrusters against supply voltage (see
-/// [`ThrusterModel::total_current_at`]).
-#[derive(Debug)]
-pub struct TotalCurrent<'a, const N: usize> {
-    model: &'a ThrusterModel,
-    thrusts_n: [f64; N],
-    /// The currents on the last two curves used, by curve index.
-    kept: [std::cell::Cell<Option<Kept<N>>>; 2],
-}
-
-impl<const N: usize> TotalCurrent<'_, N> {
-    /// Each thruster's current on curve `c`.
-    fn on_curve(&self, c: usize) -> [f64; N] {
-        for k in &self.kept {
-            if let Some((i, v)) = k.get() {
-                if i == c {
-                    return v;
-                }
-            }
-        }
-        let curve = &self.model.curves[c];
-        let v = self.thrusts_n.map(|f| {
-            if f >= 0.0 {
-                curve.forward.interp(f)
-            } else {
-                curve.reverse.interp(-f)
-            }
-        });
-        // Keep it in place of the older one.
-        let old = self.kept[0].replace(Some((c, v)));
-        self.kept[1].set(old);
-        v
-    }
-
-    /// The total current (A) at supply voltage `v`.
-    pub fn at(&self, v: f64) -> f64 {
-        let (i, j, w) = self.model.bracket(v);
-        let a = self.on_curve(i);
-        if w == 0.0 {
-            return a.iter().copied().sum();
-        }
-        let b = self.on_curve(j);
-        (0..N).map(|k| a[k] + w * (b[k] - a[k])).sum()
     }
 }
 
@@ -398,10 +372,11 @@ mod tests {
             }
         }
         let thrusts = [12.0, -3.5, 0.0, 40.0, -40.0, 0.25, 7.0, -0.1];
-        let total = m.total_current_at(&thrusts);
+        let memo = Memo::default();
         for v in [9.0, 12.3, 14.8, 15.9, 16.0, 16.1, 21.0] {
             let direct: f64 = thrusts.iter().map(|&f| m.current_a(f, v)).sum();
-            assert_eq!(total.at(v).to_bits(), direct.to_bits(), "v = {v}");
+            let kept = m.total_current_kept(&thrusts, v, &memo);
+            assert_eq!(kept.to_bits(), direct.to_bits(), "v = {v}");
             assert_eq!(m.total_current_a(&thrusts, v).to_bits(), direct.to_bits());
         }
     }

@@ -19,9 +19,8 @@
 //! normalized innovations ([`Cusum`]) flags a change of current, after which the filter's
 //! covariance is reopened so the estimate follows the new current quickly.
 
-use crate::control::allocation::{Allocator, Forces, N_THRUSTERS};
-use crate::control::thruster::ThrusterModel;
 use crate::frames::EulerTrig;
+use crate::sim::kind::{Memo, VehicleKind};
 use crate::vehicle::VehicleModel;
 use crate::{Matrix3, Vector3, Vector6};
 
@@ -90,8 +89,7 @@ pub fn thrust_relative_velocity(model: &VehicleModel, tau: &Vector6, eta: &Vecto
 /// at supply voltage `v`: thrust `D(nu_r) nu_r + g`, allocated, through the thrusters' curves.
 pub fn steady_surge_power_w(
     model: &VehicleModel,
-    allocator: &Allocator,
-    thruster: &ThrusterModel,
+    kind: &dyn VehicleKind,
     eta: &Vector6,
     u_r: f64,
     v: f64,
@@ -99,12 +97,8 @@ pub fn steady_surge_power_w(
     let mut nu_r = Vector6::zeros();
     nu_r[0] = u_r;
     let tau = model.damping(&nu_r) + model.restoring(&EulerTrig::new(eta[3], eta[4], eta[5]));
-    let (f, r) = thruster.max_thrust_n(v);
-    let a = allocator.allocate(&tau, &Forces::repeat(f), &Forces::repeat(r));
-    (0..N_THRUSTERS)
-        .map(|i| thruster.current_a(a.forces[i], v))
-        .sum::<f64>()
-        * v
+    let a = kind.allocate(&tau, v);
+    kind.current_a(&a, v, &Memo::default()) * v
 }
 
 /// The paper's estimator (eq. 18-21): the forward speed through the water (m/s, >= 0) whose
@@ -112,20 +106,19 @@ pub fn steady_surge_power_w(
 /// the monotone curve of [`steady_surge_power_w`] up to `u_max`.
 pub fn power_along_speed(
     model: &VehicleModel,
-    allocator: &Allocator,
-    thruster: &ThrusterModel,
+    kind: &dyn VehicleKind,
     eta: &Vector6,
     power_w: f64,
     v: f64,
     u_max: f64,
 ) -> f64 {
     let (mut lo, mut hi) = (0.0, u_max);
-    if steady_surge_power_w(model, allocator, thruster, eta, hi, v) <= power_w {
+    if steady_surge_power_w(model, kind, eta, hi, v) <= power_w {
         return hi;
     }
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if steady_surge_power_w(model, allocator, thruster, eta, mid, v) < power_w {
+        if steady_surge_power_w(model, kind, eta, mid, v) < power_w {
             lo = mid;
         } else {
             hi = mid;

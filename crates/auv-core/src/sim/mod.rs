@@ -14,6 +14,7 @@
 
 pub mod calibrate;
 pub mod closed_loop;
+pub mod kind;
 pub mod mission;
 pub mod optimizer;
 pub mod presets;

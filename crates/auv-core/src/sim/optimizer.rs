@@ -257,8 +257,7 @@ impl Optimizer {
             let u_max = self.mission.power.max_speed_mps() * 1.5;
             let u_r = power_along_speed(
                 &self.vehicle.model,
-                &self.vehicle.allocator,
-                &self.vehicle.thruster,
+                &*self.vehicle.kind,
                 &eta,
                 p_thr,
                 v,

@@ -4,6 +4,7 @@
 //! preset files of `auv-io` hold the same numbers (a test there keeps them equal).
 
 use super::closed_loop::Vehicle6;
+use super::kind::thrusters::Thrusters;
 use crate::control::allocation::{Allocator, ThrusterGeometry};
 use crate::control::thruster::t200;
 use crate::energy::BatteryParams;
@@ -50,8 +51,10 @@ pub fn bluerov2_heavy_thrusters() -> Vec<ThrusterGeometry> {
 pub fn bluerov2_heavy() -> Vehicle6 {
     Vehicle6 {
         model: VehicleModel::new(bluerov2_heavy_params()).expect("published parameters are valid"),
-        allocator: Allocator::new(&bluerov2_heavy_thrusters()).expect("the layout has rank 6"),
-        thruster: t200(),
+        kind: std::sync::Arc::new(Thrusters {
+            allocator: Allocator::new(&bluerov2_heavy_thrusters()).expect("the layout has rank 6"),
+            thruster: t200(),
+        }),
         battery: BatteryParams::bluerov2(),
     }
 }

@@ -21,11 +21,9 @@ pub use metrics::{Sample, Summary};
 pub use schedule::{ConstantSpeed, PlanSchedule, SpeedSchedule, HOLD_GROUND_SPEED_MPS};
 pub use sensors::{Observation, SensorNoise};
 
+use super::kind::{Controller, Memo, VehicleKind};
 use super::{Plant, PlantError};
-use crate::control::allocation::{Allocator, Forces};
 use crate::control::reference::{reference, SmoothPath, TimingLaw};
-use crate::control::thruster::ThrusterModel;
-use crate::control::tracking::Tracker;
 use crate::current::CurrentField;
 use crate::energy::{Battery, BatteryParams, Ledger, Transient, TransientDetector};
 use crate::frames::{rotation_body_to_ned, EulerTrig};
@@ -38,10 +36,8 @@ use crate::{Vector12, Vector3, Vector6};
 pub struct Vehicle6 {
     /// Rigid body and hydrodynamics.
     pub model: VehicleModel,
-    /// Thruster layout.
-    pub allocator: Allocator,
-    /// Thrust to current.
-    pub thruster: ThrusterModel,
+    /// Its kind: controller, actuators and their electrical current (see [`super::kind`]).
+    pub kind: std::sync::Arc<dyn VehicleKind>,
     /// The battery.
     pub battery: BatteryParams,
 }
@@ -203,7 +199,7 @@ pub struct Simulation<'a, C: ?Sized, F: ?Sized, S> {
     full_j: f64,
     x: Vector12,
     law: TimingLaw,
-    tracker: Tracker,
+    controller: Box<dyn Controller>,
     battery: Battery,
     ledger: Ledger,
     detector: TransientDetector,
@@ -219,6 +215,9 @@ pub struct Simulation<'a, C: ?Sized, F: ?Sized, S> {
     /// The sines and cosines of the last attitude evaluated, for the next use of the same.
     trig: Option<super::KeptTrig>,
 }
+
+/// Transients (eq. 22) the loop keeps room for at launch.
+const TRANSIENTS_RESERVED: usize = 256;
 
 /// Time after launch before the cross-track error on straight legs counts (s).
 const SETTLE_S: f64 = 120.0;
@@ -246,14 +245,16 @@ where
             full_j: parts.vehicle.battery.full_energy_j(),
             x,
             law: TimingLaw::at_rest(cfg.timing_bandwidth_rad_s),
-            tracker: Tracker::new(cfg.gains),
+            controller: parts.vehicle.kind.controller(&cfg.gains),
             battery: Battery::with_energy(
                 parts.vehicle.battery.clone(),
                 parts.energy.initial_energy_j,
             ),
             ledger: Ledger::default(),
             detector: TransientDetector::new(),
-            transients: Vec::new(),
+            // Room for the transients of a long mission, so that booking one does not
+            // allocate inside a tick (beyond it, the vector grows as vectors do).
+            transients: Vec::with_capacity(TRANSIENTS_RESERVED),
             tracking: metrics::Tracking::default(),
             sat_time_s: 0.0,
             sat_run_s: 0.0,
@@ -402,7 +403,7 @@ where
         let nu = x.fixed_rows::<6>(6).into_owned();
         if cfg.feed_forward_estimate {
             if let Some((e, _)) = self.schedule.estimate() {
-                self.tracker.current_estimate_ned_mps = e;
+                self.controller.set_current_estimate(e);
             }
         }
         let trig = match self.trig {
@@ -410,31 +411,27 @@ where
             _ => EulerTrig::new(x[3], x[4], x[5]),
         };
         self.trig = Some(([x[3], x[4], x[5]], trig));
-        let cmd =
+        let demand =
             match self
-                .tracker
-                .update_with(model, &trig, &eta, &nu, &r, tick_s, !self.saturated)
+                .controller
+                .update(model, &trig, &eta, &nu, &r, tick_s, !self.saturated)
             {
                 Ok(c) => c,
                 Err(e) => return Err(self.fail(LoopStop::EulerSingularity, e.to_string())),
             };
-        if let Some(i) = cmd.tau.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = demand.iter().position(|v| !v.is_finite()) {
             let why = format!(
                 "the controller's command tau[{i}] = {} is not a number (gains or vehicle parameters beyond what can be computed)",
-                cmd.tau[i]
+                demand[i]
             );
             return Err(self.fail(LoopStop::NonFinite, why));
         }
-        let (fwd, rev) = vehicle.thruster.max_thrust_n(self.battery.terminal_v);
-        let alloc =
-            vehicle
-                .allocator
-                .allocate(&cmd.tau, &Forces::repeat(fwd), &Forces::repeat(rev));
+        let alloc = vehicle.kind.allocate(&demand, self.battery.terminal_v);
         self.saturated = alloc.saturated;
-        let forces = alloc.forces;
-        let th = &vehicle.thruster;
-        let total = th.total_current_at(&forces.into());
-        let el = self.battery.solve(energy.hotel_w, |v| total.at(v));
+        let memo = Memo::default();
+        let el = self
+            .battery
+            .solve(energy.hotel_w, |v| vehicle.kind.current_a(&alloc, v, &memo));
         // Integrate the plant over the tick, the mechanical power by the trapezoidal rule.
         let plant = Plant::with_trig(model, current, alloc.tau, self.trig);
         let mut mech = 0.0;
