@@ -28,6 +28,33 @@ pub fn bluerov2_heavy_params() -> VehicleParams {
     }
 }
 
+/// The BlueROV2 Heavy as identified by Wu (2018, MEng thesis, Flinders University), the
+/// second published set (`docs/vehicle-model.md`).
+pub fn bluerov2_heavy_wu2018_params() -> VehicleParams {
+    VehicleParams {
+        name: "bluerov2-heavy-wu2018".to_string(),
+        mass_kg: 11.5,
+        gravity_mps2: 9.81,
+        water_density_kgpm3: 1000.0,
+        displaced_volume_m3: 0.011702344546381244,
+        r_g_m: Vector3::new(0.0, 0.0, 0.02),
+        r_b_m: Vector3::zeros(),
+        inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(0.16, 0.16, 0.16)),
+        added_mass: Vector6::from([5.5, 12.7, 14.57, 0.12, 0.12, 0.12]),
+        linear_damping: Vector6::from([4.03, 6.22, 5.18, 0.07, 0.07, 0.07]),
+        quadratic_damping: Vector6::from([18.18, 21.66, 36.99, 1.55, 1.55, 1.55]),
+    }
+}
+
+/// The rigid body and hydrodynamics of each published preset, by name.
+pub fn params(name: &str) -> Option<VehicleParams> {
+    match name {
+        "bluerov2-heavy" => Some(bluerov2_heavy_params()),
+        "bluerov2-heavy-wu2018" => Some(bluerov2_heavy_wu2018_params()),
+        _ => None,
+    }
+}
+
 /// The BlueROV2 Heavy's eight thrusters: four vectored horizontal, four vertical.
 pub fn bluerov2_heavy_thrusters() -> Vec<ThrusterGeometry> {
     let h = std::f64::consts::FRAC_1_SQRT_2;

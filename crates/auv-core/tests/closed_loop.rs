@@ -21,10 +21,7 @@ fn run(
     speed: f64,
     cfg: &LoopConfig,
 ) -> (Summary, Vec<(f64, f64, bool)>) {
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let mut ct = Vec::new();
     let field = Uniform::new(current);
     let s = auv_core::sim::closed_loop::Simulation::new(
@@ -97,10 +94,7 @@ fn tracks_a_3d_path_in_an_unknown_current() {
 #[test]
 fn calibration_is_monotone_and_fitted() {
     use auv_core::sim::calibrate::{calibrate, CalibrationSettings};
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let c = calibrate(&v, 20.0, &CalibrationSettings::default());
     println!("{c:?}");
     assert!(c.points.len() >= 10);
@@ -164,10 +158,7 @@ fn ledger_balances_over_a_long_run() {
         5.0,
     )
     .unwrap();
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let field = Uniform::new(Vector3::new(-0.1, 0.2, 0.0));
     let mut last_e = f64::INFINITY;
     let mut rising = 0;
@@ -261,10 +252,7 @@ fn holds_a_fixed_heading_when_told() {
         4.0,
     )
     .unwrap();
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let water = Uniform::new(Vector3::new(0.05, 0.05, 0.0));
     let heading = 0.5f64;
     let cfg = LoopConfig {

@@ -14,10 +14,7 @@ use counting_alloc::allocations;
 
 #[test]
 fn a_control_tick_does_not_allocate() {
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let path = SmoothPath::new(
         &[
             Vector3::new(0.0, 0.0, 2.0),
@@ -74,10 +71,7 @@ fn an_outer_loop_tick_does_not_allocate() {
     use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
     use auv_core::Vector6;
     use std::sync::Arc;
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let m = Mission {
         path: Path::straight(5000.0).unwrap(),
         current: PathCurrent::new(CurrentKind::Uniform(Vector3::new(0.2, 0.0, 0.0))),

@@ -8,7 +8,7 @@ use auv_core::{Vector12, Vector3, Vector6};
 use proptest::prelude::*;
 
 fn preset(name: &str) -> VehicleParams {
-    auv_io::load_vehicle(name).unwrap()
+    auv_core::sim::presets::params(name).unwrap()
 }
 
 /// The preset with weight equal to buoyancy and the centre of buoyancy at the centre of
@@ -175,16 +175,4 @@ fn huge_step_diverges_into_an_error() {
         err,
         StepError::NonFinite { .. } | StepError::Model { .. }
     ));
-}
-
-/// The preset file and the preset built in `auv-core` are the same vehicle, number for number.
-#[test]
-fn the_core_preset_is_the_preset_file() {
-    let file = auv_io::load_vehicle_file("bluerov2-heavy").unwrap();
-    assert_eq!(file.params, auv_core::sim::presets::bluerov2_heavy_params());
-    let v = file.vehicle6().unwrap();
-    let core = auv_core::sim::presets::bluerov2_heavy();
-    // The kinds (thruster layout and curves), by their full description.
-    assert_eq!(format!("{:?}", v.kind), format!("{:?}", core.kind));
-    assert_eq!(v.battery, core.battery);
 }

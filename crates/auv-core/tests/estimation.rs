@@ -20,10 +20,7 @@ fn setup(
     SmoothPath,
     EnergySetup,
 ) {
-    let v = auv_io::load_vehicle_file("bluerov2-heavy")
-        .unwrap()
-        .vehicle6()
-        .unwrap();
+    let v = auv_core::sim::presets::bluerov2_heavy();
     let pts = [Vector3::new(0.0, 0.0, 3.0), Vector3::new(length, 0.0, 3.0)];
     let e = EnergySetup {
         initial_energy_j: v.battery.full_energy_j(),
@@ -238,10 +235,7 @@ mod against_the_planner {
     use auv_core::sim::closed_loop::{LoopStop, Summary};
 
     fn calibrated() -> Arc<Table> {
-        let v = auv_io::load_vehicle_file("bluerov2-heavy")
-            .unwrap()
-            .vehicle6()
-            .unwrap();
+        let v = auv_core::sim::presets::bluerov2_heavy();
         let c = calibrate(&v, 20.0, &CalibrationSettings::default());
         let rows: Vec<(f64, f64)> = c.points.iter().map(|p| (p.speed_mps, p.power_w)).collect();
         Arc::new(Table::new(&rows).unwrap())
@@ -264,10 +258,7 @@ mod against_the_planner {
     }
 
     fn fly(m: &Mission, mode: Mode) -> (Summary, Optimizer) {
-        let v = auv_io::load_vehicle_file("bluerov2-heavy")
-            .unwrap()
-            .vehicle6()
-            .unwrap();
+        let v = auv_core::sim::presets::bluerov2_heavy();
         let smooth = SmoothPath::new(m.path.points(), 5.0).unwrap();
         let field = m.current.field(&m.path);
         let energy = EnergySetup {
