@@ -5,7 +5,7 @@ use crate::{args, emit, BadInput};
 use anyhow::Result;
 use auv_core::plan::choose::{compare, directions, launch_times, start_points, Alternative};
 use auv_core::plan::optimal::Settings;
-use serde_json::json;
+use auv_io::plan_report::{ChooseJson, ComparisonJson};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -63,30 +63,26 @@ pub fn run(a: ChooseArgs) -> Result<()> {
         groups.push(("launch_time", launch_times(m, from, to, step)));
     }
     let settings = Settings::default();
-    let mut json_groups = Vec::new();
-    let mut text = String::new();
+    let mut results = Vec::with_capacity(groups.len());
     for (what, alts) in &groups {
         let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)
             .map_err(|e| crate::plan_error(&a.scenario, e))?;
-        if a.json {
-            let opts: Vec<_> = res
+        results.push((*what, res, best));
+    }
+    if a.json {
+        let j = ChooseJson {
+            comparisons: results
                 .iter()
-                .map(|c| {
-                    let o = &c.report.outcome;
-                    json!({
-                        "label": c.label,
-                        "range_m": o.range_m,
-                        "endurance_s": o.endurance_s,
-                        "energy_used_j": o.energy_used_j,
-                        "reached_end": o.reached_end,
-                        "stop_reason": o.stop_reason.as_str(),
-                        "transients": o.transients,
-                    })
-                })
-                .collect();
-            json_groups.push(json!({"what": what, "options": opts, "best": res[best].label}));
-            continue;
-        }
+                .map(|(what, res, best)| ComparisonJson::new(what, res, *best))
+                .collect(),
+            mode: sc.planner.name(),
+            name: &sc.name,
+        };
+        return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
+    }
+    let mut text = String::new();
+    for (what, res, best) in &results {
+        let best = *best;
         writeln!(text, "{} ({} mode), {}:", sc.name, sc.planner.name(), what)?;
         writeln!(
             text,
@@ -121,10 +117,6 @@ pub fn run(a: ChooseArgs) -> Result<()> {
             )?;
         }
         writeln!(text)?;
-    }
-    if a.json {
-        let j = json!({"name": sc.name, "mode": sc.planner.name(), "comparisons": json_groups});
-        text = format!("{}\n", serde_json::to_string_pretty(&j)?);
     }
     emit(&text)
 }

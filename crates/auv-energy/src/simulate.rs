@@ -5,7 +5,7 @@ use crate::{emit, BadInput};
 use anyhow::{Context, Result};
 use auv_core::sim::mission::SetupError;
 use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
-use auv_io::simulate_out::{write_sample, SummaryJson, TIMESERIES_HEADER};
+use auv_io::simulate_out::{timeseries_header, write_sample, SummaryJson};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
@@ -69,7 +69,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 .map_err(|e| BadInput(format!("--out: cannot create {}: {e}", dir.display())))?;
             let mut w = auv_io::output::AtomicFile::create(&dir.join("timeseries.csv"))
                 .context("creating timeseries.csv")?;
-            writeln!(w, "{TIMESERIES_HEADER}")?;
+            writeln!(w, "{}", timeseries_header())?;
             Some(w)
         }
         None => None,

@@ -161,3 +161,70 @@ pub fn plan_table(name: &str, m: &Mission, objective: Objective, r: &PlanReport)
     }
     s
 }
+
+/// `choose --json`: the scripting contract of a comparison (`docs/scenario.md`). Fields are in
+/// the order the contract has always printed them (alphabetical).
+#[derive(Debug, serde::Serialize)]
+pub struct ChooseJson<'a> {
+    /// One group per kind of choice (direction, start point, launch time).
+    pub comparisons: Vec<ComparisonJson<'a>>,
+    /// The planner.
+    pub mode: &'a str,
+    /// The scenario's name.
+    pub name: &'a str,
+}
+
+/// One group of alternatives.
+#[derive(Debug, serde::Serialize)]
+pub struct ComparisonJson<'a> {
+    /// The best alternative's label.
+    pub best: &'a str,
+    /// The alternatives.
+    pub options: Vec<OptionJson<'a>>,
+    /// What is chosen: `direction`, `start_point`, `launch_time`.
+    pub what: &'a str,
+}
+
+/// One alternative's outcome.
+#[derive(Debug, serde::Serialize)]
+pub struct OptionJson<'a> {
+    /// Mission time at the stop (s).
+    pub endurance_s: f64,
+    /// Energy used (J).
+    pub energy_used_j: f64,
+    /// The alternative's label.
+    pub label: &'a str,
+    /// Distance run along the path (m).
+    pub range_m: f64,
+    /// Whether the end of the path was reached.
+    pub reached_end: bool,
+    /// Why it stopped.
+    pub stop_reason: &'static str,
+    /// Transients paid.
+    pub transients: usize,
+}
+
+impl<'a> ComparisonJson<'a> {
+    /// The group `what` of compared alternatives `res`, `best` the index of the best.
+    pub fn new(what: &'a str, res: &'a [auv_core::plan::choose::Compared], best: usize) -> Self {
+        Self {
+            best: &res[best].label,
+            options: res
+                .iter()
+                .map(|c| {
+                    let o = &c.report.outcome;
+                    OptionJson {
+                        endurance_s: o.endurance_s,
+                        energy_used_j: o.energy_used_j,
+                        label: &c.label,
+                        range_m: o.range_m,
+                        reached_end: o.reached_end,
+                        stop_reason: o.stop_reason.as_str(),
+                        transients: o.transients,
+                    }
+                })
+                .collect(),
+            what,
+        }
+    }
+}

@@ -7,64 +7,110 @@ use auv_core::sim::closed_loop::{Sample, Summary};
 use serde::Serialize;
 use std::io::{self, Write};
 
-/// Columns of `timeseries.csv`.
-pub const TIMESERIES_HEADER: &str = "t_s,x_m,y_m,z_m,phi_rad,theta_rad,psi_rad,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,\
-x_ref_m,y_ref_m,z_ref_m,psi_ref_rad,s_ref_m,speed_ref_mps,water_speed_cmd_mps,cross_track_m,along_track_m,on_straight,\
-tau_x_n,tau_y_n,tau_z_n,tau_k_nm,tau_m_nm,tau_n_nm,saturated,battery_v,battery_a,thrusters_a,energy_j,\
-propulsion_mechanical_j,thruster_losses_j,hotel_j,leakage_j,battery_losses_j,\
-est_current_n_mps,est_current_e_mps,est_current_d_mps,est_sigma_mps,replans";
+/// How a column's value is written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Cell {
+    /// Three decimals (times).
+    Fixed3(f64),
+    /// Scientific, 7 significant digits.
+    Sci6(f64),
+    /// Scientific, 10 significant digits (energies, whose changes are small).
+    Sci9(f64),
+    /// 0 or 1.
+    Flag(bool),
+    /// A count.
+    Count(usize),
+    /// No value (no estimate yet).
+    Empty,
+}
+
+/// A component of the outer loop's estimate, or nothing while it has none.
+fn estimate(s: &Sample, part: fn(&auv_core::Vector3, f64) -> f64) -> Cell {
+    match s.estimate {
+        Some((e, sig)) if sig.is_finite() => Cell::Sci6(part(&e, sig)),
+        _ => Cell::Empty,
+    }
+}
+
+/// A column: its name and its value in a sample.
+type Column = (&'static str, fn(&Sample) -> Cell);
+
+/// The columns of `timeseries.csv` (`docs/scenario.md`): each name with its value, defined
+/// once for the header and the rows.
+const COLUMNS: [Column; 44] = [
+    ("t_s", |s| Cell::Fixed3(s.t_s)),
+    ("x_m", |s| Cell::Sci6(s.x[0])),
+    ("y_m", |s| Cell::Sci6(s.x[1])),
+    ("z_m", |s| Cell::Sci6(s.x[2])),
+    ("phi_rad", |s| Cell::Sci6(s.x[3])),
+    ("theta_rad", |s| Cell::Sci6(s.x[4])),
+    ("psi_rad", |s| Cell::Sci6(s.x[5])),
+    ("u_mps", |s| Cell::Sci6(s.x[6])),
+    ("v_mps", |s| Cell::Sci6(s.x[7])),
+    ("w_mps", |s| Cell::Sci6(s.x[8])),
+    ("p_radps", |s| Cell::Sci6(s.x[9])),
+    ("q_radps", |s| Cell::Sci6(s.x[10])),
+    ("r_radps", |s| Cell::Sci6(s.x[11])),
+    ("x_ref_m", |s| Cell::Sci6(s.eta_ref[0])),
+    ("y_ref_m", |s| Cell::Sci6(s.eta_ref[1])),
+    ("z_ref_m", |s| Cell::Sci6(s.eta_ref[2])),
+    ("psi_ref_rad", |s| Cell::Sci6(s.eta_ref[5])),
+    ("s_ref_m", |s| Cell::Sci6(s.s_ref_m)),
+    ("speed_ref_mps", |s| Cell::Sci6(s.speed_ref_mps)),
+    ("water_speed_cmd_mps", |s| Cell::Sci6(s.water_speed_mps)),
+    ("cross_track_m", |s| Cell::Sci6(s.cross_track_m)),
+    ("along_track_m", |s| Cell::Sci6(s.along_track_m)),
+    ("on_straight", |s| Cell::Flag(s.on_straight)),
+    ("tau_x_n", |s| Cell::Sci6(s.tau[0])),
+    ("tau_y_n", |s| Cell::Sci6(s.tau[1])),
+    ("tau_z_n", |s| Cell::Sci6(s.tau[2])),
+    ("tau_k_nm", |s| Cell::Sci6(s.tau[3])),
+    ("tau_m_nm", |s| Cell::Sci6(s.tau[4])),
+    ("tau_n_nm", |s| Cell::Sci6(s.tau[5])),
+    ("saturated", |s| Cell::Flag(s.saturated)),
+    ("battery_v", |s| Cell::Sci6(s.electrical.terminal_v)),
+    ("battery_a", |s| Cell::Sci6(s.electrical.battery_a)),
+    ("thrusters_a", |s| Cell::Sci6(s.electrical.thrusters_a)),
+    ("energy_j", |s| Cell::Sci9(s.energy_j)),
+    ("propulsion_mechanical_j", |s| {
+        Cell::Sci9(s.ledger.propulsion_mechanical.value())
+    }),
+    ("thruster_losses_j", |s| {
+        Cell::Sci9(s.ledger.thruster_losses.value())
+    }),
+    ("hotel_j", |s| Cell::Sci9(s.ledger.hotel.value())),
+    ("leakage_j", |s| Cell::Sci9(s.ledger.leakage.value())),
+    ("battery_losses_j", |s| {
+        Cell::Sci9(s.ledger.battery_losses.value())
+    }),
+    ("est_current_n_mps", |s| estimate(s, |e, _| e.x)),
+    ("est_current_e_mps", |s| estimate(s, |e, _| e.y)),
+    ("est_current_d_mps", |s| estimate(s, |e, _| e.z)),
+    ("est_sigma_mps", |s| estimate(s, |_, sig| sig)),
+    ("replans", |s| Cell::Count(s.replans)),
+];
+
+/// The header line of `timeseries.csv` (without the line end).
+pub fn timeseries_header() -> String {
+    COLUMNS.map(|(name, _)| name).join(",")
+}
 
 /// Writes one row of `timeseries.csv`.
 pub fn write_sample<W: Write>(w: &mut W, s: &Sample) -> io::Result<()> {
-    write!(w, "{:.3}", s.t_s)?;
-    for v in s.x.iter() {
-        write!(w, ",{:.6e}", v)?;
+    for (i, (_, value)) in COLUMNS.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        match value(s) {
+            Cell::Fixed3(v) => write!(w, "{v:.3}")?,
+            Cell::Sci6(v) => write!(w, "{v:.6e}")?,
+            Cell::Sci9(v) => write!(w, "{v:.9e}")?,
+            Cell::Flag(b) => write!(w, "{}", u8::from(b))?,
+            Cell::Count(n) => write!(w, "{n}")?,
+            Cell::Empty => {}
+        }
     }
-    let r = &s.eta_ref;
-    write!(
-        w,
-        ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}",
-        r[0],
-        r[1],
-        r[2],
-        r[5],
-        s.s_ref_m,
-        s.speed_ref_mps,
-        s.water_speed_mps,
-        s.cross_track_m,
-        s.along_track_m,
-        u8::from(s.on_straight)
-    )?;
-    for v in s.tau.iter() {
-        write!(w, ",{:.6e}", v)?;
-    }
-    let l = &s.ledger;
-    write!(
-        w,
-        ",{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
-        u8::from(s.saturated),
-        s.electrical.terminal_v,
-        s.electrical.battery_a,
-        s.electrical.thrusters_a,
-        s.energy_j,
-        l.propulsion_mechanical.value(),
-        l.thruster_losses.value(),
-        l.hotel.value(),
-        l.leakage.value(),
-        l.battery_losses.value()
-    )?;
-    let (e, sig) = s
-        .estimate
-        .unwrap_or((auv_core::Vector3::zeros(), f64::INFINITY));
-    if sig.is_finite() {
-        writeln!(
-            w,
-            ",{:.6e},{:.6e},{:.6e},{:.6e},{}",
-            e.x, e.y, e.z, sig, s.replans
-        )
-    } else {
-        writeln!(w, ",,,,,{}", s.replans)
-    }
+    w.write_all(b"\n")
 }
 
 #[derive(Serialize)]
@@ -186,4 +232,55 @@ pub fn calibration_csv(c: &Calibration) -> String {
         s.push_str(&format!("{},{}\n", p.speed_mps, p.power_w));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header names every column once, in the contract's order, and a row has as many
+    /// fields (the estimate's left empty while there is none).
+    #[test]
+    fn header_and_rows_agree() {
+        let h = timeseries_header();
+        let names: Vec<&str> = h.split(',').collect();
+        assert_eq!(names.len(), 44);
+        assert_eq!(names[0], "t_s");
+        assert_eq!(names[43], "replans");
+        let mut seen = std::collections::BTreeSet::new();
+        assert!(names.iter().all(|n| seen.insert(*n)), "a name twice");
+        let s = Sample {
+            t_s: 1.5,
+            x: auv_core::Vector12::zeros(),
+            eta_ref: auv_core::Vector6::zeros(),
+            s_ref_m: 0.0,
+            speed_ref_mps: 0.0,
+            water_speed_mps: 0.5,
+            cross_track_m: 0.0,
+            along_track_m: 0.0,
+            on_straight: true,
+            tau: auv_core::Vector6::zeros(),
+            saturated: false,
+            electrical: Default::default(),
+            energy_j: 1e5,
+            ledger: Default::default(),
+            estimate: None,
+            replans: 2,
+        };
+        let mut out = Vec::new();
+        write_sample(&mut out, &s).unwrap();
+        let row = String::from_utf8(out).unwrap();
+        let fields: Vec<&str> = row.trim_end().split(',').collect();
+        assert_eq!(fields.len(), 44);
+        assert_eq!((fields[0], fields[22], fields[43]), ("1.500", "1", "2"));
+        assert_eq!(fields[39..43], ["", "", "", ""]);
+        let with = Sample {
+            estimate: Some((auv_core::Vector3::new(0.1, 0.0, 0.0), 0.01)),
+            ..s
+        };
+        let mut out = Vec::new();
+        write_sample(&mut out, &with).unwrap();
+        let row = String::from_utf8(out).unwrap();
+        assert_eq!(row.split(',').nth(39), Some("1.000000e-1"));
+    }
 }
