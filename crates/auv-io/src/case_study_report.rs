@@ -111,28 +111,47 @@ pub fn table(rows: &[CaseRow], period_h: f64) -> String {
     s
 }
 
-/// The CSV file.
+/// The CSV file (the `csv` crate quotes and escapes; numbers as Rust prints them, shortest
+/// round-trip).
 pub fn csv(rows: &[CaseRow]) -> String {
-    let mut s = String::from(
-        "case,label,range_m,endurance_s,optimal_range_m,optimal_endurance_s,speeds_mps,optimal_speeds_mps,transients,optimal_transients\n",
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    let record = |w: &mut ::csv::Writer<Vec<u8>>, fields: [String; 10]| {
+        w.write_record(&fields).expect("writing to memory");
+    };
+    record(
+        &mut w,
+        [
+            "case",
+            "label",
+            "range_m",
+            "endurance_s",
+            "optimal_range_m",
+            "optimal_endurance_s",
+            "speeds_mps",
+            "optimal_speeds_mps",
+            "transients",
+            "optimal_transients",
+        ]
+        .map(String::from),
     );
     for r in rows {
-        let _ = writeln!(
-            s,
-            "{},\"{}\",{},{},{},{},{},{},{},{}",
-            r.case,
-            r.label,
-            r.range_m,
-            r.endurance_s,
-            r.optimal_range_m,
-            r.optimal_endurance_s,
-            join(&r.speeds_mps),
-            join(&r.optimal_speeds_mps),
-            r.transients,
-            r.optimal_transients
+        record(
+            &mut w,
+            [
+                r.case.to_string(),
+                r.label.to_string(),
+                r.range_m.to_string(),
+                r.endurance_s.to_string(),
+                r.optimal_range_m.to_string(),
+                r.optimal_endurance_s.to_string(),
+                join(&r.speeds_mps),
+                join(&r.optimal_speeds_mps),
+                r.transients.to_string(),
+                r.optimal_transients.to_string(),
+            ],
         );
     }
-    s
+    String::from_utf8(w.into_inner().expect("writing to memory")).expect("UTF-8 fields")
 }
 
 /// The JSON file: `{"period_h": .., "cases": [..]}`.
