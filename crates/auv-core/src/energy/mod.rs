@@ -74,16 +74,7 @@ impl BatteryParams {
 
     /// State of charge holding `energy_j` (bisection on [`Self::energy_at_soc_j`]).
     pub fn soc_for_energy(&self, energy_j: f64) -> f64 {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if self.energy_at_soc_j(mid) < energy_j {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        crate::numeric::bisect((0.0, 1.0), 60, |s| self.energy_at_soc_j(s) < energy_j)
     }
 
     /// Checks the numbers, naming the offending field.

@@ -112,19 +112,12 @@ pub fn power_along_speed(
     v: f64,
     u_max: f64,
 ) -> f64 {
-    let (mut lo, mut hi) = (0.0, u_max);
-    if steady_surge_power_w(model, kind, eta, hi, v) <= power_w {
-        return hi;
+    if steady_surge_power_w(model, kind, eta, u_max, v) <= power_w {
+        return u_max;
     }
-    for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if steady_surge_power_w(model, kind, eta, mid, v) < power_w {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    crate::numeric::bisect((0.0, u_max), 40, |u| {
+        steady_surge_power_w(model, kind, eta, u, v) < power_w
+    })
 }
 
 /// A Kalman filter on the NED current, modelled as a random walk.

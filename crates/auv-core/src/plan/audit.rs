@@ -17,11 +17,11 @@
 //! or refused, never printed (see [`super::optimal::plan`]).
 
 use super::along::CurrentKind;
-use super::numeric::{illinois, Probe};
 use super::optimum::PathComponents;
 use super::{Mission, Outcome};
 use crate::current::CurrentError;
 use crate::integrate::{rk4_step, Scalar, StepError};
+use crate::numeric::{illinois, Probe};
 use crate::Vector3;
 
 /// Longest audit step in time (s) for currents that change continuously (an hour where they

@@ -43,16 +43,6 @@ pub fn jump_mu(m: &Mission, mu: f64, before: PathComponents, after: PathComponen
         hi += scale * (1u64 << tries.min(40)) as f64;
         tries += 1;
     }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        match h(mid) {
-            Some(v) if v < h0 => lo = mid,
-            Some(_) => hi = mid,
-            None => lo = mid,
-        }
-    }
-    0.5 * (lo + hi)
+    // No headway (`None`) is on the low side: `H` exists above some value of time.
+    crate::numeric::bisect((lo, hi), 100, |x| h(x).is_none_or(|v| v < h0))
 }

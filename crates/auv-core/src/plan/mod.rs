@@ -27,7 +27,6 @@ pub mod case_study;
 pub mod choose;
 pub mod constant;
 pub mod costate;
-mod numeric;
 pub mod optimal;
 pub mod optimum;
 pub mod paper;

@@ -10,10 +10,10 @@
 //! battery's reserve inside a step are located by regula falsi (Illinois).
 
 use super::costate::jump_mu;
-use super::numeric::{illinois, Probe};
 use super::optimum::{best_speed, NoHeadway, PathComponents};
 use super::{Mission, Outcome, PlanError, Segment, StopReason};
 use crate::integrate::{rk4_step, Scalar, StepError};
+use crate::numeric::{illinois, Probe};
 
 /// How the water speed is chosen along the way.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,30 @@
-//! Root finding shared by the propagator and the audit: where a step meets an event or the
-//! reserve, regula falsi in its Illinois form (the retained end's value halved when the same
-//! end is kept twice), which keeps the bracket and converges superlinearly.
+//! Root finding shared across the crate, allocation-free: regula falsi in its Illinois form
+//! (the retained end's value halved when the same end is kept twice), which keeps the bracket
+//! and converges superlinearly, for the propagator and the audit (where a step meets an event
+//! or the reserve); and bisection on a monotone predicate, for the battery's state of charge,
+//! the jump of the value of time and the paper's power estimator.
+
+/// Bisection for the boundary of a monotone predicate on `[lo, hi]`: `below(x)` is true on
+/// the lower side. At most `iterations` halvings, fewer once the midpoint no longer splits the
+/// bracket (the result is then the same as with all of them). Returns the bracket's midpoint.
+pub(crate) fn bisect(
+    (mut lo, mut hi): (f64, f64),
+    iterations: usize,
+    mut below: impl FnMut(f64) -> bool,
+) -> f64 {
+    for _ in 0..iterations {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
 
 /// One evaluation inside the bracket.
 pub(crate) struct Probe {
