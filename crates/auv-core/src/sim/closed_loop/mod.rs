@@ -477,21 +477,23 @@ where
         }
         let trig_end = plant.trig(&self.x);
         self.trig = plant.kept_trig();
-        // The outer loop sees the sensors.
-        let obs = sensors::observe(
-            &mut self.rng,
-            &trig_end,
-            &cfg.sensors,
-            &self.x,
-            current,
-            t + tick_s,
-            tick_s,
-            &alloc.tau,
-            &el,
-            &self.law,
-            &pt,
-        );
-        self.schedule.observe(&obs);
+        // The outer loop sees the sensors (when there is one).
+        if self.schedule.observes() {
+            let obs = sensors::observe(
+                &mut self.rng,
+                &trig_end,
+                &cfg.sensors,
+                &self.x,
+                current,
+                t + tick_s,
+                tick_s,
+                &alloc.tau,
+                &el,
+                &self.law,
+                &pt,
+            );
+            self.schedule.observe(&obs);
+        }
         // Tracking errors against the reference point.
         let e_pos = Vector3::new(eta[0], eta[1], eta[2]) - pt.position_m;
         let along = e_pos.dot(&pt.tangent);

@@ -36,6 +36,11 @@ pub trait SpeedSchedule {
     }
     /// Sees the sensors at every control tick.
     fn observe(&mut self, _obs: &Observation) {}
+    /// Whether it looks at the sensors at all (an outer loop does; a fixed schedule does
+    /// not, and then the loop does not simulate them: nothing else reads them).
+    fn observes(&self) -> bool {
+        true
+    }
     /// The current estimate (NED, m/s) and its one-sigma uncertainty, if it keeps one.
     fn estimate(&self) -> Option<(Vector3, f64)> {
         None
@@ -53,6 +58,9 @@ pub struct ConstantSpeed(pub f64);
 impl SpeedSchedule for ConstantSpeed {
     fn water_speed_mps(&self, _: f64, _: f64) -> f64 {
         self.0
+    }
+    fn observes(&self) -> bool {
+        false
     }
 }
 
@@ -99,5 +107,8 @@ impl SpeedSchedule for PlanSchedule {
     }
     fn holds(&self, t_s: f64, _: f64) -> bool {
         self.at(t_s).2
+    }
+    fn observes(&self) -> bool {
+        false
     }
 }
