@@ -18,6 +18,7 @@ pub mod integrate;
 mod numeric;
 pub mod plan;
 pub mod sim;
+pub mod torpedo;
 pub mod vehicle;
 
 /// Fixed-size vectors and matrices used throughout.

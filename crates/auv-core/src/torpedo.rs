@@ -1,0 +1,435 @@
+//! A torpedo-shaped AUV: the REMUS 100 of Fossen (2021), *Handbook of Marine Craft
+//! Hydrodynamics and Motion Control*, 2nd ed., Section 8.4.2, term by term as in the field's
+//! reference implementation (PythonVehicleSimulator's `vehicles/remus100.py`): one propeller,
+//! a tail rudder and stern planes, each actuator a first-order lag toward its command.
+//!
+//! With `nu_r = nu - nu_c` (the current enters in the body frame,
+//! `nu_c = V_c [cos(beta_c - psi), sin(beta_c - psi), 0, 0, 0, 0]`):
+//!
+//! ```text
+//! M (nu_dot - nu_c_dot) = tau(delta_r, delta_s, n; nu_r) + tau_liftdrag + tau_crossflow
+//!                         - (C_RB(nu_r) + C_A(nu_r) + D(U_r)) nu_r - g(eta)
+//! ```
+//!
+//! - `M = M_RB + M_A`: the spheroid's rigid body about its CG (`r_bg = (0, 0, 0.02)` m) moved
+//!   to the CO, `H(r_bg)^T M_CG H(r_bg)` (Fossen eq. 3.42); added mass from Lamb's k-factors,
+//!   roll `0.3 I_x`.
+//! - `C_RB`, `C_A` from the mass matrices at `nu_r` (Fossen eq. 3.46), the `C_A` Munk terms in
+//!   pitch and yaw set to zero as the reference does.
+//! - `D`: linear damping from time constants (surge, sway, heave 20 s; yaw 1 s) and damping
+//!   ratios (roll 0.3, pitch 0.8 of the restoring frequencies), surge and sway scaled by
+//!   `exp(-3 U_r)`.
+//! - Hull lift and drag (a wing of span `D`, area `0.7 L D`, `CD_0` from `Cd = 0.42`) at the
+//!   angle of attack `atan2(w_r, u_r)`; Hoerner's cross-flow drag by 20 strips.
+//! - Fins: lift `-1/2 rho U^2 A CL delta` at the horizontal (rudder) and vertical (stern
+//!   planes) relative speeds, induced drag `-1/2 rho U^2 A CL delta^2`, moments at `x = -L/2`.
+//! - Propeller (D = 0.14 m, Allen et al. 2000): `K_T`, `K_Q` linear in the advance number with
+//!   `V_a = 0.944 U`, thrust deduction 0.1; in reverse the `J_a` term is dropped. The
+//!   propeller torque, divided by 10, is the roll moment.
+
+use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, EulerTrig};
+use crate::integrate::Dynamics;
+use crate::{Matrix6, Vector3, Vector6};
+use nalgebra::SVector;
+
+/// Density of sea water in the model (kg/m^3).
+pub const RHO_KGPM3: f64 = 1026.0;
+/// Gravity (m/s^2).
+pub const G_MPS2: f64 = 9.81;
+
+/// The actuators: tail rudder and stern-plane angles (rad; a positive rudder turns to
+/// starboard, a positive stern plane dives) and propeller speed (rpm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Actuators {
+    /// Tail rudder (rad).
+    pub rudder_rad: f64,
+    /// Stern planes (rad).
+    pub stern_rad: f64,
+    /// Propeller (rpm).
+    pub propeller_rpm: f64,
+}
+
+/// A uniform current as the reference takes it: speed and the direction it flows toward.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HorizontalCurrent {
+    /// Speed (m/s).
+    pub speed_mps: f64,
+    /// Direction the water flows toward, from north (rad).
+    pub direction_rad: f64,
+}
+
+/// The REMUS 100 model, its matrices computed once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Remus100 {
+    /// Length (m).
+    pub length_m: f64,
+    /// Hull diameter (m).
+    pub diameter_m: f64,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    m_rb: Matrix6,
+    m_a: Matrix6,
+    m: Matrix6,
+    m_inv: Matrix6,
+    weight_n: f64,
+    buoyancy_n: f64,
+    r_bg_m: Vector3,
+    r_bb_m: Vector3,
+    area_m2: f64,
+    cd_0: f64,
+    w_roll_rad_s: f64,
+    w_pitch_rad_s: f64,
+    cy_2d: f64,
+    /// Largest rudder and stern-plane angle (rad).
+    pub max_fin_rad: f64,
+    /// Largest propeller speed (rpm).
+    pub max_rpm: f64,
+    /// Fin time constant (s).
+    pub fin_time_constant_s: f64,
+    /// Propeller time constant (s).
+    pub propeller_time_constant_s: f64,
+}
+
+/// `S(a)`, with `S(a) b = a x b`.
+fn skew(a: &Vector3) -> crate::Matrix3 {
+    crate::frames::skew(a)
+}
+
+/// The Coriolis-centripetal matrix of a mass matrix at `nu` (Fossen 2021, eq. 3.46).
+fn coriolis(m: &Matrix6, nu: &Vector6) -> Matrix6 {
+    let m = 0.5 * (m + m.transpose());
+    let m11 = m.fixed_view::<3, 3>(0, 0);
+    let m12 = m.fixed_view::<3, 3>(0, 3);
+    let m21 = m12.transpose();
+    let m22 = m.fixed_view::<3, 3>(3, 3);
+    let nu1 = nu.fixed_rows::<3>(0);
+    let nu2 = nu.fixed_rows::<3>(3);
+    let d1 = m11 * nu1 + m12 * nu2;
+    let d2 = m21 * nu1 + m22 * nu2;
+    let mut c = Matrix6::zeros();
+    c.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&d1)));
+    c.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&d1)));
+    c.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-skew(&d2)));
+    c
+}
+
+/// Hoerner's 2-D cross-flow drag coefficient against beam over twice the draft (digitized
+/// curve, linear between points, constant beyond).
+fn hoerner(ratio: f64) -> f64 {
+    const X: [f64; 20] = [
+        0.0109, 0.1766, 0.3530, 0.4519, 0.4728, 0.4929, 0.4933, 0.5585, 0.6464, 0.8336, 0.9880,
+        1.3081, 1.6392, 1.8600, 2.3129, 2.6000, 3.0088, 3.4508, 3.7379, 4.0031,
+    ];
+    const Y: [f64; 20] = [
+        1.9661, 1.9657, 1.8976, 1.7872, 1.5837, 1.2786, 1.2108, 1.0836, 0.9986, 0.8796, 0.8284,
+        0.7599, 0.6914, 0.6571, 0.6307, 0.5962, 0.5868, 0.5859, 0.5599, 0.5593,
+    ];
+    if ratio <= X[0] {
+        return Y[0];
+    }
+    if ratio >= X[19] {
+        return Y[19];
+    }
+    let i = X.partition_point(|x| *x <= ratio);
+    Y[i - 1] + (Y[i] - Y[i - 1]) * (ratio - X[i - 1]) / (X[i] - X[i - 1])
+}
+
+impl Default for Remus100 {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Remus100 {
+    /// The published REMUS 100.
+    pub fn new() -> Self {
+        let (length, diameter) = (1.6, 0.19);
+        let (a, b) = (length / 2.0, diameter / 2.0);
+        let area = 0.7 * length * diameter;
+        let r_bg = Vector3::new(0.0, 0.0, 0.02);
+        let r_bb = Vector3::zeros();
+        let cd_0 = 0.42 * std::f64::consts::PI * b * b / area;
+        let m = 4.0 / 3.0 * std::f64::consts::PI * RHO_KGPM3 * a * b * b;
+        let ix = 0.4 * m * b * b;
+        let iy = 0.2 * m * (a * a + b * b);
+        let m_cg = Matrix6::from_diagonal(&Vector6::from([m, m, m, ix, iy, iy]));
+        let mut h = Matrix6::identity();
+        h.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&skew(&r_bg).transpose());
+        let m_rb = h.transpose() * m_cg * h;
+        let weight = m * G_MPS2;
+        // Lamb's k-factors of a prolate spheroid.
+        let e = (1.0 - (b / a).powi(2)).sqrt();
+        let log = ((1.0 + e) / (1.0 - e)).ln();
+        let alpha_0 = 2.0 * (1.0 - e * e) / e.powi(3) * (0.5 * log - e);
+        let beta_0 = 1.0 / (e * e) - (1.0 - e * e) / (2.0 * e.powi(3)) * log;
+        let k1 = alpha_0 / (2.0 - alpha_0);
+        let k2 = beta_0 / (2.0 - beta_0);
+        let k_prime = e.powi(4) * (beta_0 - alpha_0)
+            / ((2.0 - e * e) * (2.0 * e * e - (2.0 - e * e) * (beta_0 - alpha_0)));
+        let m_a = Matrix6::from_diagonal(&Vector6::from([
+            m * k1,
+            m * k2,
+            m * k2,
+            0.3 * ix,
+            k_prime * iy,
+            k_prime * iy,
+        ]));
+        let mm = m_rb + m_a;
+        let m_inv = mm
+            .try_inverse()
+            .expect("the REMUS 100 mass matrix is invertible");
+        let bg = r_bg.z - r_bb.z;
+        Self {
+            length_m: length,
+            diameter_m: diameter,
+            mass_kg: m,
+            m_rb,
+            m_a,
+            w_roll_rad_s: (weight * bg / mm[(3, 3)]).sqrt(),
+            w_pitch_rad_s: (weight * bg / mm[(4, 4)]).sqrt(),
+            m: mm,
+            m_inv,
+            weight_n: weight,
+            buoyancy_n: weight,
+            r_bg_m: r_bg,
+            r_bb_m: r_bb,
+            area_m2: area,
+            cd_0,
+            cy_2d: hoerner(diameter / (2.0 * diameter)),
+            max_fin_rad: 15f64.to_radians(),
+            max_rpm: 1525.0,
+            fin_time_constant_s: 0.1,
+            propeller_time_constant_s: 1.0,
+        }
+    }
+
+    /// Total mass matrix `M = M_RB + M_A` about the CO.
+    pub fn mass_matrix(&self) -> &Matrix6 {
+        &self.m
+    }
+
+    /// The actuators' states within their limits (amplitude saturation).
+    fn saturated(&self, a: &Actuators) -> Actuators {
+        let clamp = |x: f64, max: f64| if x.abs() >= max { max.copysign(x) } else { x };
+        Actuators {
+            rudder_rad: clamp(a.rudder_rad, self.max_fin_rad),
+            stern_rad: clamp(a.stern_rad, self.max_fin_rad),
+            propeller_rpm: clamp(a.propeller_rpm, self.max_rpm),
+        }
+    }
+
+    /// Propeller thrust (N) and torque (N m) at `n_rpm` and speed over ground `speed_mps`.
+    pub fn propeller(&self, n_rpm: f64, speed_mps: f64) -> (f64, f64) {
+        const D: f64 = 0.14;
+        const JA_MAX: f64 = 0.6632;
+        const KT_0: f64 = 0.4566;
+        const KQ_0: f64 = 0.0700;
+        const KT_MAX: f64 = 0.1798;
+        const KQ_MAX: f64 = 0.0312;
+        let n = n_rpm / 60.0;
+        let va = 0.944 * speed_mps;
+        if n > 0.0 {
+            (
+                RHO_KGPM3
+                    * D.powi(4)
+                    * (KT_0 * n.abs() * n + (KT_MAX - KT_0) / JA_MAX * (va / D) * n.abs()),
+                RHO_KGPM3
+                    * D.powi(5)
+                    * (KQ_0 * n.abs() * n + (KQ_MAX - KQ_0) / JA_MAX * (va / D) * n.abs()),
+            )
+        } else {
+            (
+                RHO_KGPM3 * D.powi(4) * KT_0 * n.abs() * n,
+                RHO_KGPM3 * D.powi(5) * KQ_0 * n.abs() * n,
+            )
+        }
+    }
+
+    /// The propeller's shaft power `2 pi n Q` (W) at the actuators `a` and the velocity `nu`.
+    pub fn shaft_power_w(&self, nu: &Vector6, a: &Actuators) -> f64 {
+        let a = self.saturated(a);
+        let speed = Vector3::new(nu[0], nu[1], nu[2]).norm();
+        let (_, q) = self.propeller(a.propeller_rpm, speed);
+        2.0 * std::f64::consts::PI * (a.propeller_rpm / 60.0) * q
+    }
+
+    /// `nu_dot` at pose `eta`, velocity over ground `nu`, actuator states `a`, in `current`,
+    /// and the actuators' rates toward the commands `cmd`.
+    pub fn acceleration(
+        &self,
+        eta: &Vector6,
+        nu: &Vector6,
+        a: &Actuators,
+        cmd: &Actuators,
+        current: &HorizontalCurrent,
+    ) -> (Vector6, Actuators) {
+        let psi = eta[5];
+        let u_c = current.speed_mps * (current.direction_rad - psi).cos();
+        let v_c = current.speed_mps * (current.direction_rad - psi).sin();
+        let nu_c = Vector6::from([u_c, v_c, 0.0, 0.0, 0.0, 0.0]);
+        let nu_c_dot = Vector6::from([nu[5] * v_c, -nu[5] * u_c, 0.0, 0.0, 0.0, 0.0]);
+        let nu_r = nu - nu_c;
+        let alpha = nu_r[2].atan2(nu_r[0]);
+        let speed = Vector3::new(nu[0], nu[1], nu[2]).norm();
+        let u_r = Vector3::new(nu_r[0], nu_r[1], nu_r[2]).norm();
+        let s = self.saturated(a);
+        let (x_prop, k_prop) = self.propeller(s.propeller_rpm, speed);
+        // Coriolis, the added-mass Munk terms in pitch and yaw removed.
+        let c_rb = coriolis(&self.m_rb, &nu_r);
+        let mut c_a = coriolis(&self.m_a, &nu_r);
+        for (i, j) in [
+            (4, 0),
+            (0, 4),
+            (4, 2),
+            (2, 4),
+            (5, 0),
+            (0, 5),
+            (5, 1),
+            (1, 5),
+        ] {
+            c_a[(i, j)] = 0.0;
+        }
+        let m = &self.m;
+        let decay = (-3.0 * u_r).exp();
+        let d = Vector6::from([
+            m[(0, 0)] / 20.0 * decay,
+            m[(1, 1)] / 20.0 * decay,
+            m[(2, 2)] / 20.0,
+            m[(3, 3)] * 2.0 * 0.3 * self.w_roll_rad_s,
+            m[(4, 4)] * 2.0 * 0.8 * self.w_pitch_rad_s,
+            m[(5, 5)] / 1.0,
+        ]);
+        let lift_drag = self.lift_drag(alpha, u_r);
+        let cross_flow = self.cross_flow(&nu_r);
+        let g = self.restoring(eta[3], eta[4]);
+        // Fins.
+        const S_FIN_M2: f64 = 0.00665;
+        let (area, cl_r, cl_s) = (2.0 * S_FIN_M2, 0.5, 0.7);
+        let x_fin = -self.length_m / 2.0;
+        let u_rh2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1];
+        let u_rv2 = nu_r[0] * nu_r[0] + nu_r[2] * nu_r[2];
+        let (dr, ds) = (s.rudder_rad, s.stern_rad);
+        let x_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr * dr;
+        let x_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds * ds;
+        let y_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr;
+        let z_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds;
+        let tau = Vector6::from([
+            0.9 * x_prop + x_r + x_s,
+            y_r,
+            z_s,
+            k_prop / 10.0,
+            -x_fin * z_s,
+            x_fin * y_r,
+        ]);
+        let damping = Vector6::from_fn(|i, _| d[i] * nu_r[i]);
+        let sum = tau + lift_drag + cross_flow - (c_rb + c_a) * nu_r - damping - g;
+        let nu_dot = nu_c_dot + self.m_inv * sum;
+        let rates = Actuators {
+            rudder_rad: (cmd.rudder_rad - s.rudder_rad) / self.fin_time_constant_s,
+            stern_rad: (cmd.stern_rad - s.stern_rad) / self.fin_time_constant_s,
+            propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) / self.propeller_time_constant_s,
+        };
+        (nu_dot, rates)
+    }
+
+    /// Hull lift and drag at angle of attack `alpha` and relative speed `u_r`: a wing of span
+    /// the diameter and area `0.7 L D`, Oswald efficiency 0.7, linear lift.
+    fn lift_drag(&self, alpha: f64, u_r: f64) -> Vector6 {
+        let span = self.diameter_m;
+        let ar = span * span / self.area_m2;
+        let cl_alpha = std::f64::consts::PI * ar / (1.0 + (1.0 + (ar / 2.0).powi(2)).sqrt());
+        let cl = cl_alpha * alpha;
+        let cd = self.cd_0 + cl * cl / (std::f64::consts::PI * 0.7 * ar);
+        let q = 0.5 * RHO_KGPM3 * u_r * u_r * self.area_m2;
+        let (drag, lift) = (q * cd, q * cl);
+        let (sa, ca) = alpha.sin_cos();
+        Vector6::from([
+            ca * (-drag) - sa * (-lift),
+            0.0,
+            sa * (-drag) + ca * (-lift),
+            0.0,
+            0.0,
+            0.0,
+        ])
+    }
+
+    /// Cross-flow drag in sway and yaw by strip theory: 21 stations from the tail to the nose.
+    fn cross_flow(&self, nu_r: &Vector6) -> Vector6 {
+        let (l, draft) = (self.length_m, self.diameter_m);
+        let dx = l / 20.0;
+        let (mut y, mut n) = (0.0, 0.0);
+        let mut x = -l / 2.0;
+        for _ in 0..=20 {
+            let v = nu_r[1] + x * nu_r[5];
+            let ucf = v.abs() * v;
+            y -= 0.5 * RHO_KGPM3 * draft * self.cy_2d * ucf * dx;
+            n -= 0.5 * RHO_KGPM3 * draft * self.cy_2d * x * ucf * dx;
+            x += dx;
+        }
+        Vector6::from([0.0, y, 0.0, 0.0, 0.0, n])
+    }
+
+    /// Restoring forces and moments about the CO at roll `phi` and pitch `theta`.
+    fn restoring(&self, phi: f64, theta: f64) -> Vector6 {
+        let (w, b) = (self.weight_n, self.buoyancy_n);
+        let (g, c) = (&self.r_bg_m, &self.r_bb_m);
+        let (sth, cth) = theta.sin_cos();
+        let (sphi, cphi) = phi.sin_cos();
+        Vector6::from([
+            (w - b) * sth,
+            -(w - b) * cth * sphi,
+            -(w - b) * cth * cphi,
+            -(g.y * w - c.y * b) * cth * cphi + (g.z * w - c.z * b) * cth * sphi,
+            (g.z * w - c.z * b) * sth + (g.x * w - c.x * b) * cth * cphi,
+            -(g.x * w - c.x * b) * cth * sphi - (g.y * w - c.y * b) * sth,
+        ])
+    }
+}
+
+/// The REMUS 100's full state `[eta; nu; rudder, stern, rpm]` under constant commands: what
+/// `open-loop` integrates.
+#[derive(Clone, Copy, Debug)]
+pub struct Remus100Plant<'a> {
+    /// The vehicle.
+    pub model: &'a Remus100,
+    /// The actuators' commands.
+    pub command: Actuators,
+    /// The current.
+    pub current: HorizontalCurrent,
+}
+
+/// The 15-element state of a torpedo AUV.
+pub type Vector15 = SVector<f64, 15>;
+
+impl Dynamics<15> for Remus100Plant<'_> {
+    type Error = EulerSingularity;
+
+    fn derivative(&self, _t_s: f64, x: &Vector15) -> Result<Vector15, EulerSingularity> {
+        let eta = Vector6::from_fn(|i, _| x[i]);
+        let nu = Vector6::from_fn(|i, _| x[6 + i]);
+        let a = Actuators {
+            rudder_rad: x[12],
+            stern_rad: x[13],
+            propeller_rpm: x[14],
+        };
+        let e = EulerTrig::new(eta[3], eta[4], eta[5]);
+        let pos = rotation_body_to_ned(&e) * Vector3::new(nu[0], nu[1], nu[2]);
+        let ang = euler_rate_matrix(&e)? * Vector3::new(nu[3], nu[4], nu[5]);
+        let (nu_dot, rates) = self
+            .model
+            .acceleration(&eta, &nu, &a, &self.command, &self.current);
+        let mut dx = Vector15::zeros();
+        for i in 0..3 {
+            dx[i] = pos[i];
+            dx[3 + i] = ang[i];
+        }
+        for i in 0..6 {
+            dx[6 + i] = nu_dot[i];
+        }
+        dx[12] = rates.rudder_rad;
+        dx[13] = rates.stern_rad;
+        dx[14] = rates.propeller_rpm;
+        Ok(dx)
+    }
+}

@@ -1,0 +1,83 @@
+//! The REMUS 100 against the reference trajectory of Fossen's own model
+//! (`tests/data/remus100_turn-climb.csv`: PythonVehicleSimulator's `remus100.py`, commit
+//! c717e073d7a8, its derivative integrated by DOP853 at rtol 2.2e-14): rudder 5 deg, stern
+//! planes -3 deg, 1200 rpm, from 1.5 m/s at 10 m, for 60 s. RK4 at dt = 0.01 s of the same
+//! model is within about 1e-7 of it; a term wrong anywhere shows far above the tolerance.
+
+use auv_core::integrate::rk4_step;
+use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
+
+fn reference() -> Vec<Vec<f64>> {
+    include_str!("data/remus100_turn-climb.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn remus100_follows_the_reference_implementation() {
+    let model = Remus100::new();
+    let plant = Remus100Plant {
+        model: &model,
+        command: Actuators {
+            rudder_rad: 5f64.to_radians(),
+            stern_rad: (-3f64).to_radians(),
+            propeller_rpm: 1200.0,
+        },
+        current: HorizontalCurrent::default(),
+    };
+    let rows = reference();
+    let mut x = Vector15::zeros();
+    x[2] = 10.0;
+    x[6] = 1.5;
+    x[14] = 1200.0;
+    let dt = 0.01;
+    let mut worst = [0.0f64; 17];
+    for (k, row) in rows.iter().enumerate() {
+        if k > 0 {
+            for j in 0..10 {
+                rk4_step(&plant, (k - 1) as f64 * 0.1 + j as f64 * dt, &mut x, dt).unwrap();
+            }
+        }
+        for i in 0..15 {
+            // The propeller in rpm: relative to its size.
+            let scale = if i == 14 { 1200.0 } else { 1.0 };
+            worst[i] = worst[i].max((x[i] - row[i + 1]).abs() / scale);
+        }
+        let nu = auv_core::Vector6::from_fn(|i, _| x[6 + i]);
+        let a = Actuators {
+            rudder_rad: x[12],
+            stern_rad: x[13],
+            propeller_rpm: x[14],
+        };
+        let p = model.shaft_power_w(&nu, &a);
+        worst[15] = worst[15].max((p - row[16]).abs() / row[16].abs().max(1.0));
+    }
+    let names = [
+        "x",
+        "y",
+        "z",
+        "phi",
+        "theta",
+        "psi",
+        "u",
+        "v",
+        "w",
+        "p",
+        "q",
+        "r",
+        "delta_r",
+        "delta_s",
+        "n",
+        "shaft_power",
+    ];
+    for (i, n) in names.iter().enumerate() {
+        assert!(
+            worst[i] < 1e-6,
+            "{n}: off by {:.3e} (rows: {})",
+            worst[i],
+            rows.len()
+        );
+    }
+}
