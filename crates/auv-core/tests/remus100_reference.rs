@@ -1,5 +1,5 @@
 //! The REMUS 100 against the reference trajectory of Fossen's own model
-//! (`tests/data/remus100_turn-climb.csv`: PythonVehicleSimulator's `remus100.py`, commit
+//! (`tests/data/remus100_turn-climb.csv` at the repository root: PythonVehicleSimulator's `remus100.py`, commit
 //! c717e073d7a8, its derivative integrated by DOP853 at rtol 2.2e-14): rudder 5 deg, stern
 //! planes -3 deg, 1200 rpm, from 1.5 m/s at 10 m, for 60 s. RK4 at dt = 0.01 s of the same
 //! model is within about 1e-7 of it; a term wrong anywhere shows far above the tolerance.
@@ -8,7 +8,7 @@ use auv_core::integrate::rk4_step;
 use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
 
 fn reference() -> Vec<Vec<f64>> {
-    include_str!("data/remus100_turn-climb.csv")
+    include_str!("../../../tests/data/remus100_turn-climb.csv")
         .lines()
         .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())

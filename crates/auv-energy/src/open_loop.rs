@@ -4,22 +4,40 @@ use crate::{args, BadInput};
 use anyhow::{Context, Result};
 use auv_core::current::Uniform;
 use auv_core::frames::{EulerTrig, EULER_SINGULARITY_COS};
+use auv_core::integrate::Dynamics;
 use auv_core::sim::{run_open_loop, Plant, Timing, TimingError};
+use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
 use auv_core::vehicle::VehicleModel;
 use auv_core::{Vector12, Vector3, Vector6};
 use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
-use auv_io::trajectory::{write_row, HEADER};
+use auv_io::trajectory::{write_row, HEADER, TORPEDO_HEADER};
 use std::io::Write;
 
 /// Flags of `open-loop`.
 #[derive(clap::Args, Debug)]
 pub struct OpenLoopArgs {
-    /// Vehicle: a preset name (bluerov2-heavy, bluerov2-heavy-wu2018) or a vehicle file.
+    /// Vehicle: a preset name (bluerov2-heavy, bluerov2-heavy-wu2018, remus100) or a vehicle
+    /// file.
     #[arg(long, value_name = "NAME|FILE")]
     vehicle: String,
-    /// Constant body-frame force and moment (N, N m).
-    #[arg(long, value_name = "X,Y,Z,K,M,N", value_parser = |s: &str| args::numbers_within::<6>(s, 1e7, "N, N m"), allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
-    tau: [f64; 6],
+    /// Constant body-frame force and moment (N, N m) [default: 0,0,0,0,0,0]; a thruster
+    /// vehicle only.
+    #[arg(long, value_name = "X,Y,Z,K,M,N", value_parser = |s: &str| args::numbers_within::<6>(s, 1e7, "N, N m"), allow_hyphen_values = true)]
+    tau: Option<[f64; 6]>,
+    /// Torpedo (remus100): constant tail-rudder command (deg, positive turns to starboard;
+    /// the fin saturates at 15 deg) [default: 0].
+    #[arg(long, value_name = "DEG", value_parser = |s: &str| args::within(s, -90.0, 90.0, "deg"), allow_hyphen_values = true)]
+    rudder_deg: Option<f64>,
+    /// Torpedo (remus100): constant stern-plane command (deg, positive dives) [default: 0].
+    #[arg(long, value_name = "DEG", value_parser = |s: &str| args::within(s, -90.0, 90.0, "deg"), allow_hyphen_values = true)]
+    stern_deg: Option<f64>,
+    /// Torpedo (remus100): constant propeller command (rpm; saturates at 1525) [default: 0].
+    #[arg(long, value_name = "RPM", value_parser = |s: &str| args::within(s, -1e4, 1e4, "rpm"), allow_hyphen_values = true)]
+    rpm: Option<f64>,
+    /// Torpedo (remus100): initial actuator states: rudder (rad), stern planes (rad), propeller
+    /// (rpm) [default: 0,0,0: fins centred, propeller stopped].
+    #[arg(long, value_name = "DELTA_R_RAD,DELTA_S_RAD,N_RPM", value_parser = |s: &str| args::numbers_within::<3>(s, 1e4, "rad, rad, rpm"), allow_hyphen_values = true)]
+    actuators0: Option<[f64; 3]>,
     /// Uniform current over ground, NED (m/s).
     #[arg(long, value_name = "N,E,D", value_parser = |s: &str| args::numbers_within::<3>(s, 10.0, "m/s: no ocean current is faster"), allow_hyphen_values = true, default_value = "0,0,0")]
     current: [f64; 3],
@@ -51,8 +69,25 @@ const ROW_BYTES: f64 = 250.0;
 
 /// Runs `open-loop`.
 pub fn run(a: OpenLoopArgs) -> Result<()> {
-    let params = auv_io::load_vehicle(&a.vehicle).context("--vehicle")?;
-    let model = VehicleModel::new(params).map_err(|e| BadInput(e.to_string()))?;
+    let torpedo = a.vehicle == "remus100";
+    let torpedo_flags = [
+        ("--rudder-deg", a.rudder_deg.is_some()),
+        ("--stern-deg", a.stern_deg.is_some()),
+        ("--rpm", a.rpm.is_some()),
+        ("--actuators0", a.actuators0.is_some()),
+    ];
+    if torpedo && a.tau.is_some() {
+        return Err(BadInput(
+            "--tau: a torpedo (remus100) is driven by --rudder-deg, --stern-deg and --rpm, not by a force".into(),
+        )
+        .into());
+    }
+    if let Some((flag, _)) = torpedo_flags.iter().find(|(_, given)| !torpedo && *given) {
+        return Err(BadInput(format!(
+            "{flag}: only for a torpedo (--vehicle remus100); a thruster vehicle takes --tau"
+        ))
+        .into());
+    }
     let timing = Timing::new(a.dt, a.every, a.duration).map_err(|e| {
         let flag = match e {
             TimingError::Step(_) => "--dt",
@@ -82,15 +117,66 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
         ))
         .into());
     }
+    if torpedo {
+        return run_torpedo(&a, timing);
+    }
+    let params = auv_io::load_vehicle(&a.vehicle).context("--vehicle")?;
+    let model = VehicleModel::new(params).map_err(|e| BadInput(e.to_string()))?;
     let plant = Plant::new(
         &model,
         Uniform::new(Vector3::from(a.current)),
-        Vector6::from(a.tau),
+        Vector6::from(a.tau.unwrap_or([0.0; 6])),
     );
     let mut x0 = Vector12::zeros();
     x0.fixed_rows_mut::<6>(0).copy_from(&Vector6::from(a.eta0));
     x0.fixed_rows_mut::<6>(6).copy_from(&Vector6::from(a.nu0));
+    write_trajectory(&a, HEADER, &plant, x0, timing)
+}
 
+/// The REMUS 100 under constant actuator commands, its actuators' states as three more columns.
+fn run_torpedo(a: &OpenLoopArgs, timing: Timing) -> Result<()> {
+    let [n, e, d] = a.current;
+    if d != 0.0 {
+        return Err(BadInput(format!(
+            "--current: the torpedo model takes a horizontal current (its reference does); the down component {d} m/s must be 0"
+        ))
+        .into());
+    }
+    let model = Remus100::new();
+    let plant = Remus100Plant {
+        model: &model,
+        command: Actuators {
+            rudder_rad: a.rudder_deg.unwrap_or(0.0).to_radians(),
+            stern_rad: a.stern_deg.unwrap_or(0.0).to_radians(),
+            propeller_rpm: a.rpm.unwrap_or(0.0),
+        },
+        current: HorizontalCurrent {
+            speed_mps: n.hypot(e),
+            direction_rad: e.atan2(n),
+        },
+    };
+    let mut x0 = Vector15::zeros();
+    for i in 0..6 {
+        x0[i] = a.eta0[i];
+        x0[6 + i] = a.nu0[i];
+    }
+    let [r0, s0, n0] = a.actuators0.unwrap_or([0.0; 3]);
+    (x0[12], x0[13], x0[14]) = (r0, s0, n0);
+    write_trajectory(a, TORPEDO_HEADER, &plant, x0, timing)
+}
+
+/// Integrates `plant` from `x0` and writes the trajectory (to a file under a temporary name,
+/// renamed when the run is over, or to standard output).
+fn write_trajectory<D: Dynamics<N>, const N: usize>(
+    a: &OpenLoopArgs,
+    header: &str,
+    plant: &D,
+    x0: auv_core::nalgebra::SVector<f64, N>,
+    timing: Timing,
+) -> Result<()>
+where
+    D::Error: std::error::Error + Send + Sync + 'static,
+{
     // A file is written under a temporary name and renamed when the run is over (with the
     // rows up to a fault, if one stopped it).
     let mut file = None;
@@ -108,8 +194,8 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
             Some(f) => f,
             None => &mut out,
         };
-        writeln!(w, "{HEADER}")?;
-        let sim = run_open_loop(&plant, x0, timing, |t, x| {
+        writeln!(w, "{header}")?;
+        let sim = run_open_loop(plant, x0, timing, |t, x| {
             if io_result.is_ok() {
                 io_result = write_row(w, t, x);
             }

@@ -199,3 +199,86 @@ fn singularity_and_divergence_are_errors_not_nan() {
     assert!(!stdout(&out).to_lowercase().contains("nan"));
     assert!(!stdout(&out).to_lowercase().contains("inf"));
 }
+
+/// The torpedo (remus100) under constant actuator commands through the binary reproduces the
+/// reference trajectory of Fossen's model (tests/data/remus100_turn-climb.csv) to 1e-6, with
+/// the actuators' states as the last three columns.
+#[test]
+fn the_torpedo_reproduces_fossens_reference() {
+    let text = std::fs::read_to_string(data("remus100_turn-climb.csv")).unwrap();
+    let (_, reference) = parse_csv(&text);
+    let out = run(&[
+        "open-loop",
+        "--vehicle",
+        "remus100",
+        "--rudder-deg",
+        "5",
+        "--stern-deg",
+        "-3",
+        "--rpm",
+        "1200",
+        "--actuators0",
+        "0,0,1200",
+        "--eta0",
+        "0,0,10,0,0,0",
+        "--nu0",
+        "1.5,0,0,0,0,0",
+        "--duration",
+        "60",
+        "--dt",
+        "0.01",
+        "--every",
+        "0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let (header, rows) = parse_csv(&String::from_utf8(out.stdout).unwrap());
+    assert_eq!(
+        header,
+        "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,delta_r,delta_s,n_rpm"
+    );
+    assert_eq!(rows.len(), reference.len());
+    for (r, e) in rows.iter().zip(&reference) {
+        for i in 0..16 {
+            let scale = if i == 15 { 1200.0 } else { 1.0 };
+            assert!(
+                (r[i] - e[i]).abs() / scale < 1e-6,
+                "t = {}, column {i}: {} vs {}",
+                r[0],
+                r[i],
+                e[i]
+            );
+        }
+    }
+}
+
+/// Torpedo flags go with a torpedo, `--tau` with a thruster vehicle, and a torpedo takes a
+/// horizontal current: each mistake exits 2 naming the flag.
+#[test]
+fn torpedo_flags_are_checked() {
+    for (args, flag) in [
+        (
+            vec!["--vehicle", "remus100", "--tau", "1,0,0,0,0,0"],
+            "--tau",
+        ),
+        (vec!["--vehicle", "bluerov2-heavy", "--rpm", "900"], "--rpm"),
+        (
+            vec!["--vehicle", "bluerov2-heavy", "--actuators0", "0,0,0"],
+            "--actuators0",
+        ),
+        (
+            vec!["--vehicle", "remus100", "--current", "0.1,0,0.05"],
+            "--current",
+        ),
+        (
+            vec!["--vehicle", "remus100", "--rudder-deg", "200"],
+            "--rudder-deg",
+        ),
+        (vec!["--vehicle", "remus100", "--rpm", "nan"], "--rpm"),
+    ] {
+        let mut a = vec!["open-loop", "--duration", "1"];
+        a.extend(args.iter().copied());
+        let out = run(&a);
+        assert_eq!(out.status.code(), Some(2), "{a:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(flag), "{a:?}: {}", stderr(&out));
+    }
+}

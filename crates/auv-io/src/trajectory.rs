@@ -2,14 +2,20 @@
 //! sample, every state printed in the shortest form that reads back to the same f64, so the
 //! integration error and not the formatting limits agreement with a reference.
 
-use auv_core::Vector12;
 use std::io::{self, Write};
 
 /// Column names of the trajectory CSV.
 pub const HEADER: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r";
 
+/// The header of a torpedo AUV's trajectory: the actuators' states after the 6-DOF state.
+pub const TORPEDO_HEADER: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,delta_r,delta_s,n_rpm";
+
 /// Writes one row `t, eta, nu`. `t_s` is rounded to 1 ns so `0.1 + 0.2` prints as `0.3`.
-pub fn write_row<W: Write + ?Sized>(out: &mut W, t_s: f64, x: &Vector12) -> io::Result<()> {
+pub fn write_row<W: Write + ?Sized, const N: usize>(
+    out: &mut W,
+    t_s: f64,
+    x: &nalgebra::SVector<f64, N>,
+) -> io::Result<()> {
     let t = (t_s * 1e9).round() / 1e9;
     write!(out, "{t}")?;
     for v in x.iter() {
@@ -23,6 +29,7 @@ pub fn write_row<W: Write + ?Sized>(out: &mut W, t_s: f64, x: &Vector12) -> io::
 #[cfg(test)]
 mod tests {
     use super::*;
+    use auv_core::Vector12;
 
     #[test]
     fn rows_read_back_exactly() {

@@ -208,12 +208,12 @@ impl Timing {
 /// RK4, calling `on_sample(t, x)` at `t = 0` and every `timing.steps_per_sample` steps. Stops
 /// at the first error (singularity, non-finite state, no current data), after reporting every
 /// sample before it.
-pub fn run_open_loop<C: CurrentField>(
-    plant: &Plant<'_, C>,
-    x0: Vector12,
+pub fn run_open_loop<D: Dynamics<N>, const N: usize>(
+    plant: &D,
+    x0: nalgebra::SVector<f64, N>,
     timing: Timing,
-    mut on_sample: impl FnMut(f64, &Vector12),
-) -> Result<Vector12, StepError<PlantError>> {
+    mut on_sample: impl FnMut(f64, &nalgebra::SVector<f64, N>),
+) -> Result<nalgebra::SVector<f64, N>, StepError<D::Error>> {
     let mut x = x0;
     on_sample(0.0, &x);
     let mut k = 0usize;
