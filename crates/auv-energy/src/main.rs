@@ -28,7 +28,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate the 6-DOF vehicle under a constant body-frame force and moment; CSV out.
-    OpenLoop(open_loop::OpenLoopArgs),
+    OpenLoop(Box<open_loop::OpenLoopArgs>),
     /// Plan the speed schedule of a scenario (constant, the paper's rule, or optimal).
     Plan(plan::PlanArgs),
     /// Compare mission choices: direction, start point, launch time.
@@ -59,7 +59,7 @@ impl std::error::Error for BadInput {}
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::OpenLoop(a) => open_loop::run(a),
+        Command::OpenLoop(a) => open_loop::run(*a),
         Command::Plan(a) => plan::run(a),
         Command::Choose(a) => choose::run(a),
         Command::CaseStudy(a) => case_study::run(a),
