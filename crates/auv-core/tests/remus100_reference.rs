@@ -81,3 +81,61 @@ fn remus100_follows_the_reference_implementation() {
         );
     }
 }
+
+/// The derivative itself against Fossen's `remus100.dynamics` at 60 random states
+/// (`tests/data/remus100_derivatives.csv`: one Euler step of length 1 s of the reference code,
+/// commit c717e073d7a8, so the step is the derivative): currents of any direction, reverse
+/// and beyond-limit propeller speeds, fins beyond their limits, roll, pitch and yaw rates.
+/// The actuators' next value is the saturated state plus the rate, as the reference steps it.
+#[test]
+fn remus100_derivative_matches_the_reference_at_random_states() {
+    let model = Remus100::new();
+    let rows: Vec<Vec<f64>> = include_str!("../../../tests/data/remus100_derivatives.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 60);
+    let sat = |x: f64, m: f64| if x.abs() >= m { m.copysign(x) } else { x };
+    for (k, r) in rows.iter().enumerate() {
+        let current = HorizontalCurrent {
+            speed_mps: r[0],
+            direction_rad: r[1],
+        };
+        let eta = auv_core::Vector6::from([0.0, 0.0, 10.0, r[2], r[3], r[4]]);
+        let nu = auv_core::Vector6::from_fn(|i, _| r[5 + i]);
+        let a = Actuators {
+            rudder_rad: r[11],
+            stern_rad: r[12],
+            propeller_rpm: r[13],
+        };
+        let cmd = Actuators {
+            rudder_rad: r[14],
+            stern_rad: r[15],
+            propeller_rpm: r[16],
+        };
+        let (nu_dot, rate) = model.acceleration(&eta, &nu, &a, &cmd, &current);
+        for i in 0..6 {
+            let want = r[17 + i];
+            assert!(
+                (nu_dot[i] - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "state {k}, nu_dot[{i}]: {} vs {want}",
+                nu_dot[i]
+            );
+        }
+        let fin = 15f64.to_radians();
+        let next = [
+            sat(a.rudder_rad, fin) + rate.rudder_rad,
+            sat(a.stern_rad, fin) + rate.stern_rad,
+            sat(a.propeller_rpm, 1525.0) + rate.propeller_rpm,
+        ];
+        for i in 0..3 {
+            let want = r[23 + i];
+            assert!(
+                (next[i] - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "state {k}, actuator {i}: {} vs {want}",
+                next[i]
+            );
+        }
+    }
+}
