@@ -73,8 +73,11 @@ fn remus100_follows_the_reference_implementation() {
         "shaft_power",
     ];
     for (i, n) in names.iter().enumerate() {
+        // 1e-6 m, 1e-7 rad for the angles, 1e-6 m/s (rad/s), 1e-6 of the propeller's speed
+        // and of the shaft power.
+        let tol = if (3..6).contains(&i) { 1e-7 } else { 1e-6 };
         assert!(
-            worst[i] < 1e-6,
+            worst[i] < tol,
             "{n}: off by {:.3e} (rows: {})",
             worst[i],
             rows.len()
