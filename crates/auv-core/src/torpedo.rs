@@ -95,24 +95,6 @@ fn skew(a: &Vector3) -> crate::Matrix3 {
     crate::frames::skew(a)
 }
 
-/// The Coriolis-centripetal matrix of a mass matrix at `nu` (Fossen 2021, eq. 3.46).
-fn coriolis(m: &Matrix6, nu: &Vector6) -> Matrix6 {
-    let m = 0.5 * (m + m.transpose());
-    let m11 = m.fixed_view::<3, 3>(0, 0);
-    let m12 = m.fixed_view::<3, 3>(0, 3);
-    let m21 = m12.transpose();
-    let m22 = m.fixed_view::<3, 3>(3, 3);
-    let nu1 = nu.fixed_rows::<3>(0);
-    let nu2 = nu.fixed_rows::<3>(3);
-    let d1 = m11 * nu1 + m12 * nu2;
-    let d2 = m21 * nu1 + m22 * nu2;
-    let mut c = Matrix6::zeros();
-    c.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&d1)));
-    c.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&d1)));
-    c.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-skew(&d2)));
-    c
-}
-
 /// Hoerner's 2-D cross-flow drag coefficient against beam over twice the draft (digitized
 /// curve, linear between points, constant beyond).
 fn hoerner(ratio: f64) -> f64 {
@@ -264,32 +246,37 @@ impl Remus100 {
         cmd: &Actuators,
         current: &HorizontalCurrent,
     ) -> (Vector6, Actuators) {
-        let psi = eta[5];
-        let u_c = current.speed_mps * (current.direction_rad - psi).cos();
-        let v_c = current.speed_mps * (current.direction_rad - psi).sin();
-        let nu_c = Vector6::from([u_c, v_c, 0.0, 0.0, 0.0, 0.0]);
+        let e = EulerTrig::new(eta[3], eta[4], eta[5]);
+        let (sb, cb) = current.direction_rad.sin_cos();
+        self.acceleration_with(&e, nu, a, cmd, current.speed_mps, (sb, cb))
+    }
+
+    /// [`Self::acceleration`] with the attitude's sines and cosines `e` and the current's
+    /// speed and the sine and cosine of its direction known.
+    fn acceleration_with(
+        &self,
+        e: &EulerTrig,
+        nu: &Vector6,
+        a: &Actuators,
+        cmd: &Actuators,
+        vc_mps: f64,
+        (sb, cb): (f64, f64),
+    ) -> (Vector6, Actuators) {
+        // The current in the body frame by heading: cos(beta - psi), sin(beta - psi).
+        let u_c = vc_mps * (cb * e.cpsi + sb * e.spsi);
+        let v_c = vc_mps * (sb * e.cpsi - cb * e.spsi);
         let nu_c_dot = Vector6::from([nu[5] * v_c, -nu[5] * u_c, 0.0, 0.0, 0.0, 0.0]);
-        let nu_r = nu - nu_c;
+        let mut nu_r = *nu;
+        nu_r[0] -= u_c;
+        nu_r[1] -= v_c;
         let alpha = nu_r[2].atan2(nu_r[0]);
-        let speed = Vector3::new(nu[0], nu[1], nu[2]).norm();
-        let u_r = Vector3::new(nu_r[0], nu_r[1], nu_r[2]).norm();
+        let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
+        let u_rh2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1];
+        let u_rv2 = nu_r[0] * nu_r[0] + nu_r[2] * nu_r[2];
+        let u_r = (u_rh2 + nu_r[2] * nu_r[2]).sqrt();
         let s = self.saturated(a);
         let (x_prop, k_prop) = self.propeller(s.propeller_rpm, speed);
-        // Coriolis, the added-mass Munk terms in pitch and yaw removed.
-        let c_rb = coriolis(&self.m_rb, &nu_r);
-        let mut c_a = coriolis(&self.m_a, &nu_r);
-        for (i, j) in [
-            (4, 0),
-            (0, 4),
-            (4, 2),
-            (2, 4),
-            (5, 0),
-            (0, 5),
-            (5, 1),
-            (1, 5),
-        ] {
-            c_a[(i, j)] = 0.0;
-        }
+        let coriolis = self.coriolis_rigid_body(&nu_r) + self.coriolis_added_mass(&nu_r);
         let m = &self.m;
         let decay = (-3.0 * u_r).exp();
         let d = Vector6::from([
@@ -300,20 +287,27 @@ impl Remus100 {
             m[(4, 4)] * 2.0 * 0.8 * self.w_pitch_rad_s,
             m[(5, 5)] / 1.0,
         ]);
-        let lift_drag = self.lift_drag(alpha, u_r);
+        // The angle of attack's cosine and sine from the velocity (atan2's own angle).
+        let u_rv = u_rv2.sqrt();
+        let (sa, ca) = if u_rv > 0.0 {
+            (nu_r[2] / u_rv, nu_r[0] / u_rv)
+        } else {
+            (0.0, 1.0)
+        };
+        let lift_drag = self.lift_drag(alpha, (sa, ca), u_r);
         let cross_flow = self.cross_flow(&nu_r);
-        let g = self.restoring(eta[3], eta[4]);
+        let g = self.restoring(e);
         // Fins.
         const S_FIN_M2: f64 = 0.00665;
         let (area, cl_r, cl_s) = (2.0 * S_FIN_M2, 0.5, 0.7);
         let x_fin = -self.length_m / 2.0;
-        let u_rh2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1];
-        let u_rv2 = nu_r[0] * nu_r[0] + nu_r[2] * nu_r[2];
         let (dr, ds) = (s.rudder_rad, s.stern_rad);
         let x_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr * dr;
         let x_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds * ds;
         let y_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr;
         let z_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds;
+        // The roll moment is the propeller torque divided by 10: the reference's scaling "to
+        // match experimental results", kept.
         let tau = Vector6::from([
             0.9 * x_prop + x_r + x_s,
             y_r,
@@ -323,7 +317,7 @@ impl Remus100 {
             x_fin * y_r,
         ]);
         let damping = Vector6::from_fn(|i, _| d[i] * nu_r[i]);
-        let sum = tau + lift_drag + cross_flow - (c_rb + c_a) * nu_r - damping - g;
+        let sum = tau + lift_drag + cross_flow - coriolis - damping - g;
         let nu_dot = nu_c_dot + self.m_inv * sum;
         let rates = Actuators {
             rudder_rad: (cmd.rudder_rad - s.rudder_rad) / self.fin_time_constant_s,
@@ -333,9 +327,43 @@ impl Remus100 {
         (nu_dot, rates)
     }
 
+    /// `C_RB(nu) nu` from `M_RB` (Fossen 2021, eq. 3.46 times `nu`): with
+    /// `[d1; d2] = M_RB nu`, `[-(d1 x nu2); -(d1 x nu1) - (d2 x nu2)]`.
+    fn coriolis_rigid_body(&self, nu: &Vector6) -> Vector6 {
+        let d = self.m_rb * nu;
+        let (d1, d2) = (
+            Vector3::new(d[0], d[1], d[2]),
+            Vector3::new(d[3], d[4], d[5]),
+        );
+        let (n1, n2) = (
+            Vector3::new(nu[0], nu[1], nu[2]),
+            Vector3::new(nu[3], nu[4], nu[5]),
+        );
+        let lin = -d1.cross(&n2);
+        let ang = -d1.cross(&n1) - d2.cross(&n2);
+        Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    }
+
+    /// `C_A(nu) nu` with the entries the reference zeroes (the pitch and yaw Munk terms:
+    /// `C_A[4][0], [0][4], [4][2], [2][4], [5][0], [0][5], [5][1], [1][5]`) left out: with
+    /// `a = A11 nu1`, `b = A22 nu2` (diagonal `M_A`), the entries that remain.
+    fn coriolis_added_mass(&self, nu: &Vector6) -> Vector6 {
+        let ma = &self.m_a;
+        let a = Vector3::new(ma[(0, 0)] * nu[0], ma[(1, 1)] * nu[1], ma[(2, 2)] * nu[2]);
+        let b = Vector3::new(ma[(3, 3)] * nu[3], ma[(4, 4)] * nu[4], ma[(5, 5)] * nu[5]);
+        Vector6::new(
+            0.0,
+            -a.z * nu[3],
+            a.y * nu[3],
+            a.z * nu[1] - a.y * nu[2] + b.z * nu[4] - b.y * nu[5],
+            -b.z * nu[3] + b.x * nu[5],
+            b.y * nu[3] - b.x * nu[4],
+        )
+    }
+
     /// Hull lift and drag at angle of attack `alpha` and relative speed `u_r`: a wing of span
     /// the diameter and area `0.7 L D`, Oswald efficiency 0.7, linear lift.
-    fn lift_drag(&self, alpha: f64, u_r: f64) -> Vector6 {
+    fn lift_drag(&self, alpha: f64, (sa, ca): (f64, f64), u_r: f64) -> Vector6 {
         let span = self.diameter_m;
         let ar = span * span / self.area_m2;
         let cl_alpha = std::f64::consts::PI * ar / (1.0 + (1.0 + (ar / 2.0).powi(2)).sqrt());
@@ -343,7 +371,6 @@ impl Remus100 {
         let cd = self.cd_0 + cl * cl / (std::f64::consts::PI * 0.7 * ar);
         let q = 0.5 * RHO_KGPM3 * u_r * u_r * self.area_m2;
         let (drag, lift) = (q * cd, q * cl);
-        let (sa, ca) = alpha.sin_cos();
         Vector6::from([
             ca * (-drag) - sa * (-lift),
             0.0,
@@ -358,24 +385,32 @@ impl Remus100 {
     fn cross_flow(&self, nu_r: &Vector6) -> Vector6 {
         let (l, draft) = (self.length_m, self.diameter_m);
         let dx = l / 20.0;
-        let (mut y, mut n) = (0.0, 0.0);
-        let mut x = -l / 2.0;
-        for _ in 0..=20 {
+        let k = 0.5 * RHO_KGPM3 * draft * self.cy_2d * dx;
+        // The 21 stations at x_i = -L/2 + i dx, summed in four independent partial sums (the
+        // reference sums them in one; the difference is rounding).
+        let (mut y, mut n) = ([0.0f64; 4], [0.0f64; 4]);
+        for i in 0..=20 {
+            let x = -l / 2.0 + i as f64 * dx;
             let v = nu_r[1] + x * nu_r[5];
             let ucf = v.abs() * v;
-            y -= 0.5 * RHO_KGPM3 * draft * self.cy_2d * ucf * dx;
-            n -= 0.5 * RHO_KGPM3 * draft * self.cy_2d * x * ucf * dx;
-            x += dx;
+            y[i % 4] += ucf;
+            n[i % 4] += x * ucf;
         }
-        Vector6::from([0.0, y, 0.0, 0.0, 0.0, n])
+        Vector6::from([
+            0.0,
+            -k * ((y[0] + y[1]) + (y[2] + y[3])),
+            0.0,
+            0.0,
+            0.0,
+            -k * ((n[0] + n[1]) + (n[2] + n[3])),
+        ])
     }
 
     /// Restoring forces and moments about the CO at roll `phi` and pitch `theta`.
-    fn restoring(&self, phi: f64, theta: f64) -> Vector6 {
+    fn restoring(&self, e: &EulerTrig) -> Vector6 {
         let (w, b) = (self.weight_n, self.buoyancy_n);
         let (g, c) = (&self.r_bg_m, &self.r_bb_m);
-        let (sth, cth) = theta.sin_cos();
-        let (sphi, cphi) = phi.sin_cos();
+        let (sth, cth, sphi, cphi) = (e.sth, e.cth, e.sphi, e.cphi);
         Vector6::from([
             (w - b) * sth,
             -(w - b) * cth * sphi,
@@ -391,12 +426,22 @@ impl Remus100 {
 /// `open-loop` integrates.
 #[derive(Clone, Copy, Debug)]
 pub struct Remus100Plant<'a> {
-    /// The vehicle.
-    pub model: &'a Remus100,
-    /// The actuators' commands.
-    pub command: Actuators,
-    /// The current.
-    pub current: HorizontalCurrent,
+    model: &'a Remus100,
+    command: Actuators,
+    current: HorizontalCurrent,
+    current_direction_sin_cos: (f64, f64),
+}
+
+impl<'a> Remus100Plant<'a> {
+    /// The vehicle `model` under constant `command` in `current`.
+    pub fn new(model: &'a Remus100, command: Actuators, current: HorizontalCurrent) -> Self {
+        Self {
+            model,
+            command,
+            current,
+            current_direction_sin_cos: current.direction_rad.sin_cos(),
+        }
+    }
 }
 
 /// The 15-element state of a torpedo AUV.
@@ -406,19 +451,23 @@ impl Dynamics<15> for Remus100Plant<'_> {
     type Error = EulerSingularity;
 
     fn derivative(&self, _t_s: f64, x: &Vector15) -> Result<Vector15, EulerSingularity> {
-        let eta = Vector6::from_fn(|i, _| x[i]);
         let nu = Vector6::from_fn(|i, _| x[6 + i]);
         let a = Actuators {
             rudder_rad: x[12],
             stern_rad: x[13],
             propeller_rpm: x[14],
         };
-        let e = EulerTrig::new(eta[3], eta[4], eta[5]);
+        let e = EulerTrig::new(x[3], x[4], x[5]);
         let pos = rotation_body_to_ned(&e) * Vector3::new(nu[0], nu[1], nu[2]);
         let ang = euler_rate_matrix(&e)? * Vector3::new(nu[3], nu[4], nu[5]);
-        let (nu_dot, rates) = self
-            .model
-            .acceleration(&eta, &nu, &a, &self.command, &self.current);
+        let (nu_dot, rates) = self.model.acceleration_with(
+            &e,
+            &nu,
+            &a,
+            &self.command,
+            self.current.speed_mps,
+            self.current_direction_sin_cos,
+        );
         let mut dx = Vector15::zeros();
         for i in 0..3 {
             dx[i] = pos[i];
@@ -431,5 +480,56 @@ impl Dynamics<15> for Remus100Plant<'_> {
         dx[13] = rates.stern_rad;
         dx[14] = rates.propeller_rpm;
         Ok(dx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Coriolis-centripetal matrix of a mass matrix at `nu` (Fossen 2021, eq. 3.46).
+    fn coriolis(m: &Matrix6, nu: &Vector6) -> Matrix6 {
+        let m = 0.5 * (m + m.transpose());
+        let m11 = m.fixed_view::<3, 3>(0, 0);
+        let m12 = m.fixed_view::<3, 3>(0, 3);
+        let m21 = m12.transpose();
+        let m22 = m.fixed_view::<3, 3>(3, 3);
+        let nu1 = nu.fixed_rows::<3>(0);
+        let nu2 = nu.fixed_rows::<3>(3);
+        let d1 = m11 * nu1 + m12 * nu2;
+        let d2 = m21 * nu1 + m22 * nu2;
+        let mut c = Matrix6::zeros();
+        c.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&d1)));
+        c.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&d1)));
+        c.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-skew(&d2)));
+        c
+    }
+
+    /// The vector forms of `C_RB nu` and `C_A nu` are the reference's matrices (`m2c`, the
+    /// Munk entries of `C_A` zeroed) times `nu`, at any velocity.
+    #[test]
+    fn coriolis_vectors_are_the_matrices() {
+        let v = Remus100::new();
+        for k in 0..50 {
+            let f = |i: usize| ((k * 7 + i * 13) % 17) as f64 / 8.0 - 1.0;
+            let nu = Vector6::from_fn(|i, _| f(i));
+            let crb = coriolis(&v.m_rb, &nu) * nu;
+            let mut ca = coriolis(&v.m_a, &nu);
+            for (i, j) in [
+                (4, 0),
+                (0, 4),
+                (4, 2),
+                (2, 4),
+                (5, 0),
+                (0, 5),
+                (5, 1),
+                (1, 5),
+            ] {
+                ca[(i, j)] = 0.0;
+            }
+            let ca = ca * nu;
+            assert!((v.coriolis_rigid_body(&nu) - crb).norm() <= 1e-12 * (1.0 + crb.norm()));
+            assert!((v.coriolis_added_mass(&nu) - ca).norm() <= 1e-12 * (1.0 + ca.norm()));
+        }
     }
 }

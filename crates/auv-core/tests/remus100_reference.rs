@@ -18,15 +18,15 @@ fn reference() -> Vec<Vec<f64>> {
 #[test]
 fn remus100_follows_the_reference_implementation() {
     let model = Remus100::new();
-    let plant = Remus100Plant {
-        model: &model,
-        command: Actuators {
+    let plant = Remus100Plant::new(
+        &model,
+        Actuators {
             rudder_rad: 5f64.to_radians(),
             stern_rad: (-3f64).to_radians(),
             propeller_rpm: 1200.0,
         },
-        current: HorizontalCurrent::default(),
-    };
+        HorizontalCurrent::default(),
+    );
     let rows = reference();
     let mut x = Vector15::zeros();
     x[2] = 10.0;

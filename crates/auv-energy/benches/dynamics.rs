@@ -41,3 +41,31 @@ fn rk4_step_6dof(bencher: divan::Bencher) {
         x
     });
 }
+
+/// The REMUS 100 (Fossen 2021, 8.4.2) in a 0.3 m/s current, turning and climbing: one
+/// derivative of its 15 states (pose, velocity, rudder, stern planes, propeller).
+fn remus_state() -> auv_core::torpedo::Vector15 {
+    auv_core::torpedo::Vector15::from_column_slice(&[
+        3.0, 1.0, 10.0, 0.02, 0.05, 0.7, 1.6, 0.05, -0.02, 0.01, -0.02, 0.05, 0.08, -0.05, 1200.0,
+    ])
+}
+
+#[divan::bench]
+fn derivative_remus100(bencher: divan::Bencher) {
+    use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
+    let model = Remus100::new();
+    let plant = Remus100Plant::new(
+        &model,
+        Actuators {
+            rudder_rad: 0.087,
+            stern_rad: -0.05,
+            propeller_rpm: 1200.0,
+        },
+        HorizontalCurrent {
+            speed_mps: 0.3,
+            direction_rad: 1.0,
+        },
+    );
+    let x = remus_state();
+    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
+}

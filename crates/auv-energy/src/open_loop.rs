@@ -143,18 +143,18 @@ fn run_torpedo(a: &OpenLoopArgs, timing: Timing) -> Result<()> {
         .into());
     }
     let model = Remus100::new();
-    let plant = Remus100Plant {
-        model: &model,
-        command: Actuators {
+    let plant = Remus100Plant::new(
+        &model,
+        Actuators {
             rudder_rad: a.rudder_deg.unwrap_or(0.0).to_radians(),
             stern_rad: a.stern_deg.unwrap_or(0.0).to_radians(),
             propeller_rpm: a.rpm.unwrap_or(0.0),
         },
-        current: HorizontalCurrent {
+        HorizontalCurrent {
             speed_mps: n.hypot(e),
             direction_rad: e.atan2(n),
         },
-    };
+    );
     let mut x0 = Vector15::zeros();
     for i in 0..6 {
         x0[i] = a.eta0[i];
