@@ -486,6 +486,9 @@ pub fn load_grid(
         .zip(&coords)
         .map(|(r, c)| match (window, r) {
             (Some(w), Role::Lat) => cover(c, w.lat.0, w.lat.1),
+            // A global longitude axis is read whole: the cell that closes it across the
+            // antimeridian needs both of its ends.
+            (Some(_), Role::Lon) if auv_core::current::grid::spans_the_globe(c) => (0, c.len()),
             (Some(w), Role::Lon) => {
                 let (a, b) = if lon_360 {
                     (w.lon.0.rem_euclid(360.0), w.lon.1.rem_euclid(360.0))

@@ -203,3 +203,41 @@ proptest! {
         prop_assert!(r.is_ok(), "panicked on a damaged file");
     }
 }
+
+/// Global grids, in both longitude conventions, close across the antimeridian: points between
+/// the last longitude and the first (179.4586 deg in a -179.5..179.5 file, the defect that was
+/// refused as outside the data) are interpolated across the seam, with or without a window.
+#[test]
+fn global_grids_wrap_across_the_antimeridian() {
+    let start = DateTime::parse("2020-11-17T00:00:00Z").unwrap();
+    for file in ["global_seam_180.nc", "global_seam_360.nc"] {
+        for (lat0, lon0) in [(0.5, 179.8), (-1.2, -179.9), (0.0, 179.4586), (1.0, 180.0)] {
+            let plane = LocalTangentPlane::new(lat0, lon0);
+            for window in [
+                None,
+                Some(auv_io::current_file::Window {
+                    lat: (lat0 - 0.05, lat0 + 0.05),
+                    lon: (lon0 - 0.05, lon0 + 0.05),
+                    time: (-3600.0, 86400.0),
+                }),
+            ] {
+                let (g, _) = load_grid(&fixture(file), &start, None, plane, window)
+                    .unwrap_or_else(|e| panic!("{file} at {lon0}: {e}"));
+                let s = g
+                    .sample(&Vector3::new(0.0, 0.0, 0.2), 0.0, &Vector3::zeros())
+                    .unwrap_or_else(|e| panic!("{file} at {lat0}, {lon0}: {e}"));
+                let (u, v) = (
+                    0.2 * lon0.to_radians().cos(),
+                    0.1 * lon0.to_radians().sin() + 0.01 * lat0,
+                );
+                // Linear interpolation of a cosine over 1 deg cells: within 1e-5.
+                assert!(
+                    (s.velocity_ned_mps.y - u).abs() < 1e-5
+                        && (s.velocity_ned_mps.x - v).abs() < 1e-5,
+                    "{file} at {lat0}, {lon0}: {:?} vs ({v}, {u})",
+                    s.velocity_ned_mps
+                );
+            }
+        }
+    }
+}

@@ -167,6 +167,43 @@ pub struct GridCurrent {
     pub plane: LocalTangentPlane,
     /// Longitudes run 0..360 in the file.
     lon_0_360: bool,
+    /// The longitudes go round the globe: the cell from the last back to the first (+360 deg)
+    /// closes it.
+    lon_global: bool,
+}
+
+/// A global longitude axis: its values and the closing step reach 360 deg (to 1e-6 deg).
+pub fn spans_the_globe(lon_deg: &[f64]) -> bool {
+    let n = lon_deg.len();
+    n >= 3 && {
+        let step = lon_deg[n - 1] - lon_deg[n - 2];
+        lon_deg[n - 1] - lon_deg[0] + step >= 360.0 - 1e-6 && lon_deg[n - 1] - lon_deg[0] < 360.0
+    }
+}
+
+/// Corner indices and weight on one axis.
+#[derive(Clone, Copy)]
+struct Corners {
+    idx: [usize; 2],
+    w: f64,
+}
+
+impl Corners {
+    /// The one corner that carries weight when the weight is exactly 0 or 1 (the other,
+    /// weightless, may be masked without consequence).
+    fn weighted_only(self) -> Self {
+        match self.w {
+            0.0 => Self {
+                idx: [self.idx[0]; 2],
+                ..self
+            },
+            1.0 => Self {
+                idx: [self.idx[1]; 2],
+                ..self
+            },
+            _ => self,
+        }
+    }
 }
 
 impl GridCurrent {
@@ -196,6 +233,7 @@ impl GridCurrent {
             }
         }
         let lon_0_360 = lon.values.iter().any(|v| *v > 180.0);
+        let lon_global = spans_the_globe(&lon.values);
         let data = (0..n)
             .map(|k| Vector3::new(north[k], east[k], up.as_ref().map_or(0.0, |u| -u[k])))
             .collect();
@@ -208,6 +246,7 @@ impl GridCurrent {
             has_up: up.is_some(),
             plane,
             lon_0_360,
+            lon_global,
         })
     }
 
@@ -229,6 +268,53 @@ impl GridCurrent {
     fn index(&self, it: usize, iz: usize, iy: usize, ix: usize) -> usize {
         ((it * self.depth.values.len() + iz) * self.lat.values.len() + iy) * self.lon.values.len()
             + ix
+    }
+
+    /// The value at the 16 corners, interpolated axis by axis (lon, lat, depth, time) with the
+    /// slopes carried (per unit of each axis' cell fraction): for both times, the value and
+    /// the slopes in depth, latitude and longitude. `None` if a corner used is masked.
+    #[allow(clippy::type_complexity)]
+    #[inline]
+    fn interpolate(
+        &self,
+        [ts, zs, ys, xs]: [Corners; 4],
+    ) -> Option<([Vector3; 2], [Vector3; 2], [Vector3; 2], [Vector3; 2])> {
+        let lerp = |a: Vector3, b: Vector3, w: f64| a + (b - a) * w;
+        let mut v_t = [Vector3::zeros(); 2];
+        let (mut dz_t, mut dy_t, mut dx_t) = (
+            [Vector3::zeros(); 2],
+            [Vector3::zeros(); 2],
+            [Vector3::zeros(); 2],
+        );
+        let mut bad = false;
+        for a in 0..2 {
+            let mut v_z = [Vector3::zeros(); 2];
+            let (mut dy_z, mut dx_z) = ([Vector3::zeros(); 2], [Vector3::zeros(); 2]);
+            for b in 0..2 {
+                let mut v_y = [Vector3::zeros(); 2];
+                let mut dx_y = [Vector3::zeros(); 2];
+                for c in 0..2 {
+                    let k = self.index(ts.idx[a], zs.idx[b], ys.idx[c], 0);
+                    let (p0, p1) = (self.data[k + xs.idx[0]], self.data[k + xs.idx[1]]);
+                    bad |= p0.x.is_nan()
+                        | p0.y.is_nan()
+                        | p0.z.is_nan()
+                        | p1.x.is_nan()
+                        | p1.y.is_nan()
+                        | p1.z.is_nan();
+                    v_y[c] = lerp(p0, p1, xs.w);
+                    dx_y[c] = p1 - p0;
+                }
+                v_z[b] = lerp(v_y[0], v_y[1], ys.w);
+                dy_z[b] = v_y[1] - v_y[0];
+                dx_z[b] = lerp(dx_y[0], dx_y[1], ys.w);
+            }
+            v_t[a] = lerp(v_z[0], v_z[1], zs.w);
+            dz_t[a] = v_z[1] - v_z[0];
+            dy_t[a] = lerp(dy_z[0], dy_z[1], zs.w);
+            dx_t[a] = lerp(dx_z[0], dx_z[1], zs.w);
+        }
+        (!bad).then_some((v_t, dz_t, dy_t, dx_t))
     }
 
     fn no_data(p: &Vector3, t: f64, reason: String) -> CurrentError {
@@ -270,63 +356,63 @@ impl CurrentField for GridCurrent {
         // Shallower than the top level (the surface layer): the top level's current.
         let (iz, wz) = loc(&self.depth, p.z.max(self.depth.values[0]), "depth (m)")?;
         let (iy, wy) = loc(&self.lat, lat, "latitude")?;
-        let (ix, wx) = loc(&self.lon, lon, "longitude")?;
+        let lon_v = &self.lon.values;
+        let nx = lon_v.len();
+        // Round the globe: a longitude past the last value (or before the first) lies in the
+        // closing cell, from the last value to the first plus 360 deg.
+        let (ix, wx, ix1, lon_span) = match self.lon_global {
+            true => {
+                let l = lon_v[0] + (lon - lon_v[0]).rem_euclid(360.0);
+                if l > lon_v[nx - 1] {
+                    let span = lon_v[0] + 360.0 - lon_v[nx - 1];
+                    (nx - 1, (l - lon_v[nx - 1]) / span, 0, span)
+                } else {
+                    let (i, w) = loc(&self.lon, l, "longitude")?;
+                    (i, w, i + 1, self.lon.span(i))
+                }
+            }
+            false => {
+                let (i, w) = loc(&self.lon, lon, "longitude")?;
+                (i, w, if nx > 1 { i + 1 } else { i }, self.lon.span(i))
+            }
+        };
         // Corner indices per axis (a single-valued axis uses its one value twice, so its
         // difference, the slope, is zero).
         let next = |i: usize, n: usize| if n > 1 { i + 1 } else { i };
-        let (sz_, sy_, sx_) = (
-            self.depth.values.len(),
-            self.lat.values.len(),
-            self.lon.values.len(),
-        );
-        let ts = [it, next(it, self.time.values.len())];
-        let zs = [iz, next(iz, sz_)];
-        let ys = [iy, next(iy, sy_)];
-        let xs = [ix, next(ix, sx_)];
-        // Interpolate axis by axis (lon, lat, depth, time), carrying the slopes: 16 corners to
-        // one value and four partial derivatives (per unit of each axis' cell fraction).
+        let corners = [
+            Corners {
+                idx: [it, next(it, self.time.values.len())],
+                w: wt,
+            },
+            Corners {
+                idx: [iz, next(iz, self.depth.values.len())],
+                w: wz,
+            },
+            Corners {
+                idx: [iy, next(iy, self.lat.values.len())],
+                w: wy,
+            },
+            Corners {
+                idx: [ix, ix1],
+                w: wx,
+            },
+        ];
+        let (v_t, dz_t, dy_t, dx_t) = match self.interpolate(corners) {
+            Some(r) => r,
+            // A masked corner whose weight is exactly zero does not count: at a grid level
+            // (a HYCOM depth, a grid line) only the corners with weight are used (the slope
+            // across that axis is then taken as zero).
+            None => self
+                .interpolate(corners.map(Corners::weighted_only))
+                .ok_or_else(|| {
+                    Self::no_data(
+                        p,
+                        t_s,
+                        "on land or where the data are missing (masked cell)".into(),
+                    )
+                })?,
+        };
         let lerp = |a: Vector3, b: Vector3, w: f64| a + (b - a) * w;
-        let mut v_t = [Vector3::zeros(); 2];
-        let (mut dz_t, mut dy_t, mut dx_t) = (
-            [Vector3::zeros(); 2],
-            [Vector3::zeros(); 2],
-            [Vector3::zeros(); 2],
-        );
-        let mut bad = false;
-        for a in 0..2 {
-            let mut v_z = [Vector3::zeros(); 2];
-            let (mut dy_z, mut dx_z) = ([Vector3::zeros(); 2], [Vector3::zeros(); 2]);
-            for b in 0..2 {
-                let mut v_y = [Vector3::zeros(); 2];
-                let mut dx_y = [Vector3::zeros(); 2];
-                for c in 0..2 {
-                    let k = self.index(ts[a], zs[b], ys[c], 0);
-                    let (p0, p1) = (self.data[k + xs[0]], self.data[k + xs[1]]);
-                    bad |= p0.x.is_nan()
-                        | p0.y.is_nan()
-                        | p0.z.is_nan()
-                        | p1.x.is_nan()
-                        | p1.y.is_nan()
-                        | p1.z.is_nan();
-                    v_y[c] = lerp(p0, p1, wx);
-                    dx_y[c] = p1 - p0;
-                }
-                v_z[b] = lerp(v_y[0], v_y[1], wy);
-                dy_z[b] = v_y[1] - v_y[0];
-                dx_z[b] = lerp(dx_y[0], dx_y[1], wy);
-            }
-            v_t[a] = lerp(v_z[0], v_z[1], wz);
-            dz_t[a] = v_z[1] - v_z[0];
-            dy_t[a] = lerp(dy_z[0], dy_z[1], wz);
-            dx_t[a] = lerp(dx_z[0], dx_z[1], wz);
-        }
-        if bad {
-            return Err(Self::no_data(
-                p,
-                t_s,
-                "on land or where the data are missing (masked cell)".into(),
-            ));
-        }
         let value = lerp(v_t[0], v_t[1], wt);
         let d_t = v_t[1] - v_t[0];
         let d_z = lerp(dz_t[0], dz_t[1], wt);
@@ -337,7 +423,7 @@ impl CurrentField for GridCurrent {
             self.time.span(it),
             self.depth.span(iz),
             self.lat.span(iy) * m_lat,
-            self.lon.span(ix) * m_lon,
+            lon_span * m_lon,
         );
         let rate = d_t / st + d_y * (motion.x / sy) + d_x * (motion.y / sx) + d_z * (motion.z / sz);
         Ok(CurrentSample {
@@ -510,5 +596,71 @@ mod tests {
         assert!((la - 36.9).abs() < 1e-12 && (lo + 121.7).abs() < 1e-12);
         // 0.1 deg of latitude is about 11.1 km.
         assert!((n - 11_100.0).abs() < 20.0, "{n}");
+    }
+
+    /// On a grid level whose neighbour is masked (a HYCOM point at exactly 10 m above a masked
+    /// 50 m level), the masked corner weighs nothing and the value is the level's; between
+    /// the levels the masked corner counts and the point is refused.
+    #[test]
+    fn a_masked_corner_of_zero_weight_does_not_mask_the_point() {
+        let mut g = grid();
+        for it in 0..4 {
+            for iy in 0..5 {
+                for ix in 0..4 {
+                    let k = g.index(it, 2, iy, ix);
+                    g.data[k] = Vector3::repeat(f64::NAN);
+                }
+            }
+        }
+        let (n, e) = g.plane.to_ned(36.02, -122.03);
+        let at = g
+            .sample(&Vector3::new(n, e, 10.0), 1800.0, &Vector3::zeros())
+            .unwrap();
+        let (u, v) = linear(1800.0, 10.0, g.plane.to_geo(n, e).0, g.plane.to_geo(n, e).1);
+        assert!(
+            (at.velocity_ned_mps.y - u).abs() < 1e-9 && (at.velocity_ned_mps.x - v).abs() < 1e-9
+        );
+        let below = g.sample(&Vector3::new(n, e, 10.5), 1800.0, &Vector3::zeros());
+        assert!(below.unwrap_err().to_string().contains("masked"));
+    }
+
+    /// A longitude axis round the globe (-179.5 .. 179.5 deg by 1 deg) closes across the
+    /// antimeridian: 179.8 deg lies between 179.5 and -179.5 (= 180.5), in either convention.
+    #[test]
+    fn a_global_grid_wraps_at_the_antimeridian() {
+        let lon: Vec<f64> = (0..360).map(|k| -179.5 + k as f64).collect();
+        assert!(spans_the_globe(&lon) && !spans_the_globe(&lon[..300]));
+        let lat = vec![-1.0, 0.0, 1.0];
+        let east_of = |k: usize| k as f64 / 100.0;
+        let (mut e, mut n) = (Vec::new(), Vec::new());
+        for _ in &lat {
+            for k in 0..lon.len() {
+                e.push(east_of(k));
+                n.push(0.0);
+            }
+        }
+        let g = GridCurrent::new(
+            Axis::new("time", vec![0.0]).unwrap(),
+            Axis::new("depth", vec![0.0]).unwrap(),
+            Axis::new("lat", lat).unwrap(),
+            Axis::new("lon", lon).unwrap(),
+            e,
+            n,
+            None,
+            LocalTangentPlane::new(0.0, 179.8),
+        )
+        .unwrap();
+        let s = g
+            .sample(&Vector3::new(0.0, 0.0, 0.0), 0.0, &Vector3::zeros())
+            .unwrap();
+        // 0.3 of the way from the last column (3.59) to the first (0.0).
+        let want = east_of(359) + (east_of(0) - east_of(359)) * 0.3;
+        assert!((s.velocity_ned_mps.y - want).abs() < 1e-6, "{s:?}");
+        // Inside the axis, as before.
+        let (n2, e2) = g.plane.to_ned(0.0, 179.0);
+        let s2 = g
+            .sample(&Vector3::new(n2, e2, 0.0), 0.0, &Vector3::zeros())
+            .unwrap();
+        assert!((s2.velocity_ned_mps.y - (east_of(358) + 0.5 * 0.01)).abs() < 1e-6);
     }
 }
