@@ -199,3 +199,38 @@ speed_mps = 0.4
         "{j}"
     );
 }
+
+/// A one-time, one-level global file: refused as a snapshot without `steady = true` (naming
+/// the key), refused below its level without `vertical = "uniform"`, planned across the
+/// antimeridian gap (179.4586 deg) with both.
+#[test]
+fn snapshots_and_single_levels_are_read_for_what_they_are() {
+    let dir = temp_dir("axes");
+    let file = fixture_path("global_seam_180.nc");
+    let text = |extra: &str, depth: f64| {
+        format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\nwaypoints_geo = [[0.5, 179.2, {depth}], [0.5, 179.49, {depth}]]\n[current]\nkind = \"grid\"\nfile = \"{file}\"\nstart_time = \"2023-03-01T00:00:00Z\"\n{extra}\n"
+        )
+    };
+    for (extra, depth, code, says) in [
+        ("", 0.3, 2, "current.steady"),
+        ("steady = true", 10.0, 2, "current.vertical"),
+        ("steady = true", 0.3, 0, ""),
+        ("steady = true\nvertical = \"uniform\"", 10.0, 0, ""),
+    ] {
+        let p = dir.join("s.toml");
+        std::fs::write(&p, text(extra, depth)).unwrap();
+        let out = run(&["plan", "--json", p.to_str().unwrap()]);
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{extra} at {depth} m: {}",
+            stderr(&out)
+        );
+        assert!(stderr(&out).contains(says), "{}", stderr(&out));
+        if code == 0 {
+            let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(j["reached_end"], true, "{j}");
+        }
+    }
+}

@@ -34,6 +34,10 @@ pub struct GridInfo {
     pub calendar: String,
     /// Fraction of masked values.
     pub masked_fraction: f64,
+    /// Whether the file has a time axis (a file without one holds a steady field).
+    pub time_in_file: bool,
+    /// Whether the file has a depth axis (a file without one holds a depth-independent field).
+    pub depth_in_file: bool,
 }
 
 /// The part of a file a mission needs: an area (deg) and a time window (s after the mission
@@ -635,6 +639,8 @@ pub fn load_grid(
         time_units,
         calendar,
         masked_fraction: g.masked_fraction(),
+        time_in_file: roles.contains(&Role::Time),
+        depth_in_file: roles.contains(&Role::Depth),
     };
     Ok((g, info))
 }
@@ -755,6 +761,8 @@ fn load_lrauv_csv(
         time_units: "seconds since the mission start".into(),
         calendar: "none".into(),
         masked_fraction: 0.0,
+        time_in_file: true,
+        depth_in_file: true,
     };
     let g = GridCurrent::new(
         ax("time", t)?,
@@ -890,6 +898,8 @@ fn scattered(
         time_units: "seconds since the mission start".into(),
         calendar: "none".into(),
         masked_fraction: 0.0,
+        time_in_file: true,
+        depth_in_file: true,
     };
     let g = GridCurrent::new(
         ax("time", times.to_vec())?,

@@ -3,6 +3,13 @@
 //! `variables` naming the eastward and northward velocities when the file's names are not
 //! recognized. The path must be geographic (`origin_geo` or `waypoints_geo`). Only the
 //! mission's area (with a margin of 0.05 deg) and 60 days from the start are read.
+//!
+//! A file's axes are read for what they are:
+//! - one time step is a snapshot: it is used at every time only with `steady = true` (a file
+//!   with no time axis at all holds a steady field and needs nothing);
+//! - one depth level holds that level's current, valid from the surface down to it: a path
+//!   deeper than the level is refused unless `vertical = "uniform"` says to use it at every
+//!   depth (a file with no depth axis is used at every depth).
 
 use super::{Context, CurrentSource};
 use crate::current_file::DateTime;
@@ -19,6 +26,20 @@ pub struct Grid {
     file: String,
     start_time: String,
     variables: Option<Vec<String>>,
+    /// Use a one-time file (a snapshot) at every time.
+    steady: Option<bool>,
+    /// How a one-level file extends in depth.
+    vertical: Option<Vertical>,
+}
+
+/// `vertical`: how a file with one depth level extends in depth.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum Vertical {
+    /// As written: a level holds down to itself (the default).
+    Levels,
+    /// The same current at every depth.
+    Uniform,
 }
 
 impl CurrentSource for Grid {
@@ -60,7 +81,7 @@ impl CurrentSource for Grid {
             time: (-3600.0, 60.0 * 86400.0),
         };
         let path = resolve(ctx.dir, &self.file);
-        let (g, _) = crate::current_file::load_grid(
+        let (g, info) = crate::current_file::load_grid(
             &path,
             &start,
             self.variables.as_deref(),
@@ -79,6 +100,51 @@ impl CurrentSource for Grid {
                 format!("{}: {}", e.source_name, e.reason),
             )
         })?;
+        let num = crate::limits::num;
+        let steady = self.steady.unwrap_or(false);
+        let (t0, _, nt) = info.time;
+        if info.time_in_file && nt == 1 && !steady {
+            return Err(InputError::key(
+                src,
+                ctx.key("steady"),
+                format!(
+                    "{} holds one time ({} h from the mission's start_time {st}): a snapshot, not a forecast; set steady = true to use it at every time",
+                    path.display(),
+                    num((t0 / 360.0).round() / 10.0)
+                ),
+            ));
+        }
+        if steady && nt > 1 {
+            return Err(InputError::key(
+                src,
+                ctx.key("steady"),
+                format!(
+                    "steady = true is for a file with one time; {} holds {nt}",
+                    path.display()
+                ),
+            ));
+        }
+        let (z0, _, nz) = info.depth;
+        if info.depth_in_file && nz == 1 && self.vertical != Some(Vertical::Uniform) {
+            let deepest = ctx
+                .path
+                .points()
+                .iter()
+                .map(|p| p.z)
+                .fold(f64::MIN, f64::max);
+            if deepest > z0 + 1e-6 {
+                return Err(InputError::key(
+                    src,
+                    ctx.key("vertical"),
+                    format!(
+                        "{} has one depth level, {} m, valid from the surface down to it; the path goes to {} m: set vertical = \"uniform\" to use that level's current at every depth",
+                        path.display(),
+                        num(z0),
+                        num(deepest)
+                    ),
+                ));
+            }
+        }
         Ok(CurrentKind::Field(Arc::new(g)))
     }
 }
