@@ -116,6 +116,11 @@ fn forecast_files_plan_and_bad_ones_exit_2() {
         (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01\"", fixture_path("no_velocity.nc")), GEO), "eastward"),
         (scenario(&format!("kind = \"grid\"\nfile = \"{hycom}\"\nstart_time = \"2000-01-01\"\nvariables = [\"water_u\", \"nope\"]"), GEO), "current.variables"),
         (scenario("kind = \"uniform\"\nvelocity_ned_mps = [0.1, 0.0, 0.0]", "waypoints_geo = [[95.0, 0.0, 0.0], [36.0, -122.0, 0.0]]"), "path.waypoints_geo"),
+        // Projected coordinates are never read as degrees, grid-relative velocities never as
+        // eastward, and ROMS/CROCO files are named for what they are.
+        (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01T00:00:00Z\"", fixture_path("projected_km.nc")), GEO), "projected coordinate"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01T00:00:00Z\"", fixture_path("grid_relative.nc")), GEO), "along the grid's axes"),
+        (scenario(&format!("kind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01T00:00:00Z\"", fixture_path("roms_like.nc")), GEO), "ROMS/CROCO"),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let out = plan(&dir, &format!("bad{i}.toml"), text);

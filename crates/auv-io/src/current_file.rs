@@ -261,8 +261,16 @@ fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
         get("axis"),
         name.to_ascii_lowercase(),
     );
+    // A projected coordinate (x/y in metres or kilometres on a map projection) is never a
+    // latitude or a longitude, whatever its `axis` says.
+    let projected = std.starts_with("projection_")
+        || std.starts_with("grid_")
+        || ["m", "km", "meter", "meters", "metre", "metres", "kilometer", "kilometers"]
+            .contains(&units.as_str());
     if std == "time" || axis == "t" || units.contains(" since ") || n == "time" || n == "t" {
         Some(Role::Time)
+    } else if projected && (axis == "x" || axis == "y" || std.starts_with("projection_")) {
+        None
     } else if std == "latitude"
         || axis == "y"
         || units.starts_with("degrees_n")
@@ -344,6 +352,14 @@ pub fn load_grid(
         ns.iter()
             .find_map(|n| vars.iter().find(|v| v.name == *n).map(|v| v.name.clone()))
     };
+    // ROMS and CROCO native files (C-grid, terrain-following s-coordinates) are recognized and
+    // refused plainly.
+    if vars.iter().any(|v| ["lat_rho", "mask_rho", "s_rho", "Cs_r"].contains(&v.name.as_str())) {
+        return Err(err(
+            &name,
+            "a ROMS/CROCO native file (C-grid with s-coordinates: lat_rho, mask_rho, s_rho): not read yet; supported are regular latitude/longitude grids (CF), such as ROMS output interpolated to depth levels and a regular grid",
+        ));
+    }
     let (ue, vn, wu) = match variables {
         Some(list) => {
             if !(2..=3).contains(&list.len()) {
@@ -382,6 +398,26 @@ pub fn load_grid(
             }
         }
     };
+    // Velocities relative to a grid's axes are not eastward and northward.
+    for v in [&ue, &vn] {
+        let std = vars
+            .iter()
+            .find(|x| &x.name == v)
+            .and_then(|x| attr_str(x, "standard_name"))
+            .unwrap_or_default();
+        if std.contains("x_sea_water_velocity")
+            || std.contains("y_sea_water_velocity")
+            || std.starts_with("sea_water_x_velocity")
+            || std.starts_with("sea_water_y_velocity")
+        {
+            return Err(err(
+                &name,
+                format!(
+                    "`{v}` is `{std}`: velocity along the grid's axes, not eastward/northward; rotating it needs the grid's angle, which is not read yet"
+                ),
+            ));
+        }
+    }
     let uvar = nc.variable(&ue).map_err(|e| err(&name, e.to_string()))?;
     let dims: Vec<String> = uvar.dimensions.iter().map(|d| d.name.clone()).collect();
     for other in std::iter::once(&vn).chain(wu.iter()) {
@@ -403,10 +439,22 @@ pub fn load_grid(
     for d in &dims {
         let coord = vars.iter().find(|v| &v.name == d);
         let r = role(d, coord).ok_or_else(|| {
-            err(
-                &name,
-                format!("dimension `{d}` of `{ue}` is not time, depth, latitude or longitude"),
-            )
+            let std = coord.and_then(|c| attr_str(c, "standard_name")).unwrap_or_default();
+            let units = coord.and_then(|c| attr_str(c, "units")).unwrap_or_default();
+            if std.starts_with("projection_") || ["m", "km"].contains(&units.as_str()) {
+                err(
+                    &name,
+                    format!(
+                        "dimension `{d}` of `{ue}` is a projected coordinate ({}{units}), not latitude or longitude: grids on a map projection are not read yet (supported: regular latitude/longitude grids)",
+                        if std.is_empty() { String::new() } else { format!("{std}, ") }
+                    ),
+                )
+            } else {
+                err(
+                    &name,
+                    format!("dimension `{d}` of `{ue}` is not time, depth, latitude or longitude"),
+                )
+            }
         })?;
         if roles.contains(&r) {
             return Err(err(&name, format!("two dimensions of `{ue}` are {r:?}")));
