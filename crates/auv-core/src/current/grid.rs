@@ -317,13 +317,15 @@ impl GridCurrent {
         (!bad).then_some((v_t, dz_t, dy_t, dx_t))
     }
 
-    fn no_data(p: &Vector3, t: f64, reason: String) -> CurrentError {
+    /// No data at `p` (NED) and `t`: the reason, with the position in latitude and longitude.
+    fn no_data(&self, p: &Vector3, t: f64, reason: String) -> CurrentError {
+        let (lat, lon) = self.plane.to_geo(p.x, p.y);
         CurrentError::NoData {
             x_m: p.x,
             y_m: p.y,
             z_m: p.z,
             t_s: t,
-            reason,
+            reason: format!("at {lat:.5} N, {lon:.5} E, {:.1} m deep: {reason}", p.z),
         }
     }
 }
@@ -341,7 +343,7 @@ impl CurrentField for GridCurrent {
         }
         let loc = |a: &Axis, x: f64, name: &str| {
             a.locate(x).ok_or_else(|| {
-                Self::no_data(
+                self.no_data(
                     p,
                     t_s,
                     format!(
@@ -405,7 +407,7 @@ impl CurrentField for GridCurrent {
             None => self
                 .interpolate(corners.map(Corners::weighted_only))
                 .ok_or_else(|| {
-                    Self::no_data(
+                    self.no_data(
                         p,
                         t_s,
                         "on land or where the data are missing (masked cell)".into(),
