@@ -667,6 +667,20 @@ pub fn load_grid(
         plane,
     )
     .map_err(|e| err(&name, e.to_string()))?;
+    // The whole file's extent per axis (ours: time, depth, lat, lon), for messages.
+    let full = |r: Role| {
+        roles.iter().position(|x| *x == r).map_or((0.0, 0.0), |k| {
+            let c = &coords[k];
+            let (a, b) = (c[0], c[c.len() - 1]);
+            (a.min(b), a.max(b))
+        })
+    };
+    let g = g.with_file_extent([
+        full(Role::Time),
+        full(Role::Depth),
+        full(Role::Lat),
+        full(Role::Lon),
+    ]);
     let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
     let info = GridInfo {
         format: match format!("{:?}", nc.format()).as_str() {

@@ -170,6 +170,9 @@ pub struct GridCurrent {
     /// The longitudes go round the globe: the cell from the last back to the first (+360 deg)
     /// closes it.
     lon_global: bool,
+    /// The whole file's extent in time, depth, latitude and longitude, when only a part of it
+    /// was read (for messages).
+    file_extent: Option<[(f64, f64); 4]>,
 }
 
 /// A global longitude axis: its values and the closing step reach 360 deg (to 1e-6 deg).
@@ -247,7 +250,15 @@ impl GridCurrent {
             plane,
             lon_0_360,
             lon_global,
+            file_extent: None,
         })
+    }
+
+    /// The same grid, told the extent `[time, depth, lat, lon]` of the whole file it is a part
+    /// of: a point outside the part is then reported against both.
+    pub fn with_file_extent(mut self, extent: [(f64, f64); 4]) -> Self {
+        self.file_extent = Some(extent);
+        self
     }
 
     /// Fraction of grid values that are masked (land or missing).
@@ -341,23 +352,22 @@ impl CurrentField for GridCurrent {
         if self.lon_0_360 {
             lon = lon.rem_euclid(360.0);
         }
-        let loc = |a: &Axis, x: f64, name: &str| {
+        let loc = |a: &Axis, x: f64, name: &str, k: usize| {
             a.locate(x).ok_or_else(|| {
-                self.no_data(
-                    p,
-                    t_s,
-                    format!(
-                        "{name} {x:.4} outside the data ({:.4} to {:.4})",
-                        a.values[0],
-                        a.values[a.values.len() - 1]
+                let (lo, hi) = (a.values[0], a.values[a.values.len() - 1]);
+                let why = match self.file_extent.map(|e| e[k]) {
+                    Some((f0, f1)) if (f0, f1) != (lo, hi) => format!(
+                        "{name} {x:.4} outside the part of the file read for the mission ({lo:.4} to {hi:.4}; the file holds {f0:.4} to {f1:.4})"
                     ),
-                )
+                    _ => format!("{name} {x:.4} outside the data ({lo:.4} to {hi:.4})"),
+                };
+                self.no_data(p, t_s, why)
             })
         };
-        let (it, wt) = loc(&self.time, t_s, "time (s)")?;
+        let (it, wt) = loc(&self.time, t_s, "time (s)", 0)?;
         // Shallower than the top level (the surface layer): the top level's current.
-        let (iz, wz) = loc(&self.depth, p.z.max(self.depth.values[0]), "depth (m)")?;
-        let (iy, wy) = loc(&self.lat, lat, "latitude")?;
+        let (iz, wz) = loc(&self.depth, p.z.max(self.depth.values[0]), "depth (m)", 1)?;
+        let (iy, wy) = loc(&self.lat, lat, "latitude", 2)?;
         let lon_v = &self.lon.values;
         let nx = lon_v.len();
         // Round the globe: a longitude past the last value (or before the first) lies in the
@@ -369,12 +379,12 @@ impl CurrentField for GridCurrent {
                     let span = lon_v[0] + 360.0 - lon_v[nx - 1];
                     (nx - 1, (l - lon_v[nx - 1]) / span, 0, span)
                 } else {
-                    let (i, w) = loc(&self.lon, l, "longitude")?;
+                    let (i, w) = loc(&self.lon, l, "longitude", 3)?;
                     (i, w, i + 1, self.lon.span(i))
                 }
             }
             false => {
-                let (i, w) = loc(&self.lon, lon, "longitude")?;
+                let (i, w) = loc(&self.lon, lon, "longitude", 3)?;
                 (i, w, if nx > 1 { i + 1 } else { i }, self.lon.span(i))
             }
         };
