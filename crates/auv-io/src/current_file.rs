@@ -265,8 +265,17 @@ fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
     // latitude or a longitude, whatever its `axis` says.
     let projected = std.starts_with("projection_")
         || std.starts_with("grid_")
-        || ["m", "km", "meter", "meters", "metre", "metres", "kilometer", "kilometers"]
-            .contains(&units.as_str());
+        || [
+            "m",
+            "km",
+            "meter",
+            "meters",
+            "metre",
+            "metres",
+            "kilometer",
+            "kilometers",
+        ]
+        .contains(&units.as_str());
     if std == "time" || axis == "t" || units.contains(" since ") || n == "time" || n == "t" {
         Some(Role::Time)
     } else if projected && (axis == "x" || axis == "y" || std.starts_with("projection_")) {
@@ -354,7 +363,10 @@ pub fn load_grid(
     };
     // ROMS and CROCO native files (C-grid, terrain-following s-coordinates) are recognized and
     // refused plainly.
-    if vars.iter().any(|v| ["lat_rho", "mask_rho", "s_rho", "Cs_r"].contains(&v.name.as_str())) {
+    if vars
+        .iter()
+        .any(|v| ["lat_rho", "mask_rho", "s_rho", "Cs_r"].contains(&v.name.as_str()))
+    {
         return Err(err(
             &name,
             "a ROMS/CROCO native file (C-grid with s-coordinates: lat_rho, mask_rho, s_rho): not read yet; supported are regular latitude/longitude grids (CF), such as ROMS output interpolated to depth levels and a regular grid",
