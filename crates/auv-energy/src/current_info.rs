@@ -50,8 +50,22 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
             format!("{a:.6} (one value)")
         }
     };
+    // Times as ISO 8601 when the calendar has dates of the Gregorian kind.
+    let times = match (
+        start.iso_after(info.time.0, &info.calendar),
+        start.iso_after(info.time.1, &info.calendar),
+    ) {
+        (Some(a), Some(b)) if info.time_in_file => {
+            if info.time.2 > 1 {
+                format!("{a} to {b}, {} times\n            ", info.time.2)
+            } else {
+                format!("{a} (one time: a snapshot)\n            ")
+            }
+        }
+        _ => String::new(),
+    };
     let text = format!(
-        "file        {}\nformat      {}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
+        "file        {}\nformat      {}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {times}{} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
         a.file.display(),
         info.format,
         info.variables.join(", "),

@@ -141,9 +141,16 @@ fn current_info_reports_what_the_file_holds() {
         "35.9",
         "hours since 2000-01-01",
         "masked",
+        // Times in ISO 8601 on a Gregorian calendar.
+        "2000-01-01T00:00:00Z to 2000-01-02T00:00:00Z, 5 times",
     ] {
         assert!(t.contains(needle), "{needle}: {t}");
     }
+    let snapshot = stdout(&run(&["current-info", &fixture_path("global_seam_180.nc")]));
+    assert!(
+        snapshot.contains("2020-11-17T00:00:00Z (one time: a snapshot)"),
+        "{snapshot}"
+    );
     let out = run(&["current-info", &fixture_path("cmems_like.nc")]);
     assert!(stdout(&out).contains("noleap") && stdout(&out).contains("uo, vo"));
     let out = run(&["current-info", &fixture_path("lrauv_grid.csv")]);

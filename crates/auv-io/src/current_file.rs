@@ -71,6 +71,37 @@ pub struct DateTime {
 }
 
 impl DateTime {
+    /// The ISO 8601 form (UTC, to the second) of `seconds` after this time, on the Gregorian
+    /// calendar (`standard`, `gregorian`, `proleptic_gregorian`); `None` on another calendar
+    /// (a 360-day date has no ISO form) or out of range.
+    ///
+    /// ```
+    /// use auv_io::current_file::DateTime;
+    /// let t = DateTime::parse("2000-01-01").unwrap();
+    /// assert_eq!(t.iso_after(90000.0, "standard").as_deref(), Some("2000-01-02T01:00:00Z"));
+    /// assert_eq!(t.iso_after(0.0, "360_day"), None);
+    /// ```
+    pub fn iso_after(&self, seconds: f64, calendar: &str) -> Option<String> {
+        if !["standard", "gregorian", "proleptic_gregorian"].contains(&calendar) {
+            return None;
+        }
+        let date = jiff::civil::Date::new(
+            i16::try_from(self.year).ok()?,
+            i8::try_from(self.month).ok()?,
+            i8::try_from(self.day).ok()?,
+        )
+        .ok()?;
+        let base = date.to_zoned(jiff::tz::TimeZone::UTC).ok()?.timestamp();
+        let total = (self.seconds + seconds).round();
+        if !total.is_finite() || total.abs() > 1e12 {
+            return None;
+        }
+        let t = base
+            .checked_add(jiff::SignedDuration::from_secs(total as i64))
+            .ok()?;
+        Some(t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string())
+    }
+
     /// Parses a mission time as a user writes it, strictly, with a date library (`jiff`):
     /// RFC 3339 / ISO 8601 with an offset (`2026-01-01T00:00:00Z`, `...+02:00`) or a civil
     /// date and time taken as UTC (`2026-01-01T00:00:00`, `2026-01-01`). The day must exist
