@@ -927,7 +927,14 @@ fn scattered(
     let mut e = Vec::with_capacity(times.len() * nz * nh * nh);
     let mut nn = Vec::with_capacity(e.capacity());
     for &t in times {
-        let pts: Vec<&[f64; 6]> = rows.iter().filter(|r| r[0] == t).collect();
+        let at_t: Vec<&[f64; 6]> = rows.iter().filter(|r| r[0] == t).collect();
+        // NaN velocities mark no data (land): they mask the nodes nearest to them, and the fits
+        // use the points with data.
+        let pts: Vec<&[f64; 6]> = at_t
+            .iter()
+            .copied()
+            .filter(|r| !r[4].is_nan() && !r[5].is_nan())
+            .collect();
         if pts.len() < K {
             return Err(err(
                 name,
@@ -941,6 +948,19 @@ fn scattered(
             for &la in &lat {
                 for &lo in &lon {
                     let q = [la * m_lat, lo * m_lon, z * zscale];
+                    let d2 = |r: &[f64; 6]| {
+                        let c = coords(r);
+                        (c[0] - q[0]).powi(2) + (c[1] - q[1]).powi(2) + (c[2] - q[2]).powi(2)
+                    };
+                    let nearest = at_t
+                        .iter()
+                        .min_by(|a, b| d2(a).total_cmp(&d2(b)))
+                        .expect("points at this time");
+                    if nearest[4].is_nan() || nearest[5].is_nan() {
+                        e.push(f64::NAN);
+                        nn.push(f64::NAN);
+                        continue;
+                    }
                     let mut near: Vec<(f64, &[f64; 6])> = pts
                         .iter()
                         .map(|r| {

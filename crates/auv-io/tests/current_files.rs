@@ -241,3 +241,55 @@ fn global_grids_wrap_across_the_antimeridian() {
         }
     }
 }
+
+/// Scattered LRAUV rows with NaN velocities (no data: here land north of 36.1 N) mask the
+/// nodes nearest them and are left out of the fits: the masked fraction says so, the water in
+/// the south still reads the field, and the land is masked.
+#[test]
+fn scattered_rows_without_data_are_a_mask_not_a_poison() {
+    let text = std::fs::read_to_string(fixture("lrauv_scattered.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    let (mut land, mut all) = (0usize, 0usize);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        all += 1;
+        if f[1].parse::<f64>().unwrap() > 36.1 {
+            land += 1;
+            out.push_str(&format!("{},NaN,NaN\n", f[..4].join(",")));
+        } else {
+            out.push_str(&format!("{l}\n"));
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("auv-io-scattered-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("land.csv");
+    std::fs::write(&file, out).unwrap();
+    let plane = LocalTangentPlane::new(36.0, -122.0);
+    let (g, info) = load_grid(
+        &file,
+        &DateTime::parse("2000-01-01").unwrap(),
+        None,
+        plane,
+        None,
+    )
+    .unwrap();
+    let share = land as f64 / all as f64;
+    assert!(
+        (info.masked_fraction - share).abs() < 0.15 && info.masked_fraction > 0.05,
+        "masked {} for {share} of the rows",
+        info.masked_fraction
+    );
+    let (n, e) = plane.to_ned(35.95, -122.0);
+    let s = g
+        .sample(&Vector3::new(n, e, 5.0), 3600.0, &Vector3::zeros())
+        .unwrap();
+    let (u, v) = field(1.0, 5.0, 35.95, -122.0);
+    assert!(
+        (s.velocity_ned_mps.y - u).abs() < 1e-3 && (s.velocity_ned_mps.x - v).abs() < 1e-3,
+        "{s:?}"
+    );
+    let (n, e) = plane.to_ned(36.19, -122.0);
+    let masked = g.sample(&Vector3::new(n, e, 5.0), 3600.0, &Vector3::zeros());
+    assert!(masked.unwrap_err().to_string().contains("masked"));
+}
