@@ -80,6 +80,12 @@ pub struct Remus100 {
     w_roll_rad_s: f64,
     w_pitch_rad_s: f64,
     cy_2d: f64,
+    /// Hull lift slope `CL_alpha = pi AR / (1 + sqrt(1 + (AR/2)^2))` and induced-drag factor
+    /// `1 / (pi e AR)` (Oswald efficiency 0.7) of the hull as a wing of span `D`.
+    cl_alpha: f64,
+    induced_drag: f64,
+    /// Linear damping at zero speed (surge and sway then scaled by `exp(-3 U_r)`).
+    damping0: Vector6,
     /// Largest rudder and stern-plane angle (rad).
     pub max_fin_rad: f64,
     /// Largest propeller speed (rpm).
@@ -162,14 +168,30 @@ impl Remus100 {
             .try_inverse()
             .expect("the REMUS 100 mass matrix is invertible");
         let bg = r_bg.z - r_bb.z;
+        let ar = diameter * diameter / area;
+        let (w_roll, w_pitch) = (
+            (weight * bg / mm[(3, 3)]).sqrt(),
+            (weight * bg / mm[(4, 4)]).sqrt(),
+        );
+        let damping0 = Vector6::from([
+            mm[(0, 0)] / 20.0,
+            mm[(1, 1)] / 20.0,
+            mm[(2, 2)] / 20.0,
+            mm[(3, 3)] * 2.0 * 0.3 * w_roll,
+            mm[(4, 4)] * 2.0 * 0.8 * w_pitch,
+            mm[(5, 5)] / 1.0,
+        ]);
         Self {
+            cl_alpha: std::f64::consts::PI * ar / (1.0 + (1.0 + (ar / 2.0).powi(2)).sqrt()),
+            induced_drag: 1.0 / (std::f64::consts::PI * 0.7 * ar),
+            damping0,
             length_m: length,
             diameter_m: diameter,
             mass_kg: m,
             m_rb,
             m_a,
-            w_roll_rad_s: (weight * bg / mm[(3, 3)]).sqrt(),
-            w_pitch_rad_s: (weight * bg / mm[(4, 4)]).sqrt(),
+            w_roll_rad_s: w_roll,
+            w_pitch_rad_s: w_pitch,
             m: mm,
             m_inv,
             weight_n: weight,
@@ -277,16 +299,10 @@ impl Remus100 {
         let s = self.saturated(a);
         let (x_prop, k_prop) = self.propeller(s.propeller_rpm, speed);
         let coriolis = self.coriolis_rigid_body(&nu_r) + self.coriolis_added_mass(&nu_r);
-        let m = &self.m;
         let decay = (-3.0 * u_r).exp();
-        let d = Vector6::from([
-            m[(0, 0)] / 20.0 * decay,
-            m[(1, 1)] / 20.0 * decay,
-            m[(2, 2)] / 20.0,
-            m[(3, 3)] * 2.0 * 0.3 * self.w_roll_rad_s,
-            m[(4, 4)] * 2.0 * 0.8 * self.w_pitch_rad_s,
-            m[(5, 5)] / 1.0,
-        ]);
+        let mut d = self.damping0;
+        d[0] *= decay;
+        d[1] *= decay;
         // The angle of attack's cosine and sine from the velocity (atan2's own angle).
         let u_rv = u_rv2.sqrt();
         let (sa, ca) = if u_rv > 0.0 {
@@ -364,11 +380,8 @@ impl Remus100 {
     /// Hull lift and drag at angle of attack `alpha` and relative speed `u_r`: a wing of span
     /// the diameter and area `0.7 L D`, Oswald efficiency 0.7, linear lift.
     fn lift_drag(&self, alpha: f64, (sa, ca): (f64, f64), u_r: f64) -> Vector6 {
-        let span = self.diameter_m;
-        let ar = span * span / self.area_m2;
-        let cl_alpha = std::f64::consts::PI * ar / (1.0 + (1.0 + (ar / 2.0).powi(2)).sqrt());
-        let cl = cl_alpha * alpha;
-        let cd = self.cd_0 + cl * cl / (std::f64::consts::PI * 0.7 * ar);
+        let cl = self.cl_alpha * alpha;
+        let cd = self.cd_0 + cl * cl * self.induced_drag;
         let q = 0.5 * RHO_KGPM3 * u_r * u_r * self.area_m2;
         let (drag, lift) = (q * cd, q * cl);
         Vector6::from([
