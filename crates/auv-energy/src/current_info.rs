@@ -17,10 +17,39 @@ pub struct CurrentInfoArgs {
     /// Variable names to use instead of detection: `EAST,NORTH[,UP]`.
     #[arg(long, value_name = "`EAST,NORTH[,UP]`")]
     variables: Option<String>,
+    /// Read the file at the points of this CSV (`lat_deg,lon_deg,depth_m,time_iso`) as the
+    /// planner reads it; prints the rows with `east_mps,north_mps,status,reason`.
+    #[arg(long, value_name = "POINTS.csv")]
+    sample: Option<PathBuf>,
+    /// With --sample: one JSON array instead of CSV.
+    #[arg(long, requires = "sample")]
+    json: bool,
+    /// With --sample: a one-time file (a snapshot) holds at every time (`steady = true`).
+    #[arg(long, requires = "sample")]
+    steady: bool,
+    /// With --sample: `uniform` uses a one-level file at every depth (`vertical = "uniform"`).
+    #[arg(long, value_name = "levels|uniform", requires = "sample", value_parser = ["levels", "uniform"])]
+    vertical: Option<String>,
 }
 
 /// Runs `current-info`.
 pub fn run(a: CurrentInfoArgs) -> Result<()> {
+    if let Some(points) = &a.sample {
+        let opt = auv_io::current_sample::SampleOptions {
+            variables: a
+                .variables
+                .as_ref()
+                .map(|v| v.split(',').map(|s| s.trim().to_string()).collect()),
+            steady: a.steady,
+            vertical_uniform: a.vertical.as_deref() == Some("uniform"),
+        };
+        let rows = auv_io::current_sample::sample_file(&a.file, points, &opt)?;
+        return if a.json {
+            emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
+        } else {
+            emit(&auv_io::current_sample::sampled_csv(&rows))
+        };
+    }
     let start = DateTime::parse(&a.start_time).ok_or_else(|| {
         BadInput(format!(
             "--start-time: `{}` is not a date and time",

@@ -246,3 +246,85 @@ fn snapshots_and_single_levels_are_read_for_what_they_are() {
         }
     }
 }
+
+/// `current-info --sample` reads a file at given points as the planner does: the analytic
+/// field of the fixture where there is water, `masked` on land, `outside` beyond the file's
+/// time or area, with the reason; JSON on request; a snapshot needs --steady.
+#[test]
+fn current_info_samples_points_as_the_planner_reads_them() {
+    let dir = temp_dir("sample");
+    let pts = dir.join("pts.csv");
+    std::fs::write(
+        &pts,
+        "lat_deg,lon_deg,depth_m,time_iso\n36.0,-122.0,5.0,2000-01-01T01:00:00Z\n36.05,-122.1,22.0,2000-01-01T11:06:40Z\n36.19,-121.81,5.0,2000-01-01T02:00:00Z\n36.0,-122.0,5.0,2000-01-03T00:00:00Z\n40.0,-122.0,5.0,2000-01-01T01:00:00Z\n",
+    )
+    .unwrap();
+    let hycom = fixture_path("hycom_like.nc");
+    let out = run(&[
+        "current-info",
+        &hycom,
+        "--sample",
+        pts.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let rows: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let field = |t_h: f64, z: f64, lat: f64, lon: f64| {
+        (
+            0.10 + 0.02 * t_h + 0.001 * z + 0.5 * (lat - 36.0) - 0.3 * (lon + 122.0),
+            -0.05 - 0.01 * t_h + 0.002 * z + 0.2 * (lat - 36.0) + 0.4 * (lon + 122.0),
+        )
+    };
+    for (i, (t_h, z, lat, lon)) in [
+        (1.0, 5.0, 36.0, -122.0),
+        (11.0 + 1.0 / 9.0, 22.0, 36.05, -122.1),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let (u, v) = field(t_h, z, lat, lon);
+        assert_eq!(rows[i]["status"], "ok", "{}", rows[i]);
+        // int16 packing with scale 0.001.
+        assert!(
+            (rows[i]["east_mps"].as_f64().unwrap() - u).abs() < 6e-4,
+            "{}",
+            rows[i]
+        );
+        assert!(
+            (rows[i]["north_mps"].as_f64().unwrap() - v).abs() < 6e-4,
+            "{}",
+            rows[i]
+        );
+    }
+    assert_eq!(rows[2]["status"], "masked");
+    assert_eq!(rows[3]["status"], "outside");
+    assert!(rows[3]["reason"].as_str().unwrap().contains("time"));
+    assert_eq!(rows[4]["status"], "outside");
+    assert!(rows[4]["reason"].as_str().unwrap().contains("latitude"));
+    let csv = run(&["current-info", &hycom, "--sample", pts.to_str().unwrap()]);
+    assert!(stdout(&csv)
+        .starts_with("lat_deg,lon_deg,depth_m,time_iso,east_mps,north_mps,status,reason\n"));
+    assert_eq!(stdout(&csv).lines().count(), 6);
+    let seam = fixture_path("global_seam_180.nc");
+    let snapshot = run(&["current-info", &seam, "--sample", pts.to_str().unwrap()]);
+    assert_eq!(snapshot.status.code(), Some(2));
+    assert!(
+        stderr(&snapshot).contains("--steady"),
+        "{}",
+        stderr(&snapshot)
+    );
+    std::fs::write(
+        &pts,
+        "lat_deg,lon_deg,depth_m,time_iso\n0.0,nope,1.0,2023-01-01\n",
+    )
+    .unwrap();
+    let bad = run(&[
+        "current-info",
+        &seam,
+        "--sample",
+        pts.to_str().unwrap(),
+        "--steady",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("row 1"), "{}", stderr(&bad));
+}
