@@ -71,6 +71,18 @@ pub struct DateTime {
 }
 
 impl DateTime {
+    /// Seconds since 1970-01-01T00:00:00Z (Gregorian calendar), if the date exists.
+    pub fn unix_seconds(&self) -> Option<f64> {
+        let date = jiff::civil::Date::new(
+            i16::try_from(self.year).ok()?,
+            i8::try_from(self.month).ok()?,
+            i8::try_from(self.day).ok()?,
+        )
+        .ok()?;
+        let base = date.to_zoned(jiff::tz::TimeZone::UTC).ok()?.timestamp();
+        Some(base.as_second() as f64 + self.seconds)
+    }
+
     /// The ISO 8601 form (UTC, to the second) of `seconds` after this time, on the Gregorian
     /// calendar (`standard`, `gregorian`, `proleptic_gregorian`); `None` on another calendar
     /// (a 360-day date has no ISO form) or out of range.
@@ -718,12 +730,17 @@ pub fn load_grid(
             (a.min(b), a.max(b))
         })
     };
-    let g = g.with_file_extent([
+    let mut g = g.with_file_extent([
         full(Role::Time),
         full(Role::Depth),
         full(Role::Lat),
         full(Role::Lon),
     ]);
+    if ["standard", "gregorian", "proleptic_gregorian"].contains(&calendar.as_str()) {
+        if let Some(s0) = start.unix_seconds() {
+            g = g.with_mission_start_unix(s0);
+        }
+    }
     let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
     let info = GridInfo {
         format: match format!("{:?}", nc.format()).as_str() {

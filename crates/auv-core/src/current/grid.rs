@@ -173,6 +173,34 @@ pub struct GridCurrent {
     /// The whole file's extent in time, depth, latitude and longitude, when only a part of it
     /// was read (for messages).
     file_extent: Option<[(f64, f64); 4]>,
+    /// The mission start as seconds since 1970-01-01 UTC, when the file's calendar is the
+    /// Gregorian one: times in messages are then dates.
+    start_unix_s: Option<f64>,
+}
+
+/// `unix_s` (seconds since 1970-01-01T00:00:00Z, Gregorian) as ISO 8601 to the second
+/// (Hinnant's days-to-civil algorithm).
+pub fn iso_from_unix(unix_s: f64) -> String {
+    if !unix_s.is_finite() || unix_s.abs() > 1e13 {
+        return format!("{unix_s} s since 1970");
+    }
+    let secs = unix_s.round() as i64;
+    let (days, sod) = (secs.div_euclid(86400), secs.rem_euclid(86400));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        sod / 3600,
+        sod % 3600 / 60,
+        sod % 60
+    )
 }
 
 /// A global longitude axis: its values and the closing step reach 360 deg (to 1e-6 deg).
@@ -251,7 +279,15 @@ impl GridCurrent {
             lon_0_360,
             lon_global,
             file_extent: None,
+            start_unix_s: None,
         })
+    }
+
+    /// The same grid, told the mission start (seconds since 1970-01-01 UTC, on a Gregorian
+    /// calendar): times in its messages are then dates rather than mission seconds.
+    pub fn with_mission_start_unix(mut self, start_unix_s: f64) -> Self {
+        self.start_unix_s = Some(start_unix_s);
+        self
     }
 
     /// The same grid, told the extent `[time, depth, lat, lon]` of the whole file it is a part
@@ -355,11 +391,21 @@ impl CurrentField for GridCurrent {
         let loc = |a: &Axis, x: f64, name: &str, k: usize| {
             a.locate(x).ok_or_else(|| {
                 let (lo, hi) = (a.values[0], a.values[a.values.len() - 1]);
+                // Times as dates when the calendar allows, else as mission seconds.
+                let show = |v: f64| match (k, self.start_unix_s) {
+                    (0, Some(s0)) => iso_from_unix(s0 + v),
+                    _ => format!("{v:.4}"),
+                };
+                let name = match (k, self.start_unix_s) {
+                    (0, Some(_)) => "time",
+                    _ => name,
+                };
                 let why = match self.file_extent.map(|e| e[k]) {
                     Some((f0, f1)) if (f0, f1) != (lo, hi) => format!(
-                        "{name} {x:.4} outside the part of the file read for the mission ({lo:.4} to {hi:.4}; the file holds {f0:.4} to {f1:.4})"
+                        "{name} {} outside the part of the file read for the mission ({} to {}; the file holds {} to {})",
+                        show(x), show(lo), show(hi), show(f0), show(f1)
                     ),
-                    _ => format!("{name} {x:.4} outside the data ({lo:.4} to {hi:.4})"),
+                    _ => format!("{name} {} outside the data ({} to {})", show(x), show(lo), show(hi)),
                 };
                 self.no_data(p, t_s, why)
             })
@@ -674,5 +720,16 @@ mod tests {
             .sample(&Vector3::new(n2, e2, 0.0), 0.0, &Vector3::zeros())
             .unwrap();
         assert!((s2.velocity_ned_mps.y - (east_of(358) + 0.5 * 0.01)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn unix_seconds_print_as_dates() {
+        assert_eq!(iso_from_unix(0.0), "1970-01-01T00:00:00Z");
+        assert_eq!(iso_from_unix(951_782_400.0), "2000-02-29T00:00:00Z");
+        assert_eq!(
+            iso_from_unix(1_767_225_600.0 + 3723.4),
+            "2026-01-01T01:02:03Z"
+        );
+        assert_eq!(iso_from_unix(-86400.0), "1969-12-31T00:00:00Z");
     }
 }
