@@ -108,6 +108,13 @@ fn forecast_files_plan_and_bad_ones_exit_2() {
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("time"), "{}", stderr(&out));
+    // As dates, with the file's span.
+    assert!(
+        stderr(&out).contains("time 2000-01-05T00:00:00Z outside")
+            && stderr(&out).contains("2000-01-02T00:00:00Z"),
+        "{}",
+        stderr(&out)
+    );
     let cases: Vec<(String, &str)> = vec![
         (scenario("kind = \"grid\"\nstart_time = \"2000-01-01T00:00:00Z\"", GEO), "current.file"),
         (scenario(&format!("kind = \"grid\"\nfile = \"{hycom}\"\nstart_time = \"yesterday\""), GEO), "current.start_time"),
