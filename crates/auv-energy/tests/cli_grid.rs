@@ -335,3 +335,63 @@ fn current_info_samples_points_as_the_planner_reads_them() {
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
     assert!(stderr(&bad).contains("row 1"), "{}", stderr(&bad));
 }
+
+/// A forecast delivered one file per day plans as one time axis, named as a list or as a
+/// pattern; a file on another grid is refused naming both files.
+#[test]
+fn a_daily_file_series_is_one_forecast() {
+    let dir = temp_dir("series");
+    let fx = |n: &str| fixture_path(n);
+    let text = |file: &str| {
+        format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\nwaypoints_geo = [[36.0, -122.15, 5.0], [36.15, -121.9, 5.0]]\n[current]\nkind = \"grid\"\nfile = {file}\nstart_time = \"2000-01-01T20:00:00Z\"\n[planner]\nmode = \"constant\"\nspeed_mps = 1.5\n"
+        )
+    };
+    let list = format!(
+        "[\"{}\", \"{}\"]",
+        fx("series_day1.nc"),
+        fx("series_day2.nc")
+    );
+    let pattern = format!(
+        "\"{}\"",
+        fx("series_day1.nc").replace("series_day1.nc", "series_day?.nc")
+    );
+    let mut ends = Vec::new();
+    for file in [&list, &pattern] {
+        let out = plan(&dir, "s.toml", &text(file));
+        assert!(out.status.success(), "{file}: {}", stderr(&out));
+        let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+        // 28 km at 1.5 m/s from 20:00: past midnight, into the second file.
+        assert!(j["endurance_s"].as_f64().unwrap() > 14400.0, "{j}");
+        ends.push(j["range_m"].as_f64().unwrap());
+    }
+    assert_eq!(
+        ends[0], ends[1],
+        "the list and the pattern are the same forecast"
+    );
+    let one = plan(
+        &dir,
+        "one.toml",
+        &text(&format!("\"{}\"", fx("series_day1.nc"))),
+    );
+    assert_eq!(
+        one.status.code(),
+        Some(2),
+        "one day of data does not cover the mission"
+    );
+    let bad = format!(
+        "[\"{}\", \"{}\"]",
+        fx("series_day2.nc"),
+        fx("series_other_grid.nc")
+    );
+    let out = plan(&dir, "bad.toml", &text(&bad));
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert!(
+        e.contains("current.file")
+            && e.contains("series_day2.nc")
+            && e.contains("series_other_grid.nc")
+            && e.contains("latitudes"),
+        "{e}"
+    );
+}

@@ -83,6 +83,9 @@ pub enum GridError {
     /// A data array does not have the grid's size.
     #[error("{0}: expected {1} values for the grid, got {2}")]
     Size(&'static str, usize, usize),
+    /// Grids joined in time disagree.
+    #[error("grid {0} does not match grid {1}: {2}")]
+    Mismatch(usize, usize, String),
 }
 
 /// A coordinate axis, increasing.
@@ -304,6 +307,64 @@ impl GridCurrent {
             .filter(|v| v.iter().any(|c| c.is_nan()))
             .count() as f64
             / self.data.len().max(1) as f64
+    }
+
+    /// The grids `parts`, each a span of time on the same depths, latitudes and longitudes (a
+    /// forecast delivered one file per day), joined into one along time. Their times must
+    /// follow each other; a time present in two parts is kept once (the earlier part's).
+    pub fn join_in_time(parts: Vec<GridCurrent>) -> Result<GridCurrent, GridError> {
+        let mut it = parts.into_iter();
+        let Some(mut out) = it.next() else {
+            return Err(GridError::Axis("time"));
+        };
+        for (k, p) in it.enumerate() {
+            let k = k + 1;
+            for (what, a, b) in [
+                ("depths", &out.depth, &p.depth),
+                ("latitudes", &out.lat, &p.lat),
+                ("longitudes", &out.lon, &p.lon),
+            ] {
+                if a.values != b.values {
+                    return Err(GridError::Mismatch(k, 0, format!("different {what}")));
+                }
+            }
+            if out.has_up != p.has_up {
+                return Err(GridError::Mismatch(
+                    k,
+                    0,
+                    "one has an upward velocity, the other not".into(),
+                ));
+            }
+            let last = *out.time.values.last().expect("non-empty axis");
+            let per_time = out.data.len() / out.time.values.len();
+            let mut times = out.time.values.clone();
+            let mut data = std::mem::take(&mut out.data);
+            for (i, t) in p.time.values.iter().enumerate() {
+                if *t <= last {
+                    if p.time.values[0] < last {
+                        return Err(GridError::Mismatch(
+                            k,
+                            k - 1,
+                            format!(
+                                "its times start at {} s, before the previous part ends ({last} s)",
+                                p.time.values[0]
+                            ),
+                        ));
+                    }
+                    continue;
+                }
+                times.push(*t);
+                data.extend_from_slice(&p.data[i * per_time..(i + 1) * per_time]);
+            }
+            out.time = Axis::new("time", times)?;
+            out.data = data;
+            if let (Some(a), Some(b)) = (out.file_extent, p.file_extent) {
+                let mut e = a;
+                e[0] = (a[0].0.min(b[0].0), a[0].1.max(b[0].1));
+                out.file_extent = Some(e);
+            }
+        }
+        Ok(out)
     }
 
     /// Whether the grid has an upward component.
@@ -731,5 +792,42 @@ mod tests {
             "2026-01-01T01:02:03Z"
         );
         assert_eq!(iso_from_unix(-86400.0), "1969-12-31T00:00:00Z");
+    }
+
+    /// Daily parts join into one time axis; overlapping last/first times are kept once; a
+    /// part on another grid, or out of order, is refused naming the parts.
+    #[test]
+    fn grids_join_in_time() {
+        let part = |t: Vec<f64>, lat0: f64| {
+            let (nt, nz, ny, nx) = (t.len(), 1, 2, 2);
+            let n = nt * nz * ny * nx;
+            let e: Vec<f64> = (0..n).map(|k| t[k / (nz * ny * nx)] / 3600.0).collect();
+            GridCurrent::new(
+                Axis::new("time", t).unwrap(),
+                Axis::new("depth", vec![0.0]).unwrap(),
+                Axis::new("lat", vec![lat0, lat0 + 1.0]).unwrap(),
+                Axis::new("lon", vec![0.0, 1.0]).unwrap(),
+                e,
+                vec![0.0; n],
+                None,
+                LocalTangentPlane::new(lat0 + 0.5, 0.5),
+            )
+            .unwrap()
+        };
+        let g = GridCurrent::join_in_time(vec![
+            part(vec![0.0, 43200.0, 86400.0], 0.0),
+            part(vec![86400.0, 129600.0], 0.0),
+        ])
+        .unwrap();
+        assert_eq!(g.time.values(), &[0.0, 43200.0, 86400.0, 129600.0]);
+        let s = g
+            .sample(&Vector3::zeros(), 108000.0, &Vector3::zeros())
+            .unwrap();
+        assert!((s.velocity_ned_mps.y - 30.0).abs() < 1e-9, "{s:?}");
+        let other = GridCurrent::join_in_time(vec![part(vec![0.0], 0.0), part(vec![3600.0], 5.0)]);
+        assert!(other.unwrap_err().to_string().contains("latitudes"));
+        let back =
+            GridCurrent::join_in_time(vec![part(vec![0.0, 7200.0], 0.0), part(vec![3600.0], 0.0)]);
+        assert!(back.unwrap_err().to_string().contains("before"));
     }
 }

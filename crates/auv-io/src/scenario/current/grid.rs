@@ -23,13 +23,89 @@ use std::sync::Arc;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Grid {
-    file: String,
+    file: Files,
     start_time: String,
     variables: Option<Vec<String>>,
     /// Use a one-time file (a snapshot) at every time.
     steady: Option<bool>,
     /// How a one-level file extends in depth.
     vertical: Option<Vertical>,
+}
+
+/// `file`: one file, a list of files (a forecast delivered one file per day, read as one time
+/// axis), or a pattern with `*` and `?` in the file name (matched in its directory, in name
+/// order).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Files {
+    One(String),
+    Many(Vec<String>),
+}
+
+/// Whether `name` matches `pattern` (`*` any run of characters, `?` one character).
+fn matches(pattern: &[char], name: &[char]) -> bool {
+    match (pattern.first(), name.first()) {
+        (None, None) => true,
+        (Some('*'), _) => {
+            matches(&pattern[1..], name) || (!name.is_empty() && matches(pattern, &name[1..]))
+        }
+        (Some('?'), Some(_)) => matches(&pattern[1..], &name[1..]),
+        (Some(p), Some(n)) if p == n => matches(&pattern[1..], &name[1..]),
+        _ => false,
+    }
+}
+
+/// The files a `file` key names, resolved against the scenario's directory, patterns expanded.
+fn expand(
+    src: &str,
+    key: &str,
+    dir: &std::path::Path,
+    files: &Files,
+) -> Result<Vec<std::path::PathBuf>, InputError> {
+    let names: Vec<&String> = match files {
+        Files::One(f) => vec![f],
+        Files::Many(list) => list.iter().collect(),
+    };
+    if names.is_empty() {
+        return Err(InputError::key(src, key, "an empty list of files"));
+    }
+    let mut out = Vec::new();
+    for n in names {
+        let path = resolve(dir, n);
+        let file_name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if !file_name.contains(['*', '?']) {
+            out.push(path);
+            continue;
+        }
+        let parent = path.parent().unwrap_or(std::path::Path::new("."));
+        let pattern: Vec<char> = file_name.chars().collect();
+        let mut found: Vec<std::path::PathBuf> = std::fs::read_dir(parent)
+            .map_err(|e| {
+                InputError::key(src, key, format!("cannot list {}: {e}", parent.display()))
+            })?
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name().is_some_and(|f| {
+                    let f: Vec<char> = f.to_string_lossy().chars().collect();
+                    matches(&pattern, &f)
+                })
+            })
+            .collect();
+        if found.is_empty() {
+            return Err(InputError::key(
+                src,
+                key,
+                format!("no file matches {}", path.display()),
+            ));
+        }
+        found.sort();
+        out.extend(found);
+    }
+    Ok(out)
 }
 
 /// `vertical`: how a file with one depth level extends in depth.
@@ -80,26 +156,54 @@ impl CurrentSource for Grid {
             lon: (lo0 - 0.05, lo1 + 0.05),
             time: (-3600.0, 60.0 * 86400.0),
         };
-        let path = resolve(ctx.dir, &self.file);
-        let (g, info) = crate::current_file::load_grid(
-            &path,
-            &start,
-            self.variables.as_deref(),
-            plane,
-            Some(window),
-        )
-        .map_err(|e| {
-            let file_key = ctx.key("file");
-            InputError::key(
-                src,
-                e.key
-                    .map_or(file_key.clone(), |k| match k.strip_prefix("current.") {
-                        Some(rest) => ctx.key(rest),
-                        None => format!("{file_key}: {k}"),
-                    }),
-                format!("{}: {}", e.source_name, e.reason),
-            )
-        })?;
+        let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
+        let mut parts = Vec::with_capacity(files.len());
+        for f in &files {
+            parts.push(
+                crate::current_file::load_grid(
+                    f,
+                    &start,
+                    self.variables.as_deref(),
+                    plane,
+                    Some(window),
+                )
+                .map_err(|e| {
+                    let file_key = ctx.key("file");
+                    InputError::key(
+                        src,
+                        e.key
+                            .map_or(file_key.clone(), |k| match k.strip_prefix("current.") {
+                                Some(rest) => ctx.key(rest),
+                                None => format!("{file_key}: {k}"),
+                            }),
+                        format!("{}: {}", e.source_name, e.reason),
+                    )
+                })?,
+            );
+        }
+        let path = files[0].clone();
+        let mut info = parts[0].1.clone();
+        let (g, info) = if parts.len() == 1 {
+            parts.pop().expect("one part")
+        } else {
+            let grids: Vec<_> = parts.into_iter().map(|(g, _)| g).collect();
+            let g =
+                auv_core::current::grid::GridCurrent::join_in_time(grids).map_err(|e| match e {
+                    auv_core::current::grid::GridError::Mismatch(a, b, why) => InputError::key(
+                        src,
+                        ctx.key("file"),
+                        format!(
+                            "{} and {} are not parts of one forecast: {why}",
+                            files[b].display(),
+                            files[a].display()
+                        ),
+                    ),
+                    other => InputError::key(src, ctx.key("file"), other.to_string()),
+                })?;
+            let t = g.time.values();
+            info.time = (t[0], t[t.len() - 1], t.len());
+            (g, info)
+        };
         let num = crate::limits::num;
         let steady = self.steady.unwrap_or(false);
         let (t0, _, nt) = info.time;
