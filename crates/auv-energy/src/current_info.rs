@@ -93,8 +93,15 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         }
         _ => String::new(),
     };
+    let grid = if auv_core::current::grid::spans_the_globe(&lon_values(&info)) {
+        "regular latitude/longitude, global in longitude (closes across the antimeridian)"
+    } else if info.format.contains("scattered") {
+        "scattered points, gridded for reading"
+    } else {
+        "regular latitude/longitude"
+    };
     let text = format!(
-        "file        {}\nformat      {}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {times}{} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
+        "file        {}\nformat      {}\ngrid        {grid}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {times}{} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
         a.file.display(),
         info.format,
         info.variables.join(", "),
@@ -108,4 +115,18 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         100.0 * info.masked_fraction
     );
     emit(&text)
+}
+
+/// The longitudes of a regular axis from its span (first, last, count).
+fn lon_values(info: &auv_io::current_file::GridInfo) -> Vec<f64> {
+    let (a, b, n) = info.lon;
+    (0..n)
+        .map(|i| {
+            if n > 1 {
+                a + (b - a) * i as f64 / (n - 1) as f64
+            } else {
+                a
+            }
+        })
+        .collect()
 }

@@ -155,8 +155,13 @@ fn current_info_reports_what_the_file_holds() {
     }
     let snapshot = stdout(&run(&["current-info", &fixture_path("global_seam_180.nc")]));
     assert!(
-        snapshot.contains("2020-11-17T00:00:00Z (one time: a snapshot)"),
+        snapshot.contains("2020-11-17T00:00:00Z (one time: a snapshot)")
+            && snapshot.contains("global in longitude"),
         "{snapshot}"
+    );
+    assert!(
+        t.contains("grid        regular latitude/longitude\n"),
+        "{t}"
     );
     let out = run(&["current-info", &fixture_path("cmems_like.nc")]);
     assert!(stdout(&out).contains("noleap") && stdout(&out).contains("uo, vo"));
