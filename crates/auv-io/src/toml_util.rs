@@ -148,3 +148,17 @@ pub fn parse_table<T: serde::de::DeserializeOwned>(
         InputError::key(source_name, key, msg)
     })
 }
+
+/// A number from a TOML value read without a schema (an integer is a number too), or an error
+/// naming `key`.
+pub fn number(source_name: &str, key: &str, v: toml::Value) -> Result<f64, InputError> {
+    match v {
+        toml::Value::Float(x) => Ok(x),
+        toml::Value::Integer(i) => Ok(i as f64),
+        other => Err(InputError::key(
+            source_name,
+            key,
+            format!("expected a number, got {}", other.type_str()),
+        )),
+    }
+}

@@ -86,17 +86,7 @@ pub(crate) fn parse_planner(
                 },
             ));
         }
-        let x = match v {
-            toml::Value::Float(x) => x,
-            toml::Value::Integer(i) => i as f64,
-            other => {
-                return Err(InputError::key(
-                    src,
-                    key,
-                    format!("expected a number, got {}", other.type_str()),
-                ))
-            }
-        };
+        let x = crate::toml_util::number(src, &key, v)?;
         params.push((k, finite(src, &key, x)?));
     }
     let objective = match common.objective.unwrap_or(ObjectiveName::MaxRange) {

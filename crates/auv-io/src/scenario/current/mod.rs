@@ -139,18 +139,7 @@ pub(crate) fn parse_current(
         None => 0.0,
         Some(v) => {
             let key = ctx.key("transient_energy_j");
-            let x = match v {
-                toml::Value::Float(x) => x,
-                toml::Value::Integer(i) => i as f64,
-                other => {
-                    return Err(InputError::key(
-                        src,
-                        key,
-                        format!("expected a number, got {}", other.type_str()),
-                    ))
-                }
-            };
-            super::non_negative(src, &key, x)?
+            super::non_negative(src, &key, crate::toml_util::number(src, &key, v)?)?
         }
     };
     let Some(r) = REGISTRY.iter().find(|r| r.kind == kind) else {
