@@ -52,6 +52,34 @@ pub struct Window {
     pub time: (f64, f64),
 }
 
+impl Window {
+    /// Margin around the points (deg).
+    pub const MARGIN_DEG: f64 = 0.05;
+
+    /// The area around the geographic points `geo` (latitude, longitude in deg), with a margin
+    /// of [`Self::MARGIN_DEG`], over the mission times `time` (s).
+    pub fn around(geo: impl IntoIterator<Item = (f64, f64)>, time: (f64, f64)) -> Self {
+        let (mut la0, mut la1, mut lo0, mut lo1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (la, lo) in geo {
+            la0 = la0.min(la);
+            la1 = la1.max(la);
+            lo0 = lo0.min(lo);
+            lo1 = lo1.max(lo);
+        }
+        let m = Self::MARGIN_DEG;
+        Self {
+            lat: (la0 - m, la1 + m),
+            lon: (lo0 - m, lo1 + m),
+            time,
+        }
+    }
+}
+
 fn err(file: &str, reason: impl Into<String>) -> InputError {
     InputError::file(file, reason)
 }

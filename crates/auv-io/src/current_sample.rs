@@ -117,24 +117,15 @@ pub fn sample_file(
         .iter()
         .map(|(_, t)| t.seconds_since(&start, "standard").unwrap_or(0.0))
         .collect();
-    let fold = |f: &dyn Fn(&Row) -> f64| {
-        points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, (r, _)| {
-                (a.0.min(f(r)), a.1.max(f(r)))
-            })
-    };
-    let (la, lo) = (fold(&|r| r.lat_deg), fold(&|r| r.lon_deg));
     let (t0, t1) = times
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |a, t| {
             (a.0.min(*t), a.1.max(*t))
         });
-    let window = Window {
-        lat: (la.0 - 0.05, la.1 + 0.05),
-        lon: (lo.0 - 0.05, lo.1 + 0.05),
-        time: (t0 - 3600.0, t1 + 3600.0),
-    };
+    let window = Window::around(
+        points.iter().map(|(r, _)| (r.lat_deg, r.lon_deg)),
+        (t0 - 3600.0, t1 + 3600.0),
+    );
     let (g, info) = load_grid(file, &start, opt.variables.as_deref(), plane, Some(window))?;
     let name = file.display().to_string();
     if info.time_in_file && info.time.2 == 1 && !opt.steady {

@@ -138,24 +138,10 @@ impl CurrentSource for Grid {
             )
         })?;
         // The mission's area with a margin, and 60 days from the start.
-        let (mut la0, mut la1, mut lo0, mut lo1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
+        let window = crate::current_file::Window::around(
+            ctx.path.points().iter().map(|p| plane.to_geo(p.x, p.y)),
+            (-3600.0, 60.0 * 86400.0),
         );
-        for p in ctx.path.points() {
-            let (la, lo) = plane.to_geo(p.x, p.y);
-            la0 = la0.min(la);
-            la1 = la1.max(la);
-            lo0 = lo0.min(lo);
-            lo1 = lo1.max(lo);
-        }
-        let window = crate::current_file::Window {
-            lat: (la0 - 0.05, la1 + 0.05),
-            lon: (lo0 - 0.05, lo1 + 0.05),
-            time: (-3600.0, 60.0 * 86400.0),
-        };
         let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
         let mut parts = Vec::with_capacity(files.len());
         for f in &files {
@@ -182,10 +168,10 @@ impl CurrentSource for Grid {
             );
         }
         let path = files[0].clone();
-        let mut info = parts[0].1.clone();
         let (g, info) = if parts.len() == 1 {
             parts.pop().expect("one part")
         } else {
+            let mut info = parts[0].1.clone();
             let grids: Vec<_> = parts.into_iter().map(|(g, _)| g).collect();
             let g =
                 auv_core::current::grid::GridCurrent::join_in_time(grids).map_err(|e| match e {
