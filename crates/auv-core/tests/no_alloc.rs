@@ -4,27 +4,14 @@
 use auv_core::current::{Alternating, Constituent, CurrentField, Tidal, Uniform};
 use auv_core::integrate::rk4_step;
 use auv_core::sim::Plant;
-use auv_core::vehicle::{VehicleModel, VehicleParams};
-use auv_core::{Matrix3, Vector12, Vector3, Vector6};
+use auv_core::vehicle::VehicleModel;
+use auv_core::{Vector12, Vector3, Vector6};
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::allocations;
 
 fn model() -> VehicleModel {
-    VehicleModel::new(VehicleParams {
-        name: "bluerov2-heavy".into(),
-        mass_kg: 13.5,
-        gravity_mps2: 9.81,
-        water_density_kgpm3: 1000.0,
-        displaced_volume_m3: 0.0134,
-        r_g_m: Vector3::zeros(),
-        r_b_m: Vector3::new(0.0, 0.0, -0.01),
-        inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(0.26, 0.23, 0.37)),
-        added_mass: Vector6::new(6.36, 7.12, 18.68, 0.189, 0.135, 0.222),
-        linear_damping: Vector6::new(13.7, 0.0, 33.0, 0.0, 0.8, 0.0),
-        quadratic_damping: Vector6::new(141.0, 217.0, 190.0, 1.19, 0.47, 1.5),
-    })
-    .unwrap()
+    VehicleModel::new(auv_core::sim::presets::bluerov2_heavy_params()).unwrap()
 }
 
 fn steps_allocate<C: CurrentField>(model: &VehicleModel, current: C) -> usize {

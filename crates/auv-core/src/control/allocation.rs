@@ -153,22 +153,8 @@ mod tests {
     use super::*;
 
     /// The BlueROV2 Heavy layout (docs/vehicle-model.md).
-    pub(crate) fn heavy() -> Vec<ThrusterGeometry> {
-        let h = std::f64::consts::FRAC_1_SQRT_2;
-        let t = |p: [f64; 3], d: [f64; 3]| ThrusterGeometry {
-            position_m: Vector3::from(p),
-            direction: Vector3::from(d),
-        };
-        vec![
-            t([0.156, 0.111, 0.085], [h, -h, 0.0]),
-            t([0.156, -0.111, 0.085], [h, h, 0.0]),
-            t([-0.156, 0.111, 0.085], [-h, -h, 0.0]),
-            t([-0.156, -0.111, 0.085], [-h, h, 0.0]),
-            t([0.120, 0.218, 0.0], [0.0, 0.0, -1.0]),
-            t([0.120, -0.218, 0.0], [0.0, 0.0, -1.0]),
-            t([-0.120, 0.218, 0.0], [0.0, 0.0, -1.0]),
-            t([-0.120, -0.218, 0.0], [0.0, 0.0, -1.0]),
-        ]
+    fn heavy() -> Vec<ThrusterGeometry> {
+        crate::sim::presets::bluerov2_heavy_thrusters()
     }
 
     #[test]
