@@ -199,34 +199,10 @@ impl ThrusterModel {
     }
 
     /// Total current (A) of thrusters giving `thrusts_n` at supply voltage `v`: the sum of
-    /// [`Self::current_a`] in order, the voltage bracketed once.
-    #[inline]
-    pub fn total_current_a(&self, thrusts_n: &[f64], v: f64) -> f64 {
-        let (i, j, w) = self.bracket(v);
-        let (ci, cj) = (&self.curves[i], &self.curves[j]);
-        thrusts_n
-            .iter()
-            .map(|&f| {
-                let one = |c: &Curve| {
-                    if f >= 0.0 {
-                        c.forward.interp(f)
-                    } else {
-                        c.reverse.interp(-f)
-                    }
-                };
-                let a = one(ci);
-                if w == 0.0 {
-                    a
-                } else {
-                    a + w * (one(cj) - a)
-                }
-            })
-            .sum()
-    }
-
-    /// [`Self::total_current_a`] for a battery solve that evaluates it at a few nearby
-    /// voltages: each measured curve's currents are interpolated once and kept in `memo` (by
-    /// the curve's index; the same numbers, without repeating the lookups). Allocation-free.
+    /// [`Self::current_a`] in order, the voltage bracketed once, for a battery solve that
+    /// evaluates it at a few nearby voltages: each measured curve's currents are interpolated
+    /// once and kept in `memo` (by the curve's index; the same numbers, without repeating the
+    /// lookups). Allocation-free.
     pub fn total_current_kept<const N: usize>(
         &self,
         thrusts_n: &[f64; N],
@@ -377,7 +353,6 @@ mod tests {
             let direct: f64 = thrusts.iter().map(|&f| m.current_a(f, v)).sum();
             let kept = m.total_current_kept(&thrusts, v, &memo);
             assert_eq!(kept.to_bits(), direct.to_bits(), "v = {v}");
-            assert_eq!(m.total_current_a(&thrusts, v).to_bits(), direct.to_bits());
         }
     }
 }
