@@ -3,7 +3,9 @@
 
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::sim::closed_loop::{ConstantSpeed, EnergySetup, LoopConfig, LoopStop, Summary};
+use auv_core::sim::closed_loop::{
+    ConstantSpeed, EnergySetup, Loop, LoopConfig, LoopStop, Sample, Simulation, Summary,
+};
 use auv_core::Vector3;
 
 fn energy() -> EnergySetup {
@@ -24,8 +26,8 @@ fn run(
     let v = auv_core::sim::presets::bluerov2_heavy();
     let mut ct = Vec::new();
     let field = Uniform::new(current);
-    let s = auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    let s = Simulation::new(
+        Loop {
             vehicle: &v,
             current: &field,
             forecast: &field,
@@ -35,7 +37,7 @@ fn run(
         },
         &mut ConstantSpeed(speed),
     )
-    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+    .run(&mut |smp: &Sample| {
         ct.push((
             smp.t_s,
             smp.cross_track_m,
@@ -162,8 +164,8 @@ fn ledger_balances_over_a_long_run() {
     let field = Uniform::new(Vector3::new(-0.1, 0.2, 0.0));
     let mut last_e = f64::INFINITY;
     let mut rising = 0;
-    let s = auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    let s = Simulation::new(
+        Loop {
             vehicle: &v,
             current: &field,
             forecast: &field,
@@ -173,7 +175,7 @@ fn ledger_balances_over_a_long_run() {
         },
         &mut ConstantSpeed(0.4),
     )
-    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+    .run(&mut |smp: &Sample| {
         if smp.energy_j > last_e {
             rising += 1;
         }
@@ -261,8 +263,8 @@ fn holds_a_fixed_heading_when_told() {
         ..LoopConfig::default()
     };
     let mut worst_heading: f64 = 0.0;
-    let s = auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    let s = Simulation::new(
+        Loop {
             vehicle: &v,
             current: &water,
             forecast: &water,
@@ -272,7 +274,7 @@ fn holds_a_fixed_heading_when_told() {
         },
         &mut ConstantSpeed(0.3),
     )
-    .run(&mut |smp: &auv_core::sim::closed_loop::Sample| {
+    .run(&mut |smp: &Sample| {
         worst_heading = worst_heading.max((smp.x[5] - heading).abs());
     });
     assert_eq!(s.stop_reason, LoopStop::EndOfPath, "{s:?}");

@@ -7,7 +7,7 @@ use auv_core::plan::along::{CurrentKind, PathCurrent};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::Cubic;
 use auv_core::plan::{Mission, Mode, Objective};
-use auv_core::sim::closed_loop::{EnergySetup, LoopConfig};
+use auv_core::sim::closed_loop::{EnergySetup, Loop, LoopConfig, Sample, Simulation};
 use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
 use auv_core::Vector3;
 use std::sync::Arc;
@@ -90,8 +90,8 @@ fn each_estimator_finds_a_steady_current_within_a_minute() {
         };
         let mut worst_after = 0.0f64;
         let mut first_within = None;
-        auv_core::sim::closed_loop::Simulation::new(
-            auv_core::sim::closed_loop::Loop {
+        Simulation::new(
+            Loop {
                 vehicle: &v,
                 current: &water,
                 forecast: &water,
@@ -101,7 +101,7 @@ fn each_estimator_finds_a_steady_current_within_a_minute() {
             },
             &mut opt,
         )
-        .run(&mut |s: &auv_core::sim::closed_loop::Sample| {
+        .run(&mut |s: &Sample| {
             let (e, _) = s.estimate.unwrap();
             let err = (e - truth).norm();
             if err < 0.02 && first_within.is_none() {
@@ -147,8 +147,8 @@ fn a_reversal_is_detected_within_30_s() {
         max_duration_s: 2100.0,
         ..LoopConfig::default()
     };
-    auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    Simulation::new(
+        Loop {
             vehicle: &v,
             current: &field,
             forecast: &field,
@@ -158,7 +158,7 @@ fn a_reversal_is_detected_within_30_s() {
         },
         &mut opt,
     )
-    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
+    .run(&mut |_: &Sample| {});
     for reversal in [600.0, 1200.0, 1800.0] {
         assert!(
             opt.changes_s
@@ -204,8 +204,8 @@ fn no_false_alarm_in_an_hour_of_steady_current() {
         max_duration_s: 3600.0,
         ..LoopConfig::default()
     };
-    let s = auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    let s = Simulation::new(
+        Loop {
             vehicle: &v,
             current: &water,
             forecast: &water,
@@ -215,7 +215,7 @@ fn no_false_alarm_in_an_hour_of_steady_current() {
         },
         &mut opt,
     )
-    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
+    .run(&mut |_: &Sample| {});
     assert!(s.duration_s >= 3599.0, "{:?}", s.stop_reason);
     assert!(
         opt.changes_s.is_empty(),
@@ -275,8 +275,8 @@ mod against_the_planner {
             20.0,
             EstimatorSettings::default(),
         );
-        let s = auv_core::sim::closed_loop::Simulation::new(
-            auv_core::sim::closed_loop::Loop {
+        let s = Simulation::new(
+            Loop {
                 vehicle: &v,
                 current: &*field,
                 forecast: &*field,
@@ -286,7 +286,7 @@ mod against_the_planner {
             },
             &mut opt,
         )
-        .run(&mut |_: &auv_core::sim::closed_loop::Sample| {});
+        .run(&mut |_: &Sample| {});
         assert_eq!(s.stop_reason, LoopStop::Battery, "{s:?}");
         (s, opt)
     }

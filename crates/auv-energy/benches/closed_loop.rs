@@ -8,7 +8,9 @@
 
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::Uniform;
-use auv_core::sim::closed_loop::{ConstantSpeed, EnergySetup, LoopConfig, Summary, Vehicle6};
+use auv_core::sim::closed_loop::{
+    ConstantSpeed, EnergySetup, Loop, LoopConfig, Sample, Simulation, Summary, Vehicle6,
+};
 use auv_core::Vector3;
 
 fn main() {
@@ -42,8 +44,8 @@ fn mission(v: &Vehicle6, seconds: f64) -> Summary {
         max_duration_s: seconds,
         ..LoopConfig::default()
     };
-    auv_core::sim::closed_loop::Simulation::new(
-        auv_core::sim::closed_loop::Loop {
+    Simulation::new(
+        Loop {
             vehicle: v,
             current: &water,
             forecast: &water,
@@ -53,7 +55,7 @@ fn mission(v: &Vehicle6, seconds: f64) -> Summary {
         },
         &mut ConstantSpeed(0.12),
     )
-    .run(&mut |_: &auv_core::sim::closed_loop::Sample| {})
+    .run(&mut |_: &Sample| {})
 }
 
 #[divan::bench(sample_count = 20)]
