@@ -384,6 +384,23 @@ fn a_daily_file_series_is_one_forecast() {
         Some(2),
         "one day of data does not cover the mission"
     );
+    // An empty list, a pattern that matches nothing, a vertical that is not one: exit 2
+    // naming the key.
+    let none = fx("series_day1.nc").replace("series_day1.nc", "nothing_*.nc");
+    for (file, extra, key) in [
+        ("[]".to_string(), "", "current.file"),
+        (format!("\"{none}\""), "", "current.file"),
+        (
+            list.clone(),
+            "vertical = \"sideways\"\n",
+            "current.vertical",
+        ),
+    ] {
+        let t = text(&file).replace("[planner]", &format!("{extra}[planner]"));
+        let out = plan(&dir, "e.toml", &t);
+        assert_eq!(out.status.code(), Some(2), "{file}: {}", stderr(&out));
+        assert!(stderr(&out).contains(key), "{file}: {}", stderr(&out));
+    }
     let bad = format!(
         "[\"{}\", \"{}\"]",
         fx("series_day2.nc"),
