@@ -27,7 +27,7 @@
 //!   `V_a = 0.944 U`, thrust deduction 0.1; in reverse the `J_a` term is dropped. The
 //!   propeller torque, divided by 10, is the roll moment.
 
-use crate::frames::{euler_rate_matrix, rotation_body_to_ned, EulerSingularity, EulerTrig};
+use crate::frames::{EulerSingularity, EulerTrig, EULER_SINGULARITY_COS};
 use crate::integrate::Dynamics;
 use crate::{Matrix6, Vector3, Vector6};
 use nalgebra::SVector;
@@ -97,7 +97,6 @@ pub struct Remus100 {
     m_a: Matrix6,
     m: Matrix6,
     m_inv: Matrix6,
-    weight_n: f64,
     buoyancy_n: f64,
     r_bg_m: Vector3,
     r_bb_m: Vector3,
@@ -112,9 +111,17 @@ pub struct Remus100 {
     induced_drag: f64,
     /// Linear damping at zero speed (surge and sway then scaled by `exp(-3 U_r)`).
     damping0: Vector6,
-    /// Prefix sums over the cross-flow stations of `x_i^j`, `j = 0..3`: `[j][m]` sums the
+    /// Prefix sums over the cross-flow stations of `x_i^j`, `j = 0..3`: `[m][j]` sums the
     /// first `m` stations.
-    strip_sums: [[f64; 22]; 4],
+    strip_sums: [[f64; 4]; 22],
+    /// Stations per metre of hull (`20 / L`) and the strips' drag factor
+    /// `1/2 rho D C_y,2D (L / 20)`.
+    strips_per_m: f64,
+    cross_flow_k: f64,
+    /// `1/2 rho A` of the hull as a wing: its lift and drag per squared speed and coefficient.
+    hull_q: f64,
+    /// The restoring terms' constants `[W - B, y, z, x]` of `r_g W - r_b B` (N, N m).
+    restoring_k: [f64; 4],
     /// Largest rudder and stern-plane angle (rad).
     pub max_fin_rad: f64,
     /// Largest propeller speed (rpm).
@@ -237,15 +244,24 @@ impl Remus100 {
             mm[(4, 4)] * 2.0 * 0.8 * w_pitch,
             mm[(5, 5)] / 1.0,
         ]);
-        let mut strip_sums = [[0.0f64; 22]; 4];
+        let mut strip_sums = [[0.0f64; 4]; 22];
         for i in 0..21 {
             let x = -length / 2.0 + i as f64 * (length / 20.0);
-            for (j, row) in strip_sums.iter_mut().enumerate() {
-                row[i + 1] = row[i] + x.powi(j as i32);
-            }
+            strip_sums[i + 1] = std::array::from_fn(|j| strip_sums[i][j] + x.powi(j as i32));
         }
+        let cy_2d = hoerner(diameter / (2.0 * diameter));
+        let (weight, buoyancy) = (weight, weight);
         Self {
             strip_sums,
+            strips_per_m: 20.0 / length,
+            cross_flow_k: 0.5 * RHO_KGPM3 * diameter * cy_2d * (length / 20.0),
+            hull_q: 0.5 * RHO_KGPM3 * area,
+            restoring_k: [
+                weight - buoyancy,
+                r_bg.y * weight - r_bb.y * buoyancy,
+                r_bg.z * weight - r_bb.z * buoyancy,
+                r_bg.x * weight - r_bb.x * buoyancy,
+            ],
             cl_alpha: std::f64::consts::PI * ar / (1.0 + (1.0 + (ar / 2.0).powi(2)).sqrt()),
             induced_drag: 1.0 / (std::f64::consts::PI * 0.7 * ar),
             damping0,
@@ -258,13 +274,12 @@ impl Remus100 {
             w_pitch_rad_s: w_pitch,
             m: mm,
             m_inv,
-            weight_n: weight,
-            buoyancy_n: weight,
+            buoyancy_n: buoyancy,
             r_bg_m: r_bg,
             r_bb_m: r_bb,
             area_m2: area,
             cd_0,
-            cy_2d: hoerner(diameter / (2.0 * diameter)),
+            cy_2d,
             max_fin_rad: 15f64.to_radians(),
             max_rpm: 1525.0,
             fin_time_constant_s: 0.1,
@@ -287,25 +302,23 @@ impl Remus100 {
         }
     }
 
-    /// Propeller thrust (N) and torque (N m) at `n_rpm` and speed over ground `speed_mps`.
+    /// Propeller thrust (N) and torque (N m) at `n_rpm` and speed over ground `speed_mps`:
+    /// `rho D^4 (K_T0 |n| n + (K_Tmax - K_T0) / J_max (V_a / D) |n|)`, and the torque's with
+    /// `D^5` and `K_Q`; in reverse (`n <= 0`) without the advance term.
+    #[inline]
     pub fn propeller(&self, n_rpm: f64, speed_mps: f64) -> (f64, f64) {
-        const D: f64 = PROPELLER_D_M;
-        let n = n_rpm / 60.0;
-        let va = 0.944 * speed_mps;
+        const D4: f64 = RHO_KGPM3 * PROPELLER_D_M * PROPELLER_D_M * PROPELLER_D_M * PROPELLER_D_M;
+        const D5: f64 = D4 * PROPELLER_D_M;
+        // The advance term's coefficient per (m/s) of speed over ground: `V_a = 0.944 U`.
+        const JT: f64 = D4 * (KT_MAX - KT_0) / JA_MAX * 0.944 / PROPELLER_D_M;
+        const JQ: f64 = D5 * (KQ_MAX - KQ_0) / JA_MAX * 0.944 / PROPELLER_D_M;
+        let n = n_rpm * (1.0 / 60.0);
+        let n2 = n.abs() * n;
         if n > 0.0 {
-            (
-                RHO_KGPM3
-                    * D.powi(4)
-                    * (KT_0 * n.abs() * n + (KT_MAX - KT_0) / JA_MAX * (va / D) * n.abs()),
-                RHO_KGPM3
-                    * D.powi(5)
-                    * (KQ_0 * n.abs() * n + (KQ_MAX - KQ_0) / JA_MAX * (va / D) * n.abs()),
-            )
+            let j = speed_mps * n;
+            (D4 * KT_0 * n2 + JT * j, D5 * KQ_0 * n2 + JQ * j)
         } else {
-            (
-                RHO_KGPM3 * D.powi(4) * KT_0 * n.abs() * n,
-                RHO_KGPM3 * D.powi(5) * KQ_0 * n.abs() * n,
-            )
+            (D4 * KT_0 * n2, D5 * KQ_0 * n2)
         }
     }
 
@@ -333,7 +346,10 @@ impl Remus100 {
     }
 
     /// [`Self::acceleration`] with the attitude's sines and cosines `e` and the current's
-    /// speed and the sine and cosine of its direction known.
+    /// speed and the sine and cosine of its direction known. The terms are the functions
+    /// below, written out in scalars (what the hot path costs is the arithmetic, so the zero
+    /// entries of the matrices are skipped and the constants folded once in [`Self::new`]).
+    #[inline(always)]
     fn acceleration_with(
         &self,
         e: &EulerTrig,
@@ -346,44 +362,63 @@ impl Remus100 {
         // The current in the body frame by heading: cos(beta - psi), sin(beta - psi).
         let u_c = vc_mps * (cb * e.cpsi + sb * e.spsi);
         let v_c = vc_mps * (sb * e.cpsi - cb * e.spsi);
-        let nu_c_dot = Vector6::from([nu[5] * v_c, -nu[5] * u_c, 0.0, 0.0, 0.0, 0.0]);
         let mut nu_r = *nu;
         nu_r[0] -= u_c;
         nu_r[1] -= v_c;
+        let (ur, vr, wr) = (nu_r[0], nu_r[1], nu_r[2]);
         // The angle of attack: `atan(w_r / u_r)` forward (the same angle as the reference's
         // `atan2`, to rounding, and cheaper), `atan2` otherwise.
-        let alpha = if nu_r[0] > 0.0 {
-            (nu_r[2] / nu_r[0]).atan()
+        let alpha = if ur > 0.0 {
+            (wr / ur).atan()
         } else {
-            nu_r[2].atan2(nu_r[0])
+            wr.atan2(ur)
         };
         let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
-        let u_rh2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1];
-        let u_rv2 = nu_r[0] * nu_r[0] + nu_r[2] * nu_r[2];
-        let u_r = (u_rh2 + nu_r[2] * nu_r[2]).sqrt();
+        let u_rh2 = ur * ur + vr * vr;
+        let u_rv2 = ur * ur + wr * wr;
+        let u_r2 = u_rh2 + wr * wr;
+        let u_r = u_r2.sqrt();
         let s = self.saturated(a);
-        let coriolis = self.coriolis_rigid_body(&nu_r) + self.coriolis_added_mass(&nu_r);
-        let decay = (-3.0 * u_r).exp();
-        let mut d = self.damping0;
-        d[0] *= decay;
-        d[1] *= decay;
         // The angle of attack's cosine and sine from the velocity (atan2's own angle).
         let u_rv = u_rv2.sqrt();
         let (sa, ca) = if u_rv > 0.0 {
-            (nu_r[2] / u_rv, nu_r[0] / u_rv)
+            let inv = 1.0 / u_rv;
+            (wr * inv, ur * inv)
         } else {
             (0.0, 1.0)
         };
-        let lift_drag = self.lift_drag(alpha, (sa, ca), u_r);
+        let lift_drag = self.lift_drag_at(alpha, (sa, ca), u_r2);
         let cross_flow = self.cross_flow(&nu_r);
-        let g = self.restoring(e);
         let tau = self.actuator_force_at(u_rh2, u_rv2, speed, &s);
-        let damping = Vector6::from_fn(|i, _| d[i] * nu_r[i]);
-        let sum = tau + lift_drag + cross_flow - coriolis - damping - g;
-        let nu_dot = nu_c_dot + apply_coupled(&self.m_inv, &sum);
+        let decay = (-3.0 * u_r).exp();
+        let d = &self.damping0;
+        let c_rb = self.coriolis_rigid_body(&nu_r);
+        let c_a = self.coriolis_added_mass(&nu_r);
+        let r = &self.restoring_k;
+        let (sth, cth, sphi, cphi) = (e.sth, e.cth, e.sphi, e.cphi);
+        let (csp, ccp) = (cth * sphi, cth * cphi);
+        // `tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g`.
+        let sum = [
+            tau[0] + lift_drag.0 - c_rb[0] - c_a[0] - d[0] * decay * ur - r[0] * sth,
+            tau[1] + cross_flow.0 - c_rb[1] - c_a[1] - d[1] * decay * vr + r[0] * csp,
+            tau[2] + lift_drag.1 - c_rb[2] - c_a[2] - d[2] * wr + r[0] * ccp,
+            tau[3] - c_rb[3] - c_a[3] - d[3] * nu_r[3] + r[1] * ccp - r[2] * csp,
+            tau[4] - c_rb[4] - c_a[4] - d[4] * nu_r[4] - r[2] * sth - r[3] * ccp,
+            tau[5] + cross_flow.1 - c_rb[5] - c_a[5] - d[5] * nu_r[5] + r[3] * csp + r[1] * sth,
+        ];
+        let mi = &self.m_inv;
+        let nu_dot = Vector6::new(
+            nu[5] * v_c + mi[(0, 0)] * sum[0] + mi[(0, 4)] * sum[4],
+            -nu[5] * u_c + mi[(1, 1)] * sum[1] + mi[(1, 3)] * sum[3],
+            mi[(2, 2)] * sum[2],
+            mi[(3, 1)] * sum[1] + mi[(3, 3)] * sum[3],
+            mi[(4, 0)] * sum[0] + mi[(4, 4)] * sum[4],
+            mi[(5, 5)] * sum[5],
+        );
+        let fin = 1.0 / self.fin_time_constant_s;
         let rates = Actuators {
-            rudder_rad: (cmd.rudder_rad - s.rudder_rad) / self.fin_time_constant_s,
-            stern_rad: (cmd.stern_rad - s.stern_rad) / self.fin_time_constant_s,
+            rudder_rad: (cmd.rudder_rad - s.rudder_rad) * fin,
+            stern_rad: (cmd.stern_rad - s.stern_rad) * fin,
             propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) / self.propeller_time_constant_s,
         };
         (nu_dot, rates)
@@ -400,20 +435,20 @@ impl Remus100 {
 
     /// [`Self::actuator_force`] from the squared horizontal and vertical relative speeds, the
     /// states `s` already within limits.
+    #[inline]
     fn actuator_force_at(&self, u_rh2: f64, u_rv2: f64, speed: f64, s: &Actuators) -> Vector6 {
         let (x_prop, k_prop) = self.propeller(s.propeller_rpm, speed);
-        // Fins.
-        let (area, cl_r, cl_s) = (FIN_AREA_M2, CL_RUDDER, CL_STERN);
+        // Fins: lift `-1/2 rho U^2 A CL delta`, induced drag `-1/2 rho U^2 A CL delta^2`.
+        const RUDDER: f64 = -0.5 * RHO_KGPM3 * FIN_AREA_M2 * CL_RUDDER;
+        const STERN: f64 = -0.5 * RHO_KGPM3 * FIN_AREA_M2 * CL_STERN;
         let x_fin = -self.length_m / 2.0;
         let (dr, ds) = (s.rudder_rad, s.stern_rad);
-        let x_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr * dr;
-        let x_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds * ds;
-        let y_r = -0.5 * RHO_KGPM3 * u_rh2 * area * cl_r * dr;
-        let z_s = -0.5 * RHO_KGPM3 * u_rv2 * area * cl_s * ds;
+        let y_r = RUDDER * u_rh2 * dr;
+        let z_s = STERN * u_rv2 * ds;
         // The roll moment is the propeller torque divided by 10: the reference's scaling "to
         // match experimental results", kept.
         Vector6::from([
-            (1.0 - THRUST_DEDUCTION) * x_prop + x_r + x_s,
+            (1.0 - THRUST_DEDUCTION) * x_prop + y_r * dr + z_s * ds,
             y_r,
             z_s,
             k_prop / 10.0,
@@ -527,21 +562,16 @@ impl Remus100 {
         )
     }
 
-    /// Hull lift and drag at angle of attack `alpha` and relative speed `u_r`: a wing of span
-    /// the diameter and area `0.7 L D`, Oswald efficiency 0.7, linear lift.
-    fn lift_drag(&self, alpha: f64, (sa, ca): (f64, f64), u_r: f64) -> Vector6 {
+    /// Hull lift and drag at angle of attack `alpha` (its sine and cosine `sa`, `ca`) and
+    /// squared relative speed `u_r2`: a wing of span the diameter and area `0.7 L D`, Oswald
+    /// efficiency 0.7, linear lift. The surge and heave forces (the other four are zero).
+    #[inline]
+    fn lift_drag_at(&self, alpha: f64, (sa, ca): (f64, f64), u_r2: f64) -> (f64, f64) {
         let cl = self.cl_alpha * alpha;
         let cd = self.cd_0 + cl * cl * self.induced_drag;
-        let q = 0.5 * RHO_KGPM3 * u_r * u_r * self.area_m2;
+        let q = self.hull_q * u_r2;
         let (drag, lift) = (q * cd, q * cl);
-        Vector6::from([
-            ca * (-drag) - sa * (-lift),
-            0.0,
-            sa * (-drag) + ca * (-lift),
-            0.0,
-            0.0,
-            0.0,
-        ])
+        (sa * lift - ca * drag, -(sa * drag + ca * lift))
     }
 
     /// Cross-flow drag in sway and yaw by strip theory: 21 stations `x_i = -L/2 + i L/20`
@@ -550,46 +580,34 @@ impl Remus100 {
     /// station where `y = v + x r` changes sign, and the sums of `1, x, x^2, x^3` over the
     /// stations on each side are kept (the reference adds the 21 terms one by one; the
     /// difference is rounding).
-    fn cross_flow(&self, nu_r: &Vector6) -> Vector6 {
+    ///
+    /// With `y_i = a + x_i b` (`a = v_r`, `b = r`), the stations below `k` (where `x_i < -a/b`)
+    /// have the sign `-sgn(b)`, those above `sgn(b)`: the sum is `sgn(b) (S_all - 2 S_k)` in
+    /// the prefix sums `S`. Returns the sway force and the yaw moment.
+    #[inline]
+    fn cross_flow(&self, nu_r: &Vector6) -> (f64, f64) {
         let (a, b) = (nu_r[1], nu_r[5]);
-        let p = &self.strip_sums;
-        // Stations below `k` have `x_i < -a/b`: `y` has the sign of `-b` there, of `b` above.
-        let (k, low, high) = if b == 0.0 {
-            (0, 0.0, a.signum())
+        let (k, sign) = if b == 0.0 {
+            (0, a.signum())
         } else {
-            let at = (-a / b + self.length_m / 2.0) / (self.length_m / 20.0);
-            let k = if at.is_nan() {
-                0.0
+            let at = (-a / b + self.length_m / 2.0) * self.strips_per_m;
+            // `ceil(at)` within 0..=21 (NaN to 0): truncation, one up when `at` has a fraction.
+            let k = if at > 0.0 {
+                let t = at.min(21.0);
+                let i = t as usize;
+                i + usize::from((i as f64) < t)
             } else {
-                at.ceil().clamp(0.0, 21.0)
+                0
             };
-            (k as usize, -b.signum(), b.signum())
+            (k, b.signum())
         };
-        let part = |lo: usize, hi: usize, sign: f64| {
-            let s: [f64; 4] = std::array::from_fn(|j| p[j][hi] - p[j][lo]);
-            let y = a * a * s[0] + 2.0 * a * b * s[1] + b * b * s[2];
-            let n = a * a * s[1] + 2.0 * a * b * s[2] + b * b * s[3];
-            (sign * y, sign * n)
-        };
-        let (y0, n0) = part(0, k, low);
-        let (y1, n1) = part(k, 21, high);
-        let kf = 0.5 * RHO_KGPM3 * self.diameter_m * self.cy_2d * (self.length_m / 20.0);
-        Vector6::from([0.0, -kf * (y0 + y1), 0.0, 0.0, 0.0, -kf * (n0 + n1)])
-    }
-
-    /// Restoring forces and moments about the CO at roll `phi` and pitch `theta`.
-    fn restoring(&self, e: &EulerTrig) -> Vector6 {
-        let (w, b) = (self.weight_n, self.buoyancy_n);
-        let (g, c) = (&self.r_bg_m, &self.r_bb_m);
-        let (sth, cth, sphi, cphi) = (e.sth, e.cth, e.sphi, e.cphi);
-        Vector6::from([
-            (w - b) * sth,
-            -(w - b) * cth * sphi,
-            -(w - b) * cth * cphi,
-            -(g.y * w - c.y * b) * cth * cphi + (g.z * w - c.z * b) * cth * sphi,
-            (g.z * w - c.z * b) * sth + (g.x * w - c.x * b) * cth * cphi,
-            -(g.x * w - c.x * b) * cth * sphi - (g.y * w - c.y * b) * sth,
-        ])
+        let (all, below) = (&self.strip_sums[21], &self.strip_sums[k.min(21)]);
+        let s: [f64; 4] = std::array::from_fn(|j| all[j] - 2.0 * below[j]);
+        let (aa, ab2, bb) = (a * a, 2.0 * a * b, b * b);
+        let y = aa * s[0] + ab2 * s[1] + bb * s[2];
+        let n = aa * s[1] + ab2 * s[2] + bb * s[3];
+        let kf = sign * self.cross_flow_k;
+        (-kf * y, -kf * n)
     }
 }
 
@@ -645,14 +663,36 @@ impl Remus100 {
         let nu = Vector6::from_fn(|i, _| x[6 + i]);
         let a = Actuators::of_state(x);
         let e = EulerTrig::new(x[3], x[4], x[5]);
-        let pos = rotation_body_to_ned(&e) * Vector3::new(nu[0], nu[1], nu[2]);
-        let ang = euler_rate_matrix(&e)? * Vector3::new(nu[3], nu[4], nu[5]);
-        let (nu_dot, rates) = self.acceleration_with(&e, &nu, &a, command, vc_mps, dir);
-        let mut dx = Vector15::zeros();
-        for i in 0..3 {
-            dx[i] = pos[i];
-            dx[3 + i] = ang[i];
+        if e.cth.is_nan() || e.cth < EULER_SINGULARITY_COS {
+            return Err(EulerSingularity {
+                theta_deg: e.sth.atan2(e.cth).to_degrees(),
+            });
         }
+        let (nu_dot, rates) = self.acceleration_with(&e, &nu, &a, command, vc_mps, dir);
+        // Fossen (2021) eq. 2.40 and 2.41: `p_dot = R(Theta) v`, `Theta_dot = T(Theta) w`,
+        // written out (one division by `cos(theta)`).
+        let EulerTrig {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            spsi,
+            cpsi,
+        } = e;
+        let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+        let inv_cth = 1.0 / cth;
+        let (qs, rc) = (q * sphi, r * cphi);
+        let (vs, wc) = (v * sphi, w * cphi);
+        let (vc, ws) = (v * cphi, w * sphi);
+        // Body velocity in the level frame (rotated by roll, then pitch), then by heading.
+        let (h_u, h_v) = (u * cth + (vs + wc) * sth, vc - ws);
+        let mut dx = Vector15::zeros();
+        dx[0] = cpsi * h_u - spsi * h_v;
+        dx[1] = spsi * h_u + cpsi * h_v;
+        dx[2] = -u * sth + (vs + wc) * cth;
+        dx[3] = p + (qs + rc) * sth * inv_cth;
+        dx[4] = q * cphi - r * sphi;
+        dx[5] = (qs + rc) * inv_cth;
         for i in 0..6 {
             dx[6 + i] = nu_dot[i];
         }
@@ -717,7 +757,7 @@ mod tests {
             let (y, n) = direct(&nu_r);
             let scale = 1e-12 * (1.0 + y.abs() + n.abs());
             assert!(
-                (got[1] - y).abs() <= scale && (got[5] - n).abs() <= scale,
+                (got.0 - y).abs() <= scale && (got.1 - n).abs() <= scale,
                 "{a} {b}: {got:?} vs {y} {n}"
             );
         }

@@ -1,5 +1,7 @@
 //! Speed of the 6-DOF model: one derivative evaluation and one RK4 step of the
-//! `bluerov2-heavy` preset in a uniform current. Run: `cargo bench -p auv-energy --bench dynamics`.
+//! `bluerov2-heavy` preset in a uniform current, and one derivative of the REMUS 100. Run:
+//! `cargo bench -p auv-energy --bench dynamics`. The derivatives run 10 000 calls per sample:
+//! divan's default (100) leaves a call of 30 ns within its timer's overhead.
 
 use auv_core::current::Uniform;
 use auv_core::integrate::{rk4_step, Dynamics};
@@ -24,11 +26,25 @@ fn plant_and_state(model: &VehicleModel) -> (Plant<'_, Uniform>, Vector12) {
     (plant, x)
 }
 
-#[divan::bench]
+/// One derivative at an attitude whose sines and cosines the plant kept from its last call
+/// (what a closed-loop step's first stage finds): no trigonometry.
+#[divan::bench(sample_size = 10_000)]
 fn derivative(bencher: divan::Bencher) {
     let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
     let (plant, x) = plant_and_state(&model);
     bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
+}
+
+/// One derivative at an attitude not seen before (the other RK4 stages): the three sines and
+/// cosines computed, as the REMUS 100's derivative below always does.
+#[divan::bench(sample_size = 10_000)]
+fn derivative_new_attitude(bencher: divan::Bencher) {
+    let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
+    let (plant, x) = plant_and_state(&model);
+    bencher.bench_local(|| {
+        let fresh = Plant::new(&model, plant.current, plant.tau);
+        fresh.derivative(black_box(1.0), black_box(&x)).unwrap()
+    });
 }
 
 #[divan::bench]
@@ -50,7 +66,7 @@ fn remus_state() -> auv_core::torpedo::Vector15 {
     ])
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 10_000)]
 fn derivative_remus100(bencher: divan::Bencher) {
     use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
     let model = Remus100::new();
