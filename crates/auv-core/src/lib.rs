@@ -14,6 +14,7 @@ pub mod current;
 pub mod energy;
 pub mod estimate;
 pub mod frames;
+pub mod geodesy;
 pub mod integrate;
 mod numeric;
 pub mod plan;
