@@ -448,6 +448,9 @@ impl CurrentField for GridCurrent {
         let (lat, mut lon) = self.plane.to_geo(p.x, p.y);
         if self.lon_0_360 {
             lon = lon.rem_euclid(360.0);
+        } else if !(-180.0..180.0).contains(&lon) {
+            // A plane near the antimeridian gives longitudes past +-180 on its far side.
+            lon = (lon + 180.0).rem_euclid(360.0) - 180.0;
         }
         let loc = |a: &Axis, x: f64, name: &str, k: usize| {
             a.locate(x).ok_or_else(|| {

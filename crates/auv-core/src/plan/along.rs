@@ -88,6 +88,15 @@ impl PathCurrent {
         s_m: f64,
         t_s: f64,
     ) -> Result<Vector3, CurrentError> {
+        match &self.kind {
+            CurrentKind::Field(_) => self.velocity_at(&path.position_on(leg, s_m), s_m, t_s),
+            _ => self.velocity_at(&Vector3::zeros(), s_m, t_s),
+        }
+    }
+
+    /// [`Self::velocity`] at arc length `s`, the path's position there `p` known.
+    #[inline]
+    fn velocity_at(&self, p: &Vector3, s_m: f64, t_s: f64) -> Result<Vector3, CurrentError> {
         let t = t_s + self.launch_time_s;
         Ok(match &self.kind {
             CurrentKind::Uniform(v) => *v,
@@ -97,10 +106,7 @@ impl PathCurrent {
                 .iter()
                 .find(|x| s_m >= x.from_m && s_m < x.to_m)
                 .map_or(Vector3::zeros(), |x| x.velocity_ned_mps),
-            CurrentKind::Field(f) => {
-                let p = path.position_on(leg, s_m);
-                f.sample(&p, t, &Vector3::zeros())?.velocity_ned_mps
-            }
+            CurrentKind::Field(f) => f.sample(p, t, &Vector3::zeros())?.velocity_ned_mps,
         })
     }
 
@@ -113,8 +119,9 @@ impl PathCurrent {
         s_m: f64,
         t_s: f64,
     ) -> Result<PathComponents, CurrentError> {
-        let v = self.velocity(path, leg, s_m, t_s)?;
-        Ok(split(&v, &path.tangent(leg)))
+        let (p, dir) = path.frame_at(leg, s_m);
+        let v = self.velocity_at(&p, s_m, t_s)?;
+        Ok(split(&v, &dir))
     }
 
     /// The components at `(s, t)` and their time derivative: analytic for tides, a central
@@ -127,7 +134,7 @@ impl PathCurrent {
         s_m: f64,
         t_s: f64,
     ) -> Result<(PathComponents, PathComponents), CurrentError> {
-        let tan = path.tangent(leg);
+        let tan = path.direction_at(leg, s_m);
         match &self.kind {
             CurrentKind::Tidal(tide) => {
                 let (v, dv) = tide.velocity_and_rate(t_s + self.launch_time_s);
@@ -154,9 +161,11 @@ impl PathCurrent {
             }
             CurrentKind::Field(_) => {
                 // Central difference of 1 s, one-sided at the ends of the data.
-                let now = self.components(path, leg, s_m, t_s)?;
-                let a = self.components(path, leg, s_m, t_s - 0.5).ok();
-                let b = self.components(path, leg, s_m, t_s + 0.5).ok();
+                let (p, dir) = path.frame_at(leg, s_m);
+                let at = |t: f64| self.velocity_at(&p, s_m, t).map(|v| split(&v, &dir));
+                let now = at(t_s)?;
+                let a = at(t_s - 0.5).ok();
+                let b = at(t_s + 0.5).ok();
                 let (lo, hi, h) = match (a, b) {
                     (Some(a), Some(b)) => (a, b, 1.0),
                     (None, Some(b)) => (now, b, 0.5),

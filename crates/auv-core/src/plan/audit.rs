@@ -90,7 +90,7 @@ impl Sampler<'_> {
 
     fn components(&self, leg: usize, s_m: f64, t_s: f64) -> Result<PathComponents, CurrentError> {
         let v = self.velocity(leg, s_m, t_s)?;
-        let tan = self.m.path.tangent(leg);
+        let tan = self.m.path.direction_at(leg, s_m);
         let along = v.dot(&tan);
         Ok(PathComponents {
             along_mps: along,
@@ -314,7 +314,7 @@ fn fly(
             Ok(g)
         });
         // Where the current is constant between events the motion is exact at any step.
-        let max_step = if m.current.is_piecewise_constant() {
+        let max_step = if m.piecewise_constant() {
             3600.0
         } else {
             MAX_STEP_S

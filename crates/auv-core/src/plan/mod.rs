@@ -80,6 +80,14 @@ impl Mission {
     pub fn budget_j(&self) -> f64 {
         self.initial_energy_j - self.final_energy_j
     }
+
+    /// Whether the current's along- and cross-path components are constant between events
+    /// (corners, stretch ends, reversals), so that a schedule runs exactly without
+    /// integration: a current constant between events on straight legs. On a geodesic the
+    /// direction turns along each leg, and so do the components.
+    pub fn piecewise_constant(&self) -> bool {
+        self.current.is_piecewise_constant() && !self.path.is_geodesic()
+    }
 }
 
 /// Why a planned mission ends.

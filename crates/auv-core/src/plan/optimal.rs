@@ -301,7 +301,7 @@ fn search(
     let u_lo = c0.min_headway_speed().max(power.min_speed_mps().min(u_max));
     // Edges between numbers of transients are searched where they are cheap and common: in
     // currents constant between events (reversals, stretches).
-    let edges = if m.current.is_piecewise_constant() {
+    let edges = if m.piecewise_constant() {
         settings.edges
     } else {
         0

@@ -186,7 +186,7 @@ pub fn audited_policy(
 
 /// Step halvings worth trying: none where propagation is exact.
 pub(crate) fn halvings(m: &Mission, settings: &Settings) -> usize {
-    if m.current.is_piecewise_constant() {
+    if m.piecewise_constant() {
         0
     } else {
         settings.max_halvings

@@ -210,7 +210,7 @@ pub fn run(m: &Mission, policy: Policy, opt: &Options) -> Result<Outcome, PlanEr
         transients: 0,
         pending_transient_j: 0.0,
     };
-    let reason = if m.current.is_piecewise_constant() {
+    let reason = if m.piecewise_constant() {
         run_exact(m, policy, &mut st, &mut log)?
     } else {
         run_integrated(m, policy, opt, &mut st, &mut log)?

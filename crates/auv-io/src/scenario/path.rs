@@ -1,7 +1,7 @@
 //! `[path]`: the fixed path, as a straight line (`straight_m`), NED waypoints
-//! (`waypoints_ned_m`) or geographic waypoints (`waypoints_geo`, `[lat, lon, depth]`, placed on
-//! the local tangent plane at `origin_geo` or the first waypoint), optionally flown out and
-//! back (`return_to_start`).
+//! (`waypoints_ned_m`) or geographic waypoints (`waypoints_geo`, `[lat, lon, depth]`: legs that
+//! are geodesics on WGS-84, their NED waypoints on the local tangent plane at `origin_geo` or
+//! the first waypoint), optionally flown out and back (`return_to_start`).
 
 use super::positive;
 use super::vec3;
@@ -9,7 +9,6 @@ use crate::toml_util::fixed;
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::plan::path::Path;
-use auv_core::Vector3;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -70,11 +69,10 @@ pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
                         "latitude within +-89 deg, longitude within +-360 deg",
                     ));
                 }
-                let (n, e) = plane.to_ned(lat, lon);
-                Ok(Vector3::new(n, e, depth))
+                Ok([lat, lon, depth])
             })
             .collect::<Result<Vec<_>, _>>()?;
-        return Path::new(pts)
+        return Path::geodesic(plane, pts)
             .map_err(|e| InputError::key(src, "path.waypoints_geo", e.to_string()));
     }
     match (p.straight_m, &p.waypoints_ned_m) {

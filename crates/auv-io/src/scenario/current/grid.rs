@@ -138,10 +138,15 @@ impl CurrentSource for Grid {
             )
         })?;
         // The mission's area with a margin, and 60 days from the start.
-        let window = crate::current_file::Window::around(
-            ctx.path.points().iter().map(|p| plane.to_geo(p.x, p.y)),
-            (-3600.0, 60.0 * 86400.0),
-        );
+        // (Along geodesic legs, which bow away from the straight line between their ends.)
+        let trace = ctx.path.geo_trace(32).unwrap_or_else(|| {
+            ctx.path
+                .points()
+                .iter()
+                .map(|p| plane.to_geo(p.x, p.y))
+                .collect()
+        });
+        let window = crate::current_file::Window::around(trace, (-3600.0, 60.0 * 86400.0));
         let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
         let mut parts = Vec::with_capacity(files.len());
         for f in &files {
