@@ -10,6 +10,7 @@
 use crate::Vector3;
 use std::f64::consts::PI;
 
+pub mod curvilinear;
 pub mod grid;
 
 /// Current and its rate of change along the vehicle's motion, both in NED.

@@ -127,7 +127,7 @@ impl Axis {
     /// `(i, w)` with `x` between `values[i]` and `values[i + 1]` at fraction `w`; `None`
     /// outside the axis (a tolerance of 1e-9 of the span at the ends).
     #[inline]
-    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+    pub(crate) fn locate(&self, x: f64) -> Option<(usize, f64)> {
         let v = &self.values;
         let n = v.len();
         if n == 1 {
@@ -143,7 +143,7 @@ impl Axis {
         };
         Some((i, ((x - v[i]) / (v[i + 1] - v[i])).clamp(0.0, 1.0)))
     }
-    fn span(&self, i: usize) -> f64 {
+    pub(crate) fn span(&self, i: usize) -> f64 {
         if self.values.len() == 1 {
             1.0
         } else {
