@@ -3,7 +3,8 @@
 use crate::{emit, BadInput};
 use anyhow::Result;
 use auv_core::current::grid::LocalTangentPlane;
-use auv_io::current_file::{load_grid, DateTime};
+use auv_io::current_file::DateTime;
+use auv_io::curvilinear_file::load_field;
 use std::path::PathBuf;
 
 /// Flags of `current-info`.
@@ -27,6 +28,9 @@ pub struct CurrentInfoArgs {
     /// With --sample: a one-time file (a snapshot) holds at every time (`steady = true`).
     #[arg(long, requires = "sample")]
     steady: bool,
+    /// A ROMS/CROCO file's grid kept in its own file (`grid_file`, CROCO's `croco_grd.nc`).
+    #[arg(long, value_name = "GRID.nc")]
+    grid_file: Option<PathBuf>,
     /// With --sample: `uniform` uses a one-level file at every depth (`vertical = "uniform"`).
     #[arg(long, value_name = "levels|uniform", requires = "sample", value_parser = ["levels", "uniform"])]
     vertical: Option<String>,
@@ -42,6 +46,7 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
                 .map(|v| v.split(',').map(|s| s.trim().to_string()).collect()),
             steady: a.steady,
             vertical_uniform: a.vertical.as_deref() == Some("uniform"),
+            grid_file: a.grid_file.clone(),
         };
         let rows = auv_io::current_sample::sample_file(&a.file, points, &opt)?;
         return if a.json {
@@ -60,10 +65,11 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         .variables
         .as_ref()
         .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
-    let (_, info) = load_grid(
+    let (_, info) = load_field(
         &a.file,
         &start,
         vars.as_deref(),
+        a.grid_file.as_deref(),
         LocalTangentPlane::new(0.0, 0.0),
         None,
     )?;
@@ -93,7 +99,9 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         }
         _ => String::new(),
     };
-    let grid = if auv_core::current::grid::spans_the_globe(&lon_values(&info)) {
+    let grid = if let Some(g) = &info.grid {
+        g.as_str()
+    } else if auv_core::current::grid::spans_the_globe(&lon_values(&info)) {
         "regular latitude/longitude, global in longitude (closes across the antimeridian)"
     } else if info.format.contains("scattered") {
         "scattered points, gridded for reading"

@@ -38,6 +38,8 @@ pub struct GridInfo {
     pub time_in_file: bool,
     /// Whether the file has a depth axis (a file without one holds a depth-independent field).
     pub depth_in_file: bool,
+    /// What kind of grid, when it is not a regular latitude/longitude one (curvilinear, ROMS).
+    pub grid: Option<String>,
 }
 
 /// The part of a file a mission needs: an area (deg) and a time window (s after the mission
@@ -80,7 +82,7 @@ impl Window {
     }
 }
 
-fn err(file: &str, reason: impl Into<String>) -> InputError {
+pub(crate) fn err(file: &str, reason: impl Into<String>) -> InputError {
     InputError::file(file, reason)
 }
 
@@ -298,7 +300,7 @@ pub fn parse_time_units(units: &str) -> Option<(f64, DateTime)> {
     Some((scale, DateTime::parse(date)?))
 }
 
-fn attr_str(v: &netcdf_reader::NcVariable, name: &str) -> Option<String> {
+pub(crate) fn attr_str(v: &netcdf_reader::NcVariable, name: &str) -> Option<String> {
     v.attributes
         .iter()
         .find(|a| a.name == name)
@@ -377,7 +379,7 @@ fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
 }
 
 /// Index range `[a, b)` of sorted-or-reversed `values` that covers `[lo, hi]` plus one cell.
-fn cover(values: &[f64], lo: f64, hi: f64) -> (usize, usize) {
+pub(crate) fn cover(values: &[f64], lo: f64, hi: f64) -> (usize, usize) {
     let n = values.len();
     if n <= 2 {
         return (0, n);
@@ -789,6 +791,7 @@ pub fn load_grid(
         masked_fraction: g.masked_fraction(),
         time_in_file: roles.contains(&Role::Time),
         depth_in_file: roles.contains(&Role::Depth),
+        grid: None,
     };
     Ok((g, info))
 }
@@ -911,6 +914,7 @@ fn load_lrauv_csv(
         masked_fraction: 0.0,
         time_in_file: true,
         depth_in_file: true,
+        grid: None,
     };
     let g = GridCurrent::new(
         ax("time", t)?,
@@ -1068,6 +1072,7 @@ fn scattered(
         masked_fraction: 0.0,
         time_in_file: true,
         depth_in_file: true,
+        grid: None,
     };
     let g = GridCurrent::new(
         ax("time", times.to_vec())?,

@@ -7,7 +7,7 @@
 //! missing data) or `outside` (beyond the file in space or time, or below a single level), the
 //! reason saying which.
 
-use crate::current_file::{load_grid, DateTime, Window};
+use crate::current_file::{DateTime, Window};
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::current::{CurrentError, CurrentField};
@@ -23,6 +23,8 @@ pub struct SampleOptions {
     pub steady: bool,
     /// `vertical = "uniform"`: a one-level file holds at every depth.
     pub vertical_uniform: bool,
+    /// `grid_file`: a ROMS/CROCO file's grid, when kept in its own file.
+    pub grid_file: Option<std::path::PathBuf>,
 }
 
 /// One point read.
@@ -126,7 +128,14 @@ pub fn sample_file(
         points.iter().map(|(r, _)| (r.lat_deg, r.lon_deg)),
         (t0 - 3600.0, t1 + 3600.0),
     );
-    let (g, info) = load_grid(file, &start, opt.variables.as_deref(), plane, Some(window))?;
+    let (g, info) = crate::curvilinear_file::load_field(
+        file,
+        &start,
+        opt.variables.as_deref(),
+        opt.grid_file.as_deref(),
+        plane,
+        Some(window),
+    )?;
     let name = file.display().to_string();
     if info.time_in_file && info.time.2 == 1 && !opt.steady {
         return Err(InputError::key(

@@ -8,6 +8,7 @@ pub mod calibration_cache;
 pub mod case_study_report;
 pub mod current_file;
 pub mod current_sample;
+pub mod curvilinear_file;
 pub mod error;
 pub mod figures;
 pub mod limits;

@@ -1,5 +1,6 @@
-//! `kind = "grid"`: a gridded forecast from a file (NetCDF with CF coordinates, or an LRAUV
-//! CSV; see [`crate::current_file`]), its time 0 at `start_time` (ISO 8601 with a zone),
+//! `kind = "grid"`: a gridded forecast from a file (NetCDF with CF coordinates on a regular or
+//! curvilinear grid, ROMS/CROCO native output with its grid in `grid_file` when separate, or
+//! an LRAUV CSV; see [`crate::current_file`] and [`crate::curvilinear_file`]), its time 0 at `start_time` (ISO 8601 with a zone),
 //! `variables` naming the eastward and northward velocities when the file's names are not
 //! recognized. The path must be geographic (`origin_geo` or `waypoints_geo`). Only the
 //! mission's area (with a margin of 0.05 deg) and 60 days from the start are read.
@@ -30,6 +31,8 @@ pub struct Grid {
     steady: Option<bool>,
     /// How a one-level file extends in depth.
     vertical: Option<Vertical>,
+    /// The grid of a ROMS/CROCO file kept in its own file (CROCO's `croco_grd.nc`).
+    grid_file: Option<String>,
 }
 
 /// `file`: one file, a list of files (a forecast delivered one file per day, read as one time
@@ -148,13 +151,24 @@ impl CurrentSource for Grid {
         });
         let window = crate::current_file::Window::around(trace, (-3600.0, 60.0 * 86400.0));
         let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
+        let grid_file = self.grid_file.as_ref().map(|g| resolve(ctx.dir, g));
+        if let Some(g) = &grid_file {
+            if !g.is_file() {
+                return Err(InputError::key(
+                    src,
+                    ctx.key("grid_file"),
+                    format!("no file {}", g.display()),
+                ));
+            }
+        }
         let mut parts = Vec::with_capacity(files.len());
         for f in &files {
             parts.push(
-                crate::current_file::load_grid(
+                crate::curvilinear_file::load_field(
                     f,
                     &start,
                     self.variables.as_deref(),
+                    grid_file.as_deref(),
                     plane,
                     Some(window),
                 )
@@ -178,20 +192,19 @@ impl CurrentSource for Grid {
         } else {
             let mut info = parts[0].1.clone();
             let grids: Vec<_> = parts.into_iter().map(|(g, _)| g).collect();
-            let g =
-                auv_core::current::grid::GridCurrent::join_in_time(grids).map_err(|e| match e {
-                    auv_core::current::grid::GridError::Mismatch(a, b, why) => InputError::key(
-                        src,
-                        ctx.key("file"),
-                        format!(
-                            "{} and {} are not parts of one forecast: {why}",
-                            files[b].display(),
-                            files[a].display()
-                        ),
+            let g = crate::curvilinear_file::Gridded::join_in_time(grids).map_err(|e| match e {
+                auv_core::current::grid::GridError::Mismatch(a, b, why) => InputError::key(
+                    src,
+                    ctx.key("file"),
+                    format!(
+                        "{} and {} are not parts of one forecast: {why}",
+                        files[b].display(),
+                        files[a].display()
                     ),
-                    other => InputError::key(src, ctx.key("file"), other.to_string()),
-                })?;
-            let t = g.time.values();
+                ),
+                other => InputError::key(src, ctx.key("file"), other.to_string()),
+            })?;
+            let t = g.time_values();
             info.time = (t[0], t[t.len() - 1], t.len());
             (g, info)
         };
