@@ -417,3 +417,72 @@ fn a_daily_file_series_is_one_forecast() {
         "{e}"
     );
 }
+
+/// ROMS and CROCO through the binary: `plan` on a path over the rotated ROMS grid, and over
+/// CROCO's with `grid_file`; `current-info --sample --grid-file` reads the analytic field; a
+/// CROCO file without its grid, or a path onto the land corner, exits 2 saying why.
+#[test]
+fn roms_and_croco_files_plan_and_sample() {
+    let dir = temp_dir("roms");
+    let scen = |file: &str, extra: &str, path: &str| {
+        format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\n{path}\n[current]\nkind = \"grid\"\nfile = \"{}\"\nstart_time = \"2020-01-01T00:00:00Z\"\n{extra}\n[planner]\nmode = \"optimal\"\n",
+            fixture_path(file)
+        )
+    };
+    let inside = "waypoints_geo = [[35.985, -122.02, 10.0], [36.02, -121.985, 15.0]]";
+    for (file, extra) in [
+        ("roms_v1.nc", String::new()),
+        ("roms_v2.nc", String::new()),
+        (
+            "croco_his.nc",
+            format!("grid_file = \"{}\"", fixture_path("croco_grd.nc")),
+        ),
+    ] {
+        let out = plan(&dir, "r.toml", &scen(file, &extra, inside));
+        assert!(out.status.success(), "{file}: {}", stderr(&out));
+        let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(j["reached_end"], true, "{file}: {j}");
+    }
+    let out = plan(&dir, "r.toml", &scen("croco_his.nc", "", inside));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("grid_file"), "{}", stderr(&out));
+    // Into the land corner (the grid's north-east, about 36.06 N, 121.95 W for roms_v1).
+    let land = "waypoints_geo = [[36.0, -122.0, 10.0], [36.065, -121.93, 10.0]]";
+    let out = plan(&dir, "r.toml", &scen("roms_v1.nc", "", land));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("masked"), "{}", stderr(&out));
+    // Sampling CROCO at a point: the analytic field of make_fixtures.py.
+    let pts = dir.join("p.csv");
+    std::fs::write(
+        &pts,
+        "lat_deg,lon_deg,depth_m,time_iso\n36.0,-122.0,12.0,2020-01-01T04:30:00Z\n",
+    )
+    .unwrap();
+    let out = run(&[
+        "current-info",
+        &fixture_path("croco_his.nc"),
+        "--grid-file",
+        &fixture_path("croco_grd.nc"),
+        "--sample",
+        pts.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let rows: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (u, v) = (
+        0.10 + 0.02 * 4.5 + 0.001 * 12.0,
+        -0.05 - 0.01 * 4.5 + 0.002 * 12.0,
+    );
+    assert_eq!(rows[0]["status"], "ok", "{}", rows[0]);
+    assert!(
+        (rows[0]["east_mps"].as_f64().unwrap() - u).abs() < 1e-6,
+        "{}",
+        rows[0]
+    );
+    assert!(
+        (rows[0]["north_mps"].as_f64().unwrap() - v).abs() < 1e-6,
+        "{}",
+        rows[0]
+    );
+}

@@ -50,6 +50,9 @@ struct Buckets {
     cols: usize,
     starts: Vec<u32>,
     cells: Vec<u32>,
+    /// Each cell's box `[lat_min, lat_max, lon_min, lon_max]`, to pass over the cells of a
+    /// bucket that cannot hold the point before solving for its position in them.
+    boxes: Vec<[f64; 4]>,
 }
 
 /// A current on a curvilinear grid of `ny x nx` nodes.
@@ -212,6 +215,7 @@ impl CurvilinearGrid {
             )
         };
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); rows * cols];
+        let mut boxes = Vec::with_capacity((ny - 1) * (nx - 1));
         for j in 0..ny - 1 {
             for i in 0..nx - 1 {
                 let ks = [
@@ -227,6 +231,7 @@ impl CurvilinearGrid {
                     o0 = o0.min(lon[k]);
                     o1 = o1.max(lon[k]);
                 }
+                boxes.push([a0, a1, o0, o1]);
                 let ((r0, c0), (r1, c1)) = (bucket(a0, o0), bucket(a1, o1));
                 for row in lists.chunks_mut(cols).take(r1 + 1).skip(r0) {
                     for list in row.iter_mut().take(c1 + 1).skip(c0) {
@@ -251,6 +256,7 @@ impl CurvilinearGrid {
             cols,
             starts,
             cells,
+            boxes,
         }
     }
 
@@ -371,6 +377,11 @@ impl CurvilinearGrid {
         let k = r * b.cols + c;
         let nx = self.nx;
         for &cell in &b.cells[b.starts[k] as usize..b.starts[k + 1] as usize] {
+            let bx = &b.boxes[cell as usize];
+            let m = 1e-9 * (bx[1] - bx[0] + bx[3] - bx[2]);
+            if lat < bx[0] - m || lat > bx[1] + m || lon < bx[2] - m || lon > bx[3] + m {
+                continue;
+            }
             let (j, i) = (cell as usize / (nx - 1), cell as usize % (nx - 1));
             let node = |jj: usize, ii: usize| {
                 let q = jj * nx + ii;
