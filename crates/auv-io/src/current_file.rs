@@ -440,7 +440,7 @@ pub fn load_grid(
     {
         return Err(err(
             &name,
-            "a ROMS/CROCO native file (C-grid with s-coordinates: lat_rho, mask_rho, s_rho): not read yet; supported are regular latitude/longitude grids (CF), such as ROMS output interpolated to depth levels and a regular grid",
+            "a ROMS/CROCO native file (C-grid with s-coordinates: lat_rho, mask_rho, s_rho): read it with curvilinear_file::load_field (as scenarios and current-info do); load_grid reads regular latitude/longitude grids",
         ));
     }
     let (ue, vn, wu) = match variables {
@@ -496,7 +496,7 @@ pub fn load_grid(
             return Err(err(
                 &name,
                 format!(
-                    "`{v}` is `{std}`: velocity along the grid's axes, not eastward/northward; rotating it needs the grid's angle, which is not read yet"
+                    "`{v}` is `{std}`: velocity along the grid's axes, not eastward/northward, and this file gives no grid to rotate it by (2-D latitude/longitude or a grid mapping)"
                 ),
             ));
         }
@@ -528,7 +528,7 @@ pub fn load_grid(
                 err(
                     &name,
                     format!(
-                        "dimension `{d}` of `{ue}` is a projected coordinate ({}{units}), not latitude or longitude: grids on a map projection are not read yet (supported: regular latitude/longitude grids)",
+                        "dimension `{d}` of `{ue}` is a projected coordinate ({}{units}), not latitude or longitude, and the file gives neither 2-D latitude/longitude variables nor a grid mapping (CF `grid_mapping`) to place it by",
                         if std.is_empty() { String::new() } else { format!("{std}, ") }
                     ),
                 )

@@ -651,8 +651,19 @@ struct CfCurvilinear {
     east: String,
     north: String,
     grid_relative: bool,
-    lat: String,
-    lon: String,
+    coords: Coords,
+}
+
+/// Where a CF curvilinear grid's positions come from.
+enum Coords {
+    /// 2-D latitude and longitude variables.
+    TwoD { lat: String, lon: String },
+    /// 1-D projected `x`, `y` coordinates and the `grid_mapping` variable that says how.
+    Projected {
+        y: String,
+        x: String,
+        mapping: String,
+    },
 }
 
 /// The velocity and 2-D coordinates of a CF curvilinear file, if it is one.
@@ -702,8 +713,27 @@ fn cf_curvilinear(vars: &[NcVariable], names: Option<&[String]>) -> Option<CfCur
             })
             .map(|v| v.name.clone())
     };
-    let lat = find("latitude", "degrees_n")?;
-    let lon = find("longitude", "degrees_e")?;
+    let coords = match (
+        find("latitude", "degrees_n"),
+        find("longitude", "degrees_e"),
+    ) {
+        (Some(lat), Some(lon)) => Coords::TwoD { lat, lon },
+        _ => {
+            // Projected x/y with a grid mapping (and no 2-D coordinates).
+            let mapping = attr_str(ev, "grid_mapping")?;
+            let projected = |dim: &str, std: &str| {
+                vars.iter()
+                    .find(|v| v.name == dim && v.dimensions.len() == 1 && std_of(v) == std)
+            };
+            let y = projected(&grid_dims[0], "projection_y_coordinate")?;
+            let x = projected(&grid_dims[1], "projection_x_coordinate")?;
+            Coords::Projected {
+                y: y.name.clone(),
+                x: x.name.clone(),
+                mapping,
+            }
+        }
+    };
     let rel = |name: &str| {
         let s = vars
             .iter()
@@ -719,9 +749,161 @@ fn cf_curvilinear(vars: &[NcVariable], names: Option<&[String]>) -> Option<CfCur
         grid_relative: rel(&e) || rel(&n),
         east: e,
         north: n,
-        lat,
-        lon,
+        coords,
     })
+}
+
+/// The PROJ string of a CF `grid_mapping` variable: the projections of CF Appendix F that
+/// ocean models use, on the ellipsoid the variable gives (WGS-84 by default).
+fn proj_string(file: &str, g: &NcVariable) -> Result<String, InputError> {
+    let num = |k: &str| -> Option<Vec<f64>> {
+        g.attributes
+            .iter()
+            .find(|a| a.name == k)
+            .and_then(|a| a.value.as_f64_vec())
+    };
+    let one = |k: &str| num(k).and_then(|v| v.first().copied());
+    let kind = attr_str(g, "grid_mapping_name").unwrap_or_default();
+    let mut p = match kind.as_str() {
+        "polar_stereographic" => {
+            let lat0 = one("latitude_of_projection_origin").unwrap_or(90.0);
+            let lon0 = one("straight_vertical_longitude_from_pole")
+                .or_else(|| one("longitude_of_projection_origin"))
+                .unwrap_or(0.0);
+            let mut p = format!("+proj=stere +lat_0={lat0} +lon_0={lon0}");
+            match (one("standard_parallel"), one("scale_factor_at_projection_origin")) {
+                (Some(ts), _) => p += &format!(" +lat_ts={ts}"),
+                (None, Some(k)) => p += &format!(" +k_0={k}"),
+                _ => {}
+            }
+            p
+        }
+        "stereographic" => format!(
+            "+proj=stere +lat_0={} +lon_0={} +k_0={}",
+            one("latitude_of_projection_origin").unwrap_or(0.0),
+            one("longitude_of_projection_origin").unwrap_or(0.0),
+            one("scale_factor_at_projection_origin").unwrap_or(1.0)
+        ),
+        "lambert_conformal_conic" | "albers_conical_equal_area" => {
+            let sp = num("standard_parallel").unwrap_or_default();
+            let (l1, l2) = match sp.as_slice() {
+                [a] => (*a, *a),
+                [a, b, ..] => (*a, *b),
+                [] => return Err(err(file, format!("grid mapping `{}`: no standard_parallel", g.name))),
+            };
+            format!(
+                "+proj={} +lat_1={l1} +lat_2={l2} +lat_0={} +lon_0={}",
+                if kind.starts_with("lambert") { "lcc" } else { "aea" },
+                one("latitude_of_projection_origin").unwrap_or(l1),
+                one("longitude_of_central_meridian").unwrap_or(0.0)
+            )
+        }
+        "transverse_mercator" => format!(
+            "+proj=tmerc +lat_0={} +lon_0={} +k_0={}",
+            one("latitude_of_projection_origin").unwrap_or(0.0),
+            one("longitude_of_central_meridian").unwrap_or(0.0),
+            one("scale_factor_at_central_meridian").unwrap_or(1.0)
+        ),
+        "mercator" => {
+            let mut p = format!(
+                "+proj=merc +lon_0={}",
+                one("longitude_of_projection_origin").unwrap_or(0.0)
+            );
+            match (one("standard_parallel"), one("scale_factor_at_projection_origin")) {
+                (Some(ts), _) => p += &format!(" +lat_ts={ts}"),
+                (None, Some(k)) => p += &format!(" +k_0={k}"),
+                _ => {}
+            }
+            p
+        }
+        "lambert_azimuthal_equal_area" => format!(
+            "+proj=laea +lat_0={} +lon_0={}",
+            one("latitude_of_projection_origin").unwrap_or(0.0),
+            one("longitude_of_projection_origin").unwrap_or(0.0)
+        ),
+        other => {
+            return Err(err(
+                file,
+                format!(
+                    "grid mapping `{}` is `{other}`: without 2-D latitude/longitude in the file, the projections read are polar_stereographic, stereographic, lambert_conformal_conic, albers_conical_equal_area, transverse_mercator, mercator and lambert_azimuthal_equal_area",
+                    g.name
+                ),
+            ))
+        }
+    };
+    p += &format!(
+        " +x_0={} +y_0={}",
+        one("false_easting").unwrap_or(0.0),
+        one("false_northing").unwrap_or(0.0)
+    );
+    match (
+        one("earth_radius"),
+        one("semi_major_axis"),
+        one("inverse_flattening"),
+        one("semi_minor_axis"),
+    ) {
+        (Some(r), ..) => p += &format!(" +R={r}"),
+        (None, Some(a), Some(rf), _) if rf > 0.0 => p += &format!(" +a={a} +rf={rf}"),
+        (None, Some(a), _, Some(b)) => p += &format!(" +a={a} +b={b}"),
+        (None, Some(a), None, None) => p += &format!(" +R={a}"),
+        _ => p += " +ellps=WGS84",
+    }
+    Ok(p + " +units=m +no_defs")
+}
+
+/// Latitude and longitude (deg) of every node of a projected grid, by the inverse of its
+/// CF grid mapping (`proj4rs`), and the PROJ string used.
+fn unproject(
+    nc: &NcFile,
+    file: &str,
+    y: &str,
+    x: &str,
+    mapping: &str,
+) -> Result<(Vec<f64>, Vec<f64>, String), InputError> {
+    let g = nc.variable(mapping).map_err(|_| {
+        err(
+            file,
+            format!("the grid mapping variable `{mapping}` is not in the file"),
+        )
+    })?;
+    let p = proj_string(file, g)?;
+    let from = proj4rs::proj::Proj::from_proj_string(&p)
+        .map_err(|e| err(file, format!("grid mapping `{mapping}` ({p}): {e}")))?;
+    let to = proj4rs::proj::Proj::from_proj_string("+proj=longlat +ellps=WGS84 +no_defs")
+        .map_err(|e| err(file, format!("the geographic frame: {e}")))?;
+    let scale = |v: &str| -> Result<f64, InputError> {
+        let u = nc
+            .variable(v)
+            .ok()
+            .and_then(|c| attr_str(c, "units"))
+            .unwrap_or_else(|| "m".into())
+            .to_ascii_lowercase();
+        match u.as_str() {
+            "m" | "meter" | "meters" | "metre" | "metres" => Ok(1.0),
+            "km" | "kilometer" | "kilometers" | "kilometre" | "kilometres" => Ok(1000.0),
+            other => Err(err(
+                file,
+                format!("projected coordinate `{v}` in `{other}` (m or km are read)"),
+            )),
+        }
+    };
+    let (sy, sx) = (scale(y)?, scale(x)?);
+    let (ys, xs) = (read_all(nc, file, y)?, read_all(nc, file, x)?);
+    let (mut lat, mut lon) = (
+        Vec::with_capacity(ys.len() * xs.len()),
+        Vec::with_capacity(ys.len() * xs.len()),
+    );
+    for yv in &ys {
+        for xv in &xs {
+            let mut pt = (xv * sx, yv * sy, 0.0);
+            proj4rs::transform::transform(&from, &to, &mut pt).map_err(|e| {
+                err(file, format!("grid mapping `{mapping}`: the point x = {xv}, y = {yv} has no latitude/longitude ({e})"))
+            })?;
+            lon.push(pt.0.to_degrees());
+            lat.push(pt.1.to_degrees());
+        }
+    }
+    Ok((lat, lon, p))
 }
 
 /// A CF file on a curvilinear grid: `(time, depth, y, x)` (time and depth optional).
@@ -753,15 +935,28 @@ fn cf_grid(
             format!("a curvilinear grid of {ny} x {nx} nodes is too small to interpolate"),
         ));
     }
-    let lat = read_all(nc, name, &cf.lat)?;
-    let lon = read_all(nc, name, &cf.lon)?;
+    let (lat, lon, coord_names, proj) = match &cf.coords {
+        Coords::TwoD { lat, lon } => (
+            read_all(nc, name, lat)?,
+            read_all(nc, name, lon)?,
+            format!("`{lat}`, `{lon}`"),
+            None,
+        ),
+        Coords::Projected { y, x, mapping } => {
+            let (la, lo, how) = unproject(nc, name, y, x, mapping)?;
+            (la, lo, format!("from `{x}`, `{y}` by {how}"), Some(how))
+        }
+    };
+    if lat.len() != ny * nx || lon.len() != ny * nx {
+        return Err(err(
+            name,
+            format!("the coordinates are not on the velocity's {ny} x {nx} grid"),
+        ));
+    }
     if lat.iter().chain(&lon).any(|x| !x.is_finite()) || lat.iter().any(|x| x.abs() > 90.0) {
         return Err(err(
             name,
-            format!(
-                "`{}`/`{}` hold values that are not positions",
-                cf.lat, cf.lon
-            ),
+            format!("the coordinates ({coord_names}) hold values that are not positions"),
         ));
     }
     // The leading dimensions: time and depth, in that order.
@@ -947,9 +1142,12 @@ fn cf_grid(
         time_in_file: t_dim.is_some(),
         depth_in_file: z_dim.is_some(),
         grid: Some(format!(
-            "curvilinear{mapping}, {ny} x {nx} nodes with 2-D latitude/longitude (`{}`, `{}`){}",
-            cf.lat,
-            cf.lon,
+            "curvilinear{mapping}, {ny} x {nx} nodes, {} ({coord_names}){}",
+            if proj.is_some() {
+                "latitude/longitude computed"
+            } else {
+                "2-D latitude/longitude"
+            },
             if cf.grid_relative {
                 "; velocities along the grid's axes rotated to east/north"
             } else {

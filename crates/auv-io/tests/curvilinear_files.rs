@@ -175,3 +175,47 @@ fn a_projected_grid_without_coordinates_is_refused() {
     let e = load_field(&fixture("projected_km.nc"), &start, None, None, plane, None).unwrap_err();
     assert!(e.reason.contains("projected coordinate"), "{e}");
 }
+
+/// The same polar-stereographic grid without its 2-D coordinates: the reader inverts the CF
+/// grid mapping itself (`proj4rs`); its positions, hence every value read, are those of the
+/// file whose coordinates the fixture script computed (an independent implementation of the
+/// projection), to 1e-9 m/s.
+#[test]
+fn a_grid_mapping_places_a_projected_grid_as_its_2d_coordinates_do() {
+    let start = DateTime::parse("2021-06-01T00:00:00Z").unwrap();
+    let plane = LocalTangentPlane::new(80.5, -93.7);
+    let (a, _) = load_field(&fixture("polar_stereo.nc"), &start, None, None, plane, None).unwrap();
+    let (b, info) = load_field(
+        &fixture("polar_stereo_xy.nc"),
+        &start,
+        None,
+        None,
+        plane,
+        None,
+    )
+    .unwrap();
+    let grid = info.grid.unwrap();
+    assert!(
+        grid.contains("+proj=stere") && grid.contains("computed"),
+        "{grid}"
+    );
+    for k in 0..30 {
+        let f = |j: usize| ((k * 37 + j * 101) % 199) as f64 / 198.0;
+        let p = Vector3::new(
+            -8000.0 + 16000.0 * f(1),
+            -8000.0 + 16000.0 * f(2),
+            50.0 * f(3),
+        );
+        let t = 6.0 * 3600.0 * f(4);
+        let (sa, sb) = (
+            a.sample(&p, t, &Vector3::zeros()).unwrap(),
+            b.sample(&p, t, &Vector3::zeros()).unwrap(),
+        );
+        assert!(
+            (sa.velocity_ned_mps - sb.velocity_ned_mps).norm() < 1e-9,
+            "{p:?}: {} vs {}",
+            sa.velocity_ned_mps,
+            sb.velocity_ned_mps
+        );
+    }
+}
