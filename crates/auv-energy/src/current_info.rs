@@ -85,10 +85,10 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
             format!("{a:.6} (one value)")
         }
     };
-    // Times as ISO 8601 when the calendar has dates of the Gregorian kind.
+    // Times as ISO 8601 dates in the file's calendar.
     let times = match (
-        start.iso_after(info.time.0, &info.calendar),
-        start.iso_after(info.time.1, &info.calendar),
+        start.date_after(info.time.0, &info.calendar),
+        start.date_after(info.time.1, &info.calendar),
     ) {
         (Some(a), Some(b)) if info.time_in_file => {
             if info.time.2 > 1 {

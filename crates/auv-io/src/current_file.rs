@@ -278,6 +278,83 @@ impl DateTime {
         }
     }
 
+    /// The date `n` days after 0000-03-01-ish in `calendar`: the inverse of [`Self::days`].
+    fn from_days(n: i64, calendar: &str) -> Option<(i64, i64, i64)> {
+        const CUM: [i64; 13] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365];
+        // From a day of a year counted from March 1 (`doy`) and that year (`y2`).
+        let march = |y2: i64, doy: i64| {
+            let mp = (5 * doy + 2) / 153;
+            let d = doy - (153 * mp + 2) / 5 + 1;
+            let m = if mp < 10 { mp + 3 } else { mp - 9 };
+            (y2 + i64::from(m <= 2), m, d)
+        };
+        let in_year = |r: i64, leap: bool| {
+            let cum = |m: usize| CUM[m] + i64::from(leap && m >= 2);
+            let m = (1..=12).find(|&m| r < cum(m)).unwrap_or(12);
+            (m as i64, r - cum(m - 1) + 1)
+        };
+        match calendar {
+            "standard" | "gregorian" | "proleptic_gregorian" | "" => {
+                let era = n.div_euclid(146_097);
+                let doe = n - era * 146_097;
+                let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+                let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+                Some(march(yoe + era * 400, doy))
+            }
+            "julian" => {
+                let y2 = (4 * n + 3).div_euclid(1461);
+                Some(march(y2, n - (365 * y2 + y2.div_euclid(4))))
+            }
+            "noleap" | "365_day" => {
+                let (m, d) = in_year(n.rem_euclid(365), false);
+                Some((n.div_euclid(365), m, d))
+            }
+            "all_leap" | "366_day" => {
+                let (m, d) = in_year(n.rem_euclid(366), true);
+                Some((n.div_euclid(366), m, d))
+            }
+            "360_day" => {
+                let r = n.rem_euclid(360);
+                Some((n.div_euclid(360), r / 30 + 1, r % 30 + 1))
+            }
+            _ => None,
+        }
+    }
+
+    /// The date and time `seconds` after this one in the file's `calendar`, to the second, in
+    /// ISO 8601's form: `2000-01-02T01:00:00Z` on the Gregorian calendars, and on the others
+    /// the same form with the calendar named (`2000-02-30T00:00:00 (360_day)`), since such a
+    /// date has no place on a real clock.
+    ///
+    /// ```
+    /// use auv_io::current_file::DateTime;
+    /// let t = DateTime::parse("2000-02-29").unwrap();
+    /// assert_eq!(t.date_after(86400.0, "360_day").as_deref(), Some("2000-02-30T00:00:00 (360_day)"));
+    /// assert_eq!(t.date_after(86400.0, "standard").as_deref(), Some("2000-03-01T00:00:00Z"));
+    /// ```
+    pub fn date_after(&self, seconds: f64, calendar: &str) -> Option<String> {
+        let total = (self.seconds + seconds).round();
+        if !total.is_finite() || total.abs() > 1e13 {
+            return None;
+        }
+        let total = total as i64;
+        let (shift, sod) = (total.div_euclid(86400), total.rem_euclid(86400));
+        let (y, m, d) = Self::from_days(self.days(calendar)? + shift, calendar)?;
+        let time = format!(
+            "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}",
+            sod / 3600,
+            sod % 3600 / 60,
+            sod % 60
+        );
+        Some(
+            if ["standard", "gregorian", "proleptic_gregorian", ""].contains(&calendar) {
+                time + "Z"
+            } else {
+                format!("{time} ({calendar})")
+            },
+        )
+    }
+
     /// Seconds from `other` to `self` in `calendar`.
     pub fn seconds_since(&self, other: &DateTime, calendar: &str) -> Option<f64> {
         Some(
@@ -1113,6 +1190,28 @@ mod solve4 {
 
 #[cfg(test)]
 mod tests {
+    /// `from_days` inverts `days` on every calendar, over four centuries of dates.
+    #[test]
+    fn dates_from_day_numbers_in_every_calendar() {
+        use super::DateTime;
+        for cal in ["standard", "julian", "noleap", "all_leap", "360_day"] {
+            let d0 = DateTime::parse("1899-12-30").unwrap().days(cal).unwrap();
+            let mut last = None;
+            for n in d0 - 400..d0 + 146_097 {
+                let (y, m, d) = DateTime::from_days(n, cal).unwrap();
+                let back = DateTime {
+                    year: y,
+                    month: m,
+                    day: d,
+                    seconds: 0.0,
+                };
+                assert_eq!(back.days(cal), Some(n), "{cal} {y}-{m}-{d}");
+                assert_ne!(last, Some((y, m, d)));
+                last = Some((y, m, d));
+            }
+        }
+    }
+
     use super::*;
 
     #[test]
