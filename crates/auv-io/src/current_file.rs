@@ -185,11 +185,16 @@ impl DateTime {
         })
     }
 
-    /// Parses `YYYY-MM-DD[(T| )hh:mm[:ss[.f]]][Z|+hh:mm|-hh:mm]`, the reference date of CF
-    /// time units, in any calendar (the day of month is checked against the file's calendar
+    /// Parses `YYYY-MM-DD[(T| )hh:mm[:ss[.f]]][Z|+hh:mm|-hh:mm| GMT| UTC]`, the reference date
+    /// of CF time units, in any calendar (the day of month is checked against the file's calendar
     /// when it is used): hours 0-23, minutes 0-59, seconds 0-60 (a leap second).
     pub fn parse(s: &str) -> Option<Self> {
         let s = s.trim();
+        // A zone named after the time (`... 00:00:00 GMT`, as some ROMS files write it).
+        let s = ["GMT", "UTC"]
+            .iter()
+            .find_map(|z| s.strip_suffix(z))
+            .map_or(s, str::trim_end);
         let (date, rest) = match s.find(['T', ' ']) {
             Some(i) => (&s[..i], s[i + 1..].trim()),
             None => (s, ""),
@@ -1237,5 +1242,8 @@ mod tests {
         assert_eq!((s, r), (3600.0, b));
         assert!(parse_time_units("fortnights since 2000-01-01").is_none());
         assert!(DateTime::parse("2026-13-01").is_none());
+        // A zone named after the time, as some ROMS files write it.
+        let (_, g) = parse_time_units("seconds since 1968-05-23 00:00:00 GMT").unwrap();
+        assert_eq!(g, DateTime::parse("1968-05-23T00:00:00Z").unwrap());
     }
 }

@@ -6,7 +6,8 @@
 //!
 //! ROMS/CROCO: `u` on the u-points and `v` on the v-points are averaged to the rho points
 //! (`u_rho(i) = (u(i - 1/2) + u(i + 1/2)) / 2`, the edge columns and rows copied from their
-//! neighbour, as ROMS's own `u2rho`/`v2rho` do), rotated from the grid's axes to east and north
+//! neighbour, as ROMS's own `u2rho`/`v2rho` do, and beside land whose velocity points hold
+//! fill values the one with a value), rotated from the grid's axes to east and north
 //! by `angle` (`east = u cos(angle) - v sin(angle)`, `north = u sin(angle) + v cos(angle)`),
 //! masked by `mask_rho`; the depth of each rho level from ROMS's vertical transformation with
 //! the free surface `zeta` at each time (Vtransform 1: `z0 = hc s + (h - hc) C(s)`,
@@ -322,6 +323,16 @@ fn span(v: &[f64]) -> (f64, f64, usize) {
     (a, b, v.len())
 }
 
+/// The mean of a rho point's two velocity points, or the one that has a value (at an edge of
+/// the grid, or beside land whose velocity points hold fill values).
+fn mean_of(a: Option<f64>, b: Option<f64>) -> f64 {
+    match (a.filter(|x| !x.is_nan()), b.filter(|x| !x.is_nan())) {
+        (Some(a), Some(b)) => 0.5 * (a + b),
+        (Some(x), None) | (None, Some(x)) => x,
+        (None, None) => f64::NAN,
+    }
+}
+
 /// A range with the number of rows (or columns) of the grid as its count.
 fn with_count((a, b, _): (f64, f64, usize), n: usize) -> (f64, f64, usize) {
     (a, b, n)
@@ -562,21 +573,11 @@ fn roms(
                     let ul = if gi >= 1 { Some(gi - 1) } else { None };
                     let ur = if gi < nx - 1 { Some(gi) } else { None };
                     let uat = |x: usize| u[((it * n + k) * cy + j) * uw + (x - ui0)];
-                    let uu = match (ul, ur) {
-                        (Some(a), Some(b)) => 0.5 * (uat(a) + uat(b)),
-                        (Some(a), None) => uat(a),
-                        (None, Some(b)) => uat(b),
-                        (None, None) => f64::NAN,
-                    };
+                    let uu = mean_of(ul.map(uat), ur.map(uat));
                     let vl = if gj >= 1 { Some(gj - 1) } else { None };
                     let vr = if gj < ny - 1 { Some(gj) } else { None };
                     let vat = |y: usize| v[((it * n + k) * (vj1 - vj0) + (y - vj0)) * vw + i];
-                    let vv_ = match (vl, vr) {
-                        (Some(a), Some(b)) => 0.5 * (vat(a) + vat(b)),
-                        (Some(a), None) => vat(a),
-                        (None, Some(b)) => vat(b),
-                        (None, None) => f64::NAN,
-                    };
+                    let vv_ = mean_of(vl.map(vat), vr.map(vat));
                     if uu.abs() > bound || vv_.abs() > bound {
                         return Err(err(
                             name,
