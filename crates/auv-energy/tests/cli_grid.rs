@@ -486,3 +486,35 @@ fn roms_and_croco_files_plan_and_sample() {
         rows[0]
     );
 }
+
+/// A scalar depth coordinate (no depth dimension) is one level at that depth, read as a
+/// single-level file: valid down to it, deeper only with `vertical = "uniform"`.
+#[test]
+fn a_scalar_depth_is_one_level() {
+    let dir = temp_dir("scalar-depth");
+    let file = fixture_path("scalar_depth.nc");
+    for (extra, depth, code) in [
+        ("", 0.3, 0),
+        ("", 10.0, 2),
+        ("vertical = \"uniform\"", 10.0, 0),
+    ] {
+        let text = scenario(
+            &format!("kind = \"grid\"\nfile = \"{file}\"\nstart_time = \"2000-01-01T00:00:00Z\"\n{extra}"),
+            &format!("waypoints_geo = [[35.95, -122.1, {depth}], [36.0, -122.08, {depth}]]"),
+        );
+        let out = plan(&dir, "s.toml", &text);
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{extra} {depth}: {}",
+            stderr(&out)
+        );
+        if code == 2 {
+            assert!(
+                stderr(&out).contains("current.vertical") && stderr(&out).contains("0.494"),
+                "{}",
+                stderr(&out)
+            );
+        }
+    }
+}

@@ -460,6 +460,32 @@ fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
     }
 }
 
+/// The depth (m, positive down) of a scalar depth coordinate of velocity `ue`: a 0-D variable
+/// named in its `coordinates` attribute, or any 0-D variable that is a depth (by
+/// `standard_name` `depth`/`altitude`, `axis = "Z"`, or the name `depth`).
+fn scalar_depth(nc: &NcFile, vars: &[netcdf_reader::NcVariable], ue: &str) -> Option<f64> {
+    let listed: Vec<String> = vars
+        .iter()
+        .find(|v| v.name == ue)
+        .and_then(|v| attr_str(v, "coordinates"))
+        .map(|c| c.split_whitespace().map(String::from).collect())
+        .unwrap_or_default();
+    let v = vars.iter().find(|v| {
+        let std = attr_str(v, "standard_name").unwrap_or_default();
+        let axis = attr_str(v, "axis").unwrap_or_default();
+        v.dimensions.is_empty()
+            && (listed.is_empty() || listed.contains(&v.name))
+            && (std == "depth"
+                || std == "altitude"
+                || axis.eq_ignore_ascii_case("z")
+                || v.name.eq_ignore_ascii_case("depth"))
+    })?;
+    let d = *nc.read_variable_as_f64(&v.name).ok()?.iter().next()?;
+    let up = attr_str(v, "positive").is_some_and(|p| p.eq_ignore_ascii_case("up"))
+        || attr_str(v, "standard_name").as_deref() == Some("altitude");
+    d.is_finite().then_some(if up { -d } else { d })
+}
+
 /// Index range `[a, b)` of sorted-or-reversed `values` that covers `[lo, hi]` plus one cell.
 pub(crate) fn cover(values: &[f64], lo: f64, hi: f64) -> (usize, usize) {
     let n = values.len();
@@ -771,6 +797,13 @@ pub fn load_grid(
         }
         None => None,
     };
+    // No depth dimension: a scalar depth coordinate (CF: a 0-D variable such as Copernicus
+    // Marine's surface `depth = 0.494`) makes the file one level at that depth.
+    let scalar_depth = if roles.contains(&Role::Depth) {
+        None
+    } else {
+        scalar_depth(&nc, &vars, &ue)
+    };
     // Axes in our order (time, depth, lat, lon), increasing.
     let order = [Role::Time, Role::Depth, Role::Lat, Role::Lon];
     let mut axes: Vec<Vec<f64>> = Vec::new();
@@ -790,7 +823,10 @@ pub fn load_grid(
                 reversed.push(rev);
             }
             None => {
-                axes.push(vec![0.0]);
+                axes.push(vec![match (r, scalar_depth) {
+                    (Role::Depth, Some(d)) => d,
+                    _ => 0.0,
+                }]);
                 src_axis.push(None);
                 reversed.push(false);
             }
@@ -834,6 +870,9 @@ pub fn load_grid(
     .map_err(|e| err(&name, e.to_string()))?;
     // The whole file's extent per axis (ours: time, depth, lat, lon), for messages.
     let full = |r: Role| {
+        if let (Role::Depth, Some(d)) = (r, scalar_depth) {
+            return (d, d);
+        }
         roles.iter().position(|x| *x == r).map_or((0.0, 0.0), |k| {
             let c = &coords[k];
             let (a, b) = (c[0], c[c.len() - 1]);
@@ -872,7 +911,7 @@ pub fn load_grid(
         calendar,
         masked_fraction: g.masked_fraction(),
         time_in_file: roles.contains(&Role::Time),
-        depth_in_file: roles.contains(&Role::Depth),
+        depth_in_file: roles.contains(&Role::Depth) || scalar_depth.is_some(),
         grid: None,
     };
     Ok((g, info))
