@@ -802,7 +802,7 @@ pub fn load_grid(
     let scalar_depth = if roles.contains(&Role::Depth) {
         None
     } else {
-        scalar_depth(&nc, &vars, &ue)
+        scalar_depth(&nc, vars, &ue)
     };
     // Axes in our order (time, depth, lat, lon), increasing.
     let order = [Role::Time, Role::Depth, Role::Lat, Role::Lon];
