@@ -486,6 +486,20 @@ fn scalar_depth(nc: &NcFile, vars: &[netcdf_reader::NcVariable], ue: &str) -> Op
     d.is_finite().then_some(if up { -d } else { d })
 }
 
+/// The selection of the index ranges `[a, b)`, one per dimension.
+pub(crate) fn slice_of(ranges: &[(usize, usize)]) -> NcSliceInfo {
+    NcSliceInfo {
+        selections: ranges
+            .iter()
+            .map(|&(a, b)| NcSliceInfoElem::Slice {
+                start: a as u64,
+                end: b as u64,
+                step: 1,
+            })
+            .collect(),
+    }
+}
+
 /// Index range `[a, b)` of sorted-or-reversed `values` that covers `[lo, hi]` plus one cell.
 pub(crate) fn cover(values: &[f64], lo: f64, hi: f64) -> (usize, usize) {
     let n = values.len();
@@ -748,16 +762,7 @@ pub fn load_grid(
             _ => (0, c.len()),
         })
         .collect();
-    let sel = NcSliceInfo {
-        selections: ranges
-            .iter()
-            .map(|&(a, b)| NcSliceInfoElem::Slice {
-                start: a as u64,
-                end: b as u64,
-                step: 1,
-            })
-            .collect(),
-    };
+    let sel = slice_of(&ranges);
     let read = |v: &str| {
         nc.read_variable_slice_unpacked_masked(v, &sel)
             .map_err(|e| err(&name, format!("cannot read `{v}`: {e}")))

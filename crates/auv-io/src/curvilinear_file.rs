@@ -34,7 +34,7 @@ use auv_core::current::curvilinear::{CurvilinearGrid, Levels};
 use auv_core::current::grid::{Axis, GridCurrent, GridError, LocalTangentPlane};
 use auv_core::current::{CurrentError, CurrentField, CurrentSample};
 use auv_core::Vector3;
-use netcdf_reader::{NcFile, NcSliceInfo, NcSliceInfoElem, NcVariable};
+use netcdf_reader::{NcFile, NcVariable};
 use std::path::Path;
 
 /// A current read from a file: on a regular latitude/longitude grid or a curvilinear one.
@@ -161,17 +161,7 @@ fn read_slice(
     v: &str,
     ranges: &[(usize, usize)],
 ) -> Result<Vec<f64>, InputError> {
-    let sel = NcSliceInfo {
-        selections: ranges
-            .iter()
-            .map(|&(a, b)| NcSliceInfoElem::Slice {
-                start: a as u64,
-                end: b as u64,
-                step: 1,
-            })
-            .collect(),
-    };
-    nc.read_variable_slice_unpacked_masked(v, &sel)
+    nc.read_variable_slice_unpacked_masked(v, &crate::current_file::slice_of(ranges))
         .map(|a| a.iter().copied().collect())
         .map_err(|e| err(file, format!("cannot read `{v}`: {e}")))
 }

@@ -325,23 +325,9 @@ impl CurvilinearGrid {
                 _ => return Err(GridError::Mismatch(k, 0, "different levels".into())),
             };
             let per_time = nk * nodes;
-            let last = *out.time.values().last().expect("non-empty axis");
             let mut times = out.time.values().to_vec();
-            for (i, t) in p.time.values().iter().enumerate() {
-                if *t <= last {
-                    if p.time.values()[0] < last {
-                        return Err(GridError::Mismatch(
-                            k,
-                            k - 1,
-                            format!(
-                                "its times start at {} s, before the previous part ends ({last} s)",
-                                p.time.values()[0]
-                            ),
-                        ));
-                    }
-                    continue;
-                }
-                times.push(*t);
+            for i in super::grid::appended_times(&out.time, &p.time, k)? {
+                times.push(p.time.values()[i]);
                 out.data
                     .extend_from_slice(&p.data[i * per_time..(i + 1) * per_time]);
                 if !fixed {

@@ -215,6 +215,30 @@ pub fn spans_the_globe(lon_deg: &[f64]) -> bool {
     }
 }
 
+/// The indices of the times of part `k` of a forecast (`next`) that follow the times joined
+/// so far (`so_far`): those after its last; a part that starts before the last time joined
+/// overlaps it, an error naming both parts (a time equal to the last is kept once).
+pub(crate) fn appended_times(
+    so_far: &Axis,
+    next: &Axis,
+    k: usize,
+) -> Result<Vec<usize>, GridError> {
+    let last = *so_far.values.last().expect("non-empty axis");
+    if next.values[0] < last {
+        return Err(GridError::Mismatch(
+            k,
+            k - 1,
+            format!(
+                "its times start at {} s, before the previous part ends ({last} s)",
+                next.values[0]
+            ),
+        ));
+    }
+    Ok((0..next.values.len())
+        .filter(|&i| next.values[i] > last)
+        .collect())
+}
+
 /// Corner indices and weight on one axis.
 #[derive(Clone, Copy)]
 struct Corners {
@@ -335,29 +359,15 @@ impl GridCurrent {
                     "one has an upward velocity, the other not".into(),
                 ));
             }
-            let last = *out.time.values.last().expect("non-empty axis");
             let per_time = out.data.len() / out.time.values.len();
             let mut times = out.time.values.clone();
             let mut data = std::mem::take(&mut out.data);
-            for (i, t) in p.time.values.iter().enumerate() {
-                if *t <= last {
-                    if p.time.values[0] < last {
-                        return Err(GridError::Mismatch(
-                            k,
-                            k - 1,
-                            format!(
-                                "its times start at {} s, before the previous part ends ({last} s)",
-                                p.time.values[0]
-                            ),
-                        ));
-                    }
-                    continue;
-                }
-                times.push(*t);
+            for i in appended_times(&out.time, &p.time, k)? {
+                times.push(p.time.values[i]);
                 data.extend_from_slice(&p.data[i * per_time..(i + 1) * per_time]);
             }
-            out.time = Axis::new("time", times)?;
             out.data = data;
+            out.time = Axis::new("time", times)?;
             if let (Some(a), Some(b)) = (out.file_extent, p.file_extent) {
                 let mut e = a;
                 e[0] = (a[0].0.min(b[0].0), a[0].1.max(b[0].1));
