@@ -288,11 +288,7 @@ impl CurvilinearGrid {
 
     /// Fraction of the values that are masked.
     pub fn masked_fraction(&self) -> f64 {
-        self.data
-            .iter()
-            .filter(|v| v.x.is_nan() || v.y.is_nan())
-            .count() as f64
-            / self.data.len().max(1) as f64
+        super::grid::masked_fraction(&self.data)
     }
 
     /// Grids of the same nodes and levels, each a span of time, joined along time (a forecast

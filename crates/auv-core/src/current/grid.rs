@@ -215,6 +215,11 @@ pub fn spans_the_globe(lon_deg: &[f64]) -> bool {
     }
 }
 
+/// The fraction of `data` that is masked (a NaN component).
+pub(crate) fn masked_fraction(data: &[Vector3]) -> f64 {
+    data.iter().filter(|v| v.iter().any(|c| c.is_nan())).count() as f64 / data.len().max(1) as f64
+}
+
 /// The indices of the times of part `k` of a forecast (`next`) that follow the times joined
 /// so far (`so_far`): those after its last; a part that starts before the last time joined
 /// overlaps it, an error naming both parts (a time equal to the last is kept once).
@@ -326,11 +331,7 @@ impl GridCurrent {
 
     /// Fraction of grid values that are masked (land or missing).
     pub fn masked_fraction(&self) -> f64 {
-        self.data
-            .iter()
-            .filter(|v| v.iter().any(|c| c.is_nan()))
-            .count() as f64
-            / self.data.len().max(1) as f64
+        masked_fraction(&self.data)
     }
 
     /// The grids `parts`, each a span of time on the same depths, latitudes and longitudes (a
