@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 
 pub mod curvilinear;
 pub mod grid;
+pub mod perturbed;
 
 /// Current and its rate of change along the vehicle's motion, both in NED.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

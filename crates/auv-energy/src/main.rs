@@ -13,6 +13,7 @@ mod open_loop;
 mod plan;
 mod report;
 mod simulate;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -41,6 +42,10 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Show what a current file (NetCDF or LRAUV CSV) holds.
     CurrentInfo(current_info::CurrentInfoArgs),
+    /// Plan every combination of launch time, ensemble member, direction and hotel load.
+    Sweep(sweep::SweepArgs),
+    /// Join the shards of a sweep into what one process would have written.
+    SweepMerge(sweep::SweepMergeArgs),
 }
 
 /// Bad input from the user (a flag's value): exit code 2. File errors are
@@ -66,6 +71,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(a) => calibrate::run(a),
         Command::CurrentInfo(a) => current_info::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::SweepMerge(a) => sweep::run_merge(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

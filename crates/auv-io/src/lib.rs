@@ -18,6 +18,7 @@ pub mod plots;
 pub mod power_table;
 pub mod scenario;
 pub mod simulate_out;
+pub mod sweep_out;
 pub mod toml_util;
 pub mod trajectory;
 pub mod vehicle_file;

@@ -32,6 +32,7 @@
 //! ```
 
 pub mod current;
+pub mod ensemble;
 pub mod estimator;
 pub mod path;
 pub mod planner;
@@ -71,6 +72,7 @@ struct RawScenario {
     controller: Option<simulation::RawController>,
     forecast: Option<toml::Table>,
     estimator: Option<estimator::RawEstimator>,
+    ensemble: Option<toml::Table>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -117,6 +119,8 @@ pub struct Scenario {
     pub out_and_back: bool,
     /// The path as given (before `return_to_start` doubled it).
     pub base_path: Path,
+    /// `[ensemble]`: the members of an uncertain forecast (empty without one).
+    pub ensemble: Vec<ensemble::Member>,
 }
 
 impl Scenario {
@@ -178,6 +182,7 @@ pub struct ScenarioFile {
     estimator: estimator::EstimatorSpec,
     out_and_back: bool,
     base_path: Path,
+    ensemble: Vec<ensemble::Member>,
 }
 
 impl ScenarioFile {
@@ -257,6 +262,7 @@ impl ScenarioFile {
             estimator,
             out_and_back: self.out_and_back,
             base_path: self.base_path,
+            ensemble: self.ensemble,
         })
     }
 
@@ -374,6 +380,10 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFil
         )),
     };
     let estimator = estimator::parse_estimator(src, raw.estimator.as_ref())?;
+    let ensemble = match raw.ensemble.clone() {
+        None => Vec::new(),
+        Some(t) => ensemble::parse_ensemble(t, &ctx("ensemble"), &kind, &full_path)?,
+    };
     let name = raw.name.clone().unwrap_or_else(|| {
         FsPath::new(src)
             .file_stem()
@@ -397,6 +407,7 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFil
         estimator,
         out_and_back,
         base_path,
+        ensemble,
     })
 }
 

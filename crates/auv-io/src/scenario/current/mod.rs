@@ -31,8 +31,9 @@ use std::path::Path as FsPath;
 pub struct Context<'a> {
     /// The scenario file's name, for errors.
     pub src: &'a str,
-    /// The table being read: `current` or `forecast`.
-    pub table: &'static str,
+    /// The table being read: `current`, `forecast`, or an ensemble member
+    /// (`ensemble.members[2]`).
+    pub table: &'a str,
     /// The scenario file's directory (relative file names resolve against it).
     pub dir: &'a FsPath,
     /// The path's local tangent plane, when it is geographic.

@@ -1,0 +1,366 @@
+//! Sweeps: every combination of launch time, ensemble member, direction and hotel load planned
+//! in full, on every core, with the same results whatever the number of threads or shards.
+//!
+//! A forecast is not the current the vehicle will meet: an ensemble's members are as many
+//! currents it may meet. Over the members, the summary of each launch time (and hotel load,
+//! and direction) is the probability of reaching the end of the path with the reserve intact
+//! (the fraction of members whose plan reaches it), and the quantiles of the range and of the
+//! energy left at the stop. Each member is planned with its own optimum (perfect knowledge of
+//! that member): the sweep says what the forecast's spread does to a mission, not which single
+//! schedule to fly under it.
+//!
+//! Combinations are numbered in a fixed order (launch, then member, then direction, then hotel
+//! load); a shard `k` of `n` takes those whose number is `k - 1` modulo `n`, so that shards
+//! merged by number are exactly the whole.
+
+use super::choose::reversed;
+use super::optimal::Settings;
+use super::planner::Planner;
+use super::power::PowerModel;
+use super::{Mission, Objective};
+use std::sync::Arc;
+
+/// Which way along the path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Direction {
+    /// As given.
+    Forward,
+    /// Reversed.
+    Reverse,
+}
+
+impl Direction {
+    /// `forward` or `reverse`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Forward => "forward",
+            Self::Reverse => "reverse",
+        }
+    }
+}
+
+/// What a sweep varies: each list at least one value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axes {
+    /// Launch times (s, offsets into the currents' own time axes).
+    pub launch_s: Vec<f64>,
+    /// Indices of the ensemble members (into the missions given to [`run`]).
+    pub members: Vec<usize>,
+    /// Directions.
+    pub directions: Vec<Direction>,
+    /// Hotel loads (W); `None` keeps the scenario's.
+    pub hotel_w: Vec<Option<f64>>,
+}
+
+/// One combination, numbered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Combination {
+    /// Its number in the full sweep (0-based).
+    pub index: usize,
+    /// Launch time (s).
+    pub launch_s: f64,
+    /// Member index.
+    pub member: usize,
+    /// Direction.
+    pub direction: Direction,
+    /// Hotel load (W), `None` for the scenario's.
+    pub hotel_w: Option<f64>,
+}
+
+/// Every combination of `axes`, numbered in the sweep's fixed order.
+pub fn combinations(axes: &Axes) -> Vec<Combination> {
+    let mut out = Vec::with_capacity(
+        axes.launch_s.len() * axes.members.len() * axes.directions.len() * axes.hotel_w.len(),
+    );
+    for &launch_s in &axes.launch_s {
+        for &member in &axes.members {
+            for &direction in &axes.directions {
+                for &hotel_w in &axes.hotel_w {
+                    out.push(Combination {
+                        index: out.len(),
+                        launch_s,
+                        member,
+                        direction,
+                        hotel_w,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Shard `k` of `n` (1-based `k`): the combinations whose number is `k - 1` modulo `n`.
+pub fn shard(all: Vec<Combination>, k: usize, n: usize) -> Vec<Combination> {
+    all.into_iter()
+        .filter(|c| n <= 1 || c.index % n == k - 1)
+        .collect()
+}
+
+/// A power curve with another hotel load: `P(u) - P_hotel + hotel_w`.
+#[derive(Clone)]
+pub struct WithHotel {
+    /// The curve.
+    pub inner: Arc<dyn PowerModel>,
+    /// The hotel load in its place (W).
+    pub hotel_w: f64,
+}
+
+impl PowerModel for WithHotel {
+    fn power_w(&self, u: f64) -> f64 {
+        self.inner.power_w(u) - self.inner.hotel_w() + self.hotel_w
+    }
+    fn max_speed_mps(&self) -> f64 {
+        self.inner.max_speed_mps()
+    }
+    fn min_speed_mps(&self) -> f64 {
+        self.inner.min_speed_mps()
+    }
+    fn hotel_w(&self) -> f64 {
+        self.hotel_w
+    }
+    fn cubic_coefficient(&self) -> Option<f64> {
+        self.inner.cubic_coefficient()
+    }
+    fn slope_w_per_mps(&self, u: f64) -> f64 {
+        self.inner.slope_w_per_mps(u)
+    }
+    fn curvature(&self, u: f64) -> f64 {
+        self.inner.curvature(u)
+    }
+}
+
+/// The mission of combination `c`, from the members' missions.
+pub fn mission_of(members: &[Mission], c: &Combination) -> Mission {
+    let mut m = members[c.member].clone();
+    m.current.launch_time_s += c.launch_s;
+    if let Some(h) = c.hotel_w {
+        m.power = Arc::new(WithHotel {
+            inner: m.power.clone(),
+            hotel_w: h,
+        });
+    }
+    match c.direction {
+        Direction::Forward => m,
+        Direction::Reverse => reversed(&m),
+    }
+}
+
+/// What a combination's plan gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// The combination.
+    pub combination: Combination,
+    /// The hotel load planned with (W).
+    pub hotel_w: f64,
+    /// The planner's name.
+    pub mode: &'static str,
+    /// Range (m).
+    pub range_m: f64,
+    /// Endurance (s).
+    pub endurance_s: f64,
+    /// Energy used (J).
+    pub energy_used_j: f64,
+    /// Energy left at the stop (J).
+    pub energy_left_j: f64,
+    /// Whether the plan reaches the end of the path (with the reserve intact: plans stop at
+    /// the reserve).
+    pub reached_end: bool,
+    /// `battery`, `end_of_path`, `no_headway`, or `error` when the plan failed.
+    pub stop_reason: &'static str,
+    /// Why the plan failed, if it did.
+    pub error: Option<String>,
+}
+
+/// Plans every combination in `combos` (on the current rayon pool: every core, or the pool
+/// the caller installs), `members` holding each member's mission. The rows come back in the
+/// combinations' order, whatever the number of threads.
+pub fn run(
+    members: &[Mission],
+    combos: &[Combination],
+    planner: &dyn Planner,
+    objective: Objective,
+    settings: &Settings,
+) -> Vec<Row> {
+    use rayon::prelude::*;
+    combos
+        .par_iter()
+        .map(|c| {
+            let m = mission_of(members, c);
+            let hotel_w = m.power.hotel_w();
+            match planner.plan(&m, objective, settings) {
+                Ok(r) => {
+                    let o = r.outcome;
+                    Row {
+                        combination: *c,
+                        hotel_w,
+                        mode: r.planner,
+                        range_m: o.range_m,
+                        endurance_s: o.endurance_s,
+                        energy_used_j: o.energy_used_j,
+                        energy_left_j: m.initial_energy_j - o.energy_used_j,
+                        reached_end: o.reached_end,
+                        stop_reason: o.stop_reason.as_str(),
+                        error: None,
+                    }
+                }
+                Err(e) => Row {
+                    combination: *c,
+                    hotel_w,
+                    mode: planner.name(),
+                    range_m: f64::NAN,
+                    endurance_s: f64::NAN,
+                    energy_used_j: f64::NAN,
+                    energy_left_j: f64::NAN,
+                    reached_end: false,
+                    stop_reason: "error",
+                    error: Some(e.to_string()),
+                },
+            }
+        })
+        .collect()
+}
+
+/// Over the members, for one launch time, direction and hotel load.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Launch time (s).
+    pub launch_s: f64,
+    /// Direction.
+    pub direction: Direction,
+    /// Hotel load (W).
+    pub hotel_w: f64,
+    /// Members planned.
+    pub members: usize,
+    /// Members whose plan failed (counted as not reaching the end).
+    pub failed: usize,
+    /// Fraction of the members whose plan reaches the end with the reserve intact.
+    pub p_reach_end: f64,
+    /// Range quantiles 10, 50, 90 % (m), over the members planned.
+    pub range_q_m: [f64; 3],
+    /// Quantiles 10, 50, 90 % of the energy left at the stop (J).
+    pub energy_left_q_j: [f64; 3],
+}
+
+/// The `q` quantile of sorted `v` by linear interpolation between order statistics (Hyndman
+/// and Fan's type 7, the default of R and NumPy); NaN for no values.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        1 => sorted[0],
+        n => {
+            let h = (n - 1) as f64 * q;
+            let i = (h.floor() as usize).min(n - 2);
+            sorted[i] + (h - i as f64) * (sorted[i + 1] - sorted[i])
+        }
+    }
+}
+
+/// The summaries of `rows`, one per launch time, direction and hotel load, in the rows' order.
+pub fn summarize(rows: &[Row]) -> Vec<Summary> {
+    let mut keys: Vec<(f64, Direction, f64)> = Vec::new();
+    for r in rows {
+        let k = (r.combination.launch_s, r.combination.direction, r.hotel_w);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    keys.into_iter()
+        .map(|(launch_s, direction, hotel_w)| {
+            let of: Vec<&Row> = rows
+                .iter()
+                .filter(|r| {
+                    r.combination.launch_s == launch_s
+                        && r.combination.direction == direction
+                        && r.hotel_w == hotel_w
+                })
+                .collect();
+            let ok: Vec<&&Row> = of.iter().filter(|r| r.error.is_none()).collect();
+            let sorted = |f: fn(&Row) -> f64| {
+                let mut v: Vec<f64> = ok.iter().map(|r| f(r)).collect();
+                v.sort_by(f64::total_cmp);
+                [quantile(&v, 0.1), quantile(&v, 0.5), quantile(&v, 0.9)]
+            };
+            Summary {
+                launch_s,
+                direction,
+                hotel_w,
+                members: of.len(),
+                failed: of.len() - ok.len(),
+                p_reach_end: of.iter().filter(|r| r.reached_end).count() as f64
+                    / of.len().max(1) as f64,
+                range_q_m: sorted(|r| r.range_m),
+                energy_left_q_j: sorted(|r| r.energy_left_j),
+            }
+        })
+        .collect()
+}
+
+/// The best launch among `summaries` for each direction and hotel load: the highest
+/// probability of reaching the end, then the longest median range, then the most median
+/// energy left, then the earliest.
+pub fn best_launches(summaries: &[Summary]) -> Vec<&Summary> {
+    let mut groups: Vec<(Direction, f64)> = Vec::new();
+    for s in summaries {
+        if !groups.contains(&(s.direction, s.hotel_w)) {
+            groups.push((s.direction, s.hotel_w));
+        }
+    }
+    groups
+        .into_iter()
+        .filter_map(|(d, h)| {
+            summaries
+                .iter()
+                .filter(|s| s.direction == d && s.hotel_w == h)
+                .fold(None::<&Summary>, |best, s| match best {
+                    None => Some(s),
+                    Some(b) => {
+                        let key = |x: &Summary| {
+                            (
+                                x.p_reach_end,
+                                x.range_q_m[1].max(f64::MIN),
+                                x.energy_left_q_j[1].max(f64::MIN),
+                            )
+                        };
+                        if key(s) > key(b) {
+                            Some(s)
+                        } else {
+                            Some(b)
+                        }
+                    }
+                })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combinations_are_numbered_and_shards_partition_them() {
+        let axes = Axes {
+            launch_s: vec![0.0, 3600.0, 7200.0],
+            members: vec![0, 1, 2, 3],
+            directions: vec![Direction::Forward, Direction::Reverse],
+            hotel_w: vec![None, Some(30.0)],
+        };
+        let all = combinations(&axes);
+        assert_eq!(all.len(), 48);
+        assert!(all.iter().enumerate().all(|(i, c)| c.index == i));
+        let mut seen: Vec<usize> = (1..=5)
+            .flat_map(|k| shard(all.clone(), k, 5).into_iter().map(|c| c.index))
+            .collect();
+        seen.sort();
+        assert_eq!(seen, (0..48).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn quantiles_interpolate_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        assert!((quantile(&v, 0.1) - 1.4).abs() < 1e-12);
+        assert!((quantile(&v, 0.9) - 4.6).abs() < 1e-12);
+        assert!(quantile(&[], 0.5).is_nan());
+    }
+}

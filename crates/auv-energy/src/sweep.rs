@@ -1,0 +1,185 @@
+//! `auv-energy sweep` and `sweep-merge`: every combination of launch time, ensemble member,
+//! direction and hotel load planned in full, on every core or as one shard of a job array,
+//! the shards merged into exactly what one process writes.
+
+use crate::{args, emit, BadInput};
+use anyhow::Result;
+use auv_core::plan::optimal::Settings;
+use auv_core::plan::sweep::{combinations, run as run_sweep, shard, Axes, Direction};
+use auv_core::plan::Mission;
+use auv_io::sweep_out::{merge, write_sweep, ShardInfo};
+use std::path::PathBuf;
+
+/// Flags of `sweep`.
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// The scenario file (TOML); its `[ensemble]` gives the members.
+    scenario: PathBuf,
+    /// Launch times FROM to TO every STEP (s, into the currents' time axes); default 0.
+    #[arg(long, value_name = "FROM,TO,STEP", value_parser = args::numbers::<3>, allow_hyphen_values = true)]
+    launch_window: Option<[f64; 3]>,
+    /// `all` (the default) or a comma-separated list of member numbers (from 0).
+    #[arg(long, value_name = "all|LIST")]
+    members: Option<String>,
+    /// Hotel loads to sweep (W, comma-separated); default the scenario's.
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    hotel_w: Option<String>,
+    /// Both directions along the path.
+    #[arg(long)]
+    directions: bool,
+    /// The directory to write `sweep.csv`, `summary.csv` and `summary.json` to.
+    #[arg(long)]
+    out: PathBuf,
+    /// Threads (default: every core). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    jobs: Option<u16>,
+    /// Run shard K of N (1-based): the combinations numbered K-1 modulo N.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+/// Flags of `sweep-merge`.
+#[derive(clap::Args, Debug)]
+pub struct SweepMergeArgs {
+    /// The shards' output directories.
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// The directory for the merged sweep.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// The most combinations a sweep may have.
+const MAX_COMBINATIONS: usize = 1_000_000;
+
+/// Runs `sweep`.
+pub fn run(a: SweepArgs) -> Result<()> {
+    let sc = crate::load_scenario(&a.scenario)?;
+    let base = sc.planning_mission();
+    let members: Vec<Mission> = if sc.ensemble.is_empty() {
+        vec![base.clone()]
+    } else {
+        sc.ensemble
+            .iter()
+            .map(|m| Mission {
+                current: m.current.clone(),
+                ..base.clone()
+            })
+            .collect()
+    };
+    let member_ids: Vec<usize> = match a.members.as_deref().map(str::trim) {
+        None | Some("all") => (0..members.len()).collect(),
+        Some(list) => list
+            .split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|k| *k < members.len())
+                    .ok_or_else(|| {
+                        BadInput(format!(
+                            "--members: `{s}` is not a member number (0 to {})",
+                            members.len() - 1
+                        ))
+                    })
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let launch_s = match a.launch_window {
+        None => vec![0.0],
+        Some([from, to, step]) => {
+            if !(step > 0.0 && to >= from) {
+                return Err(BadInput(format!(
+                    "--launch-window: need FROM <= TO and STEP > 0, got {from},{to},{step}"
+                ))
+                .into());
+            }
+            let n = ((to - from) / step + 1e-9).floor();
+            if n > 10_000.0 {
+                return Err(
+                    BadInput("--launch-window: more than 10000 launch times".into()).into(),
+                );
+            }
+            (0..=n as usize).map(|k| from + k as f64 * step).collect()
+        }
+    };
+    let hotel_w: Vec<Option<f64>> = match &a.hotel_w {
+        None => vec![None],
+        Some(list) => list
+            .split(',')
+            .map(|s| {
+                args::within(s, 0.0, 1e5, "a hotel load, W")
+                    .map(Some)
+                    .map_err(|e| BadInput(format!("--hotel-w: {e}")))
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let axes = Axes {
+        launch_s,
+        members: member_ids,
+        directions: if a.directions {
+            vec![Direction::Forward, Direction::Reverse]
+        } else {
+            vec![Direction::Forward]
+        },
+        hotel_w,
+    };
+    let all = combinations(&axes);
+    if all.len() > MAX_COMBINATIONS {
+        return Err(BadInput(format!(
+            "{} combinations: more than {MAX_COMBINATIONS}",
+            all.len()
+        ))
+        .into());
+    }
+    let total = all.len();
+    let shard_info = match &a.shard {
+        None => None,
+        Some(s) => {
+            let parsed = s
+                .split_once('/')
+                .and_then(|(k, n)| {
+                    Some((
+                        k.trim().parse::<usize>().ok()?,
+                        n.trim().parse::<usize>().ok()?,
+                    ))
+                })
+                .filter(|(k, n)| *n >= 1 && (1..=*n).contains(k));
+            let (k, n) = parsed
+                .ok_or_else(|| BadInput(format!("--shard: `{s}` is not K/N with 1 <= K <= N")))?;
+            Some(ShardInfo { k, n, total })
+        }
+    };
+    let combos = match shard_info {
+        Some(s) => shard(all, s.k, s.n),
+        None => all,
+    };
+    let settings = Settings::default();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.map_or(0, usize::from))
+        .build()?;
+    let rows = pool.install(|| run_sweep(&members, &combos, &*sc.planner, sc.objective, &settings));
+    let vehicle = sc
+        .vehicle
+        .as_ref()
+        .map_or(String::new(), |v| v.params.name.clone());
+    write_sweep(&a.out, &sc.name, &vehicle, &rows, shard_info)?;
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    emit(&format!(
+        "{}: {} of {total} combinations planned ({failed} failed); wrote {}\n",
+        sc.name,
+        rows.len(),
+        a.out.display()
+    ))
+}
+
+/// Runs `sweep-merge`.
+pub fn run_merge(a: SweepMergeArgs) -> Result<()> {
+    let dirs: Vec<&std::path::Path> = a.shards.iter().map(|p| p.as_path()).collect();
+    merge(&dirs, &a.out)?;
+    emit(&format!(
+        "merged {} shards into {}\n",
+        dirs.len(),
+        a.out.display()
+    ))
+}

@@ -1,0 +1,166 @@
+//! `sweep` and `sweep-merge` through the binary: over an ensemble of the same tide shifted in
+//! phase, the probability of reaching the end is exactly the fraction of members whose own plan
+//! reaches it; sharded runs merged, and runs on one or two threads, write the same bytes.
+
+mod common;
+use common::*;
+use serde_json::Value;
+
+/// The tidal out-and-back example with a tight battery and an ensemble of `n` members, the
+/// tide's phase shifted by `360 / n` degrees from one to the next.
+fn scenario(n: usize) -> String {
+    let member = |k: usize| {
+        format!(
+            "{{ kind = \"tidal\", mean_ned_mps = [0.02, 0.0, 0.0], constituents = [{{ period_s = 44714.0, amplitude_ned_mps = [0.3, 0.05, 0.0], phase_deg = {} }}] }}",
+            k as f64 * 360.0 / n as f64
+        )
+    };
+    let members: Vec<String> = (0..n).map(member).collect();
+    format!(
+        "name = \"phase ensemble\"\n[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 0.95e6\nfinal_energy_j = 1.0e5\nleakage_w = 0.5\n[path]\nwaypoints_ned_m = [[0.0, 0.0, 5.0], [12000.0, 0.0, 5.0]]\nreturn_to_start = true\n[current]\n{}\ntransient_energy_j = 5000.0\n[planner]\nmode = \"optimal\"\nobjective = \"min_energy\"\n[ensemble]\nmembers = [\n{}\n]\n",
+        member(0).trim_start_matches("{ ").trim_end_matches(" }").replace(", constituents", "\nconstituents").replace("kind = \"tidal\", ", "kind = \"tidal\"\n"),
+        members.join(",\n")
+    )
+}
+
+fn read(dir: &std::path::Path, f: &str) -> String {
+    std::fs::read_to_string(dir.join(f)).unwrap()
+}
+
+#[test]
+fn the_probability_is_the_fraction_of_members_whose_own_plan_reaches_the_end() {
+    let dir = temp_dir("sweep-probability");
+    let n = 12;
+    let s = dir.join("s.toml");
+    std::fs::write(&s, scenario(n)).unwrap();
+    let out = dir.join("out");
+    let r = run(&["sweep", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let summary = read(&out, "summary.csv");
+    let p: f64 = summary
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(5)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let rows: Vec<Vec<String>> = read(&out, "sweep.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), n);
+    // Each member planned alone, as its own scenario's [current].
+    let mut reached = 0;
+    for (k, row) in rows.iter().enumerate() {
+        let text = scenario(n);
+        let (head, _) = text.split_once("[current]").unwrap();
+        let (_, tail) = text.split_once("transient_energy_j").unwrap();
+        let one = format!(
+            "{head}[current]\nkind = \"tidal\"\nmean_ned_mps = [0.02, 0.0, 0.0]\nconstituents = [{{ period_s = 44714.0, amplitude_ned_mps = [0.3, 0.05, 0.0], phase_deg = {} }}]\ntransient_energy_j{}",
+            k as f64 * 360.0 / n as f64,
+            tail.split_once("[ensemble]").unwrap().0
+        );
+        let f = dir.join(format!("m{k}.toml"));
+        std::fs::write(&f, one).unwrap();
+        let o = run(&["plan", "--json", f.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let own = j["reached_end"].as_bool().unwrap();
+        assert_eq!(row[11], own.to_string(), "member {k}");
+        let e: f64 = row[9].parse().unwrap();
+        assert_eq!(e, j["energy_used_j"].as_f64().unwrap(), "member {k}");
+        reached += usize::from(own);
+    }
+    assert!(
+        reached > 0 && reached < n,
+        "a test where some members fail: {reached}"
+    );
+    assert_eq!(p, reached as f64 / n as f64);
+}
+
+#[test]
+fn shards_merged_and_any_number_of_threads_give_the_same_bytes() {
+    let dir = temp_dir("sweep-shards");
+    let s = dir.join("s.toml");
+    std::fs::write(&s, scenario(6)).unwrap();
+    let sweep = |out: &str, extra: &[&str]| {
+        let o = dir.join(out);
+        let mut a = vec![
+            "sweep",
+            s.to_str().unwrap(),
+            "--launch-window",
+            "0,7200,3600",
+            "--hotel-w",
+            "15,25",
+            "--directions",
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        let r = run(&a);
+        assert!(r.status.success(), "{}", stderr(&r));
+        o
+    };
+    let two = sweep("two", &["--jobs", "2"]);
+    let one = sweep("one", &["--jobs", "1"]);
+    let shards: Vec<_> = (1..=3)
+        .map(|k| {
+            sweep(
+                &format!("shard{k}"),
+                &["--jobs", "1", "--shard", &format!("{k}/3")],
+            )
+        })
+        .collect();
+    let merged = dir.join("merged");
+    let mut a = vec!["sweep-merge"];
+    let names: Vec<String> = shards
+        .iter()
+        .rev()
+        .map(|p| p.to_str().unwrap().to_string())
+        .collect();
+    a.extend(names.iter().map(|s| s.as_str()));
+    a.extend(["--out", merged.to_str().unwrap()]);
+    let r = run(&a);
+    assert!(r.status.success(), "{}", stderr(&r));
+    for f in ["sweep.csv", "summary.csv", "summary.json"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f}: 1 and 2 threads");
+        assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards");
+    }
+    assert_eq!(read(&one, "sweep.csv").lines().count(), 1 + 3 * 6 * 2 * 2);
+    assert!(!merged.join("shard.json").exists());
+    // A shard missing, or given twice: refused.
+    let r = run(&[
+        "sweep-merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("missing [3]"), "{}", stderr(&r));
+    let r = run(&[
+        "sweep-merge",
+        shards[0].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    // Bad flags: exit 2 naming them.
+    for (flag, value) in [("--shard", "4/3"), ("--members", "6"), ("--hotel-w", "-3")] {
+        let r = run(&[
+            "sweep",
+            s.to_str().unwrap(),
+            "--out",
+            dir.join("y").to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        assert_eq!(r.status.code(), Some(2), "{flag} {value}");
+        assert!(stderr(&r).contains(flag), "{}", stderr(&r));
+    }
+}

@@ -1,0 +1,324 @@
+//! What `sweep` writes, and `sweep-merge` reads back: `sweep.csv` (a row per combination, in
+//! the combinations' order), `summary.csv` (per launch time, direction and hotel load, over the
+//! members) and `summary.json` (the counts and the best launches). A shard also writes
+//! `shard.json` (which shard of how many, of how many combinations), which the merge checks
+//! and does not copy: merged shards are byte for byte what one process writes.
+//!
+//! Numbers are written in Rust's shortest form that reads back to the same `f64`, so the merge
+//! recomputes the summary from exactly the values one process had.
+
+use crate::output::write_atomic;
+use crate::InputError;
+use auv_core::plan::sweep::{best_launches, summarize, Combination, Direction, Row, Summary};
+use std::fmt::Write;
+use std::path::Path;
+
+/// The columns of `sweep.csv`.
+pub const COLUMNS: &str = "combo,launch_s,member,direction,hotel_w,vehicle,mode,range_m,endurance_s,energy_used_j,energy_left_j,reached_end,stop_reason,error";
+
+/// The columns of `summary.csv`.
+pub const SUMMARY_COLUMNS: &str = "launch_s,direction,hotel_w,members,failed,p_reach_end,range_q10_m,range_q50_m,range_q90_m,energy_left_q10_j,energy_left_q50_j,energy_left_q90_j";
+
+/// Which shard a directory holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ShardInfo {
+    /// 1-based shard number.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+    /// Combinations in the whole sweep.
+    pub total: usize,
+}
+
+fn num(v: f64) -> String {
+    if v.is_nan() {
+        String::new()
+    } else {
+        format!("{v}")
+    }
+}
+
+fn quoted(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
+    } else {
+        s.to_string()
+    }
+}
+
+/// `sweep.csv` of `rows`.
+pub fn rows_csv(rows: &[Row], vehicle: &str) -> String {
+    let mut out = String::with_capacity(128 * (rows.len() + 1));
+    out.push_str(COLUMNS);
+    out.push('\n');
+    for r in rows {
+        let c = &r.combination;
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            c.index,
+            num(c.launch_s),
+            c.member,
+            c.direction.as_str(),
+            num(r.hotel_w),
+            quoted(vehicle),
+            r.mode,
+            num(r.range_m),
+            num(r.endurance_s),
+            num(r.energy_used_j),
+            num(r.energy_left_j),
+            r.reached_end,
+            r.stop_reason,
+            quoted(r.error.as_deref().unwrap_or(""))
+        );
+    }
+    out
+}
+
+/// `summary.csv` of `summaries`.
+pub fn summary_csv(summaries: &[Summary]) -> String {
+    let mut out = String::from(SUMMARY_COLUMNS);
+    out.push('\n');
+    for s in summaries {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            num(s.launch_s),
+            s.direction.as_str(),
+            num(s.hotel_w),
+            s.members,
+            s.failed,
+            num(s.p_reach_end),
+            num(s.range_q_m[0]),
+            num(s.range_q_m[1]),
+            num(s.range_q_m[2]),
+            num(s.energy_left_q_j[0]),
+            num(s.energy_left_q_j[1]),
+            num(s.energy_left_q_j[2])
+        );
+    }
+    out
+}
+
+/// `summary.json`: the sweep's size and the best launch per direction and hotel load.
+pub fn summary_json(name: &str, rows: &[Row], summaries: &[Summary]) -> String {
+    let best: Vec<serde_json::Value> = best_launches(summaries)
+        .into_iter()
+        .map(|s| {
+            serde_json::json!({
+                "direction": s.direction.as_str(),
+                "hotel_w": s.hotel_w,
+                "launch_s": s.launch_s,
+                "p_reach_end": s.p_reach_end,
+                "range_q50_m": if s.range_q_m[1].is_nan() { serde_json::Value::Null } else { s.range_q_m[1].into() },
+            })
+        })
+        .collect();
+    let members = summaries.iter().map(|s| s.members).max().unwrap_or(0);
+    let j = serde_json::json!({
+        "name": name,
+        "combinations": rows.len(),
+        "members": members,
+        "failed": rows.iter().filter(|r| r.error.is_some()).count(),
+        "best_launches": best,
+    });
+    format!(
+        "{}\n",
+        serde_json::to_string_pretty(&j).expect("JSON of plain values")
+    )
+}
+
+/// Writes a sweep's (or a shard's) files to `dir`.
+pub fn write_sweep(
+    dir: &Path,
+    name: &str,
+    vehicle: &str,
+    rows: &[Row],
+    shard: Option<ShardInfo>,
+) -> Result<(), InputError> {
+    let d = dir.display().to_string();
+    std::fs::create_dir_all(dir)
+        .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
+    let summaries = summarize(rows);
+    let put = |f: &str, text: String| {
+        let p = dir.join(f);
+        write_atomic(&p, text)
+            .map_err(|e| InputError::file(&p.display().to_string(), format!("cannot write: {e}")))
+    };
+    put("sweep.csv", rows_csv(rows, vehicle))?;
+    put("summary.csv", summary_csv(&summaries))?;
+    put("summary.json", summary_json(name, rows, &summaries))?;
+    if let Some(s) = shard {
+        put(
+            "shard.json",
+            format!("{}\n", serde_json::to_string_pretty(&s).expect("JSON")),
+        )?;
+    }
+    Ok(())
+}
+
+/// The rows of a `sweep.csv` (and the vehicle column), read back exactly.
+pub fn read_rows(path: &Path) -> Result<(Vec<Row>, String), InputError> {
+    let name = path.display().to_string();
+    let mut rdr = csv::ReaderBuilder::new()
+        .from_path(path)
+        .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+    let headers = rdr
+        .headers()
+        .map_err(|e| InputError::file(&name, e.to_string()))?
+        .iter()
+        .collect::<Vec<_>>()
+        .join(",");
+    if headers != COLUMNS {
+        return Err(InputError::file(
+            &name,
+            format!("not a sweep table: columns {headers}, expected {COLUMNS}"),
+        ));
+    }
+    let mut vehicle = String::new();
+    let mut rows = Vec::new();
+    for (i, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| InputError::file(&name, e.to_string()))?;
+        let bad = |what: &str| InputError::file(&name, format!("row {}: bad {what}", i + 1));
+        let f = |k: usize| -> Result<f64, InputError> {
+            let s = &rec[k];
+            if s.is_empty() {
+                Ok(f64::NAN)
+            } else {
+                s.parse()
+                    .map_err(|_| bad(COLUMNS.split(',').nth(k).unwrap_or("")))
+            }
+        };
+        let u = |k: usize| -> Result<usize, InputError> {
+            rec[k]
+                .parse()
+                .map_err(|_| bad(COLUMNS.split(',').nth(k).unwrap_or("")))
+        };
+        let direction = match &rec[3] {
+            "forward" => Direction::Forward,
+            "reverse" => Direction::Reverse,
+            _ => return Err(bad("direction")),
+        };
+        let stop: &'static str = match &rec[12] {
+            "battery" => "battery",
+            "end_of_path" => "end_of_path",
+            "no_headway" => "no_headway",
+            "error" => "error",
+            _ => return Err(bad("stop_reason")),
+        };
+        let mode: &'static str = auv_core::plan::planner::REGISTRY
+            .iter()
+            .map(|p| p.name)
+            .find(|n| *n == &rec[6])
+            .ok_or_else(|| bad("mode"))?;
+        vehicle = rec[5].to_string();
+        rows.push(Row {
+            combination: Combination {
+                index: u(0)?,
+                launch_s: f(1)?,
+                member: u(2)?,
+                direction,
+                hotel_w: None,
+            },
+            hotel_w: f(4)?,
+            mode,
+            range_m: f(7)?,
+            endurance_s: f(8)?,
+            energy_used_j: f(9)?,
+            energy_left_j: f(10)?,
+            reached_end: &rec[11] == "true",
+            stop_reason: stop,
+            error: (!rec[13].is_empty()).then(|| rec[13].to_string()),
+        });
+    }
+    Ok((rows, vehicle))
+}
+
+/// Joins shard directories into what one process would have written to `out`.
+pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
+    let name = match shards.first() {
+        Some(d) => {
+            let p = d.join("summary.json");
+            let text = std::fs::read_to_string(&p).map_err(|e| {
+                InputError::file(&p.display().to_string(), format!("cannot read: {e}"))
+            })?;
+            let j: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| InputError::file(&p.display().to_string(), e.to_string()))?;
+            j["name"].as_str().unwrap_or_default().to_string()
+        }
+        None => String::new(),
+    };
+    let mut rows: Vec<Row> = Vec::new();
+    let mut vehicle = String::new();
+    let mut plan: Option<ShardInfo> = None;
+    let mut seen = Vec::new();
+    for d in shards {
+        let p = d.join("shard.json");
+        let text = std::fs::read_to_string(&p).map_err(|e| {
+            InputError::file(
+                &p.display().to_string(),
+                format!("not a shard directory: {e}"),
+            )
+        })?;
+        let s: ShardInfo = serde_json::from_str(&text)
+            .map_err(|e| InputError::file(&p.display().to_string(), e.to_string()))?;
+        if let Some(first) = plan {
+            if (first.n, first.total) != (s.n, s.total) {
+                return Err(InputError::file(
+                    &p.display().to_string(),
+                    format!(
+                        "shard {}/{} of {} combinations does not belong with shard {}/{} of {}",
+                        s.k, s.n, s.total, first.k, first.n, first.total
+                    ),
+                ));
+            }
+        }
+        if seen.contains(&s.k) {
+            return Err(InputError::file(
+                &p.display().to_string(),
+                format!("shard {}/{} given twice", s.k, s.n),
+            ));
+        }
+        seen.push(s.k);
+        plan = Some(s);
+        let (r, v) = read_rows(&d.join("sweep.csv"))?;
+        rows.extend(r);
+        vehicle = v;
+    }
+    let Some(p) = plan else {
+        return Err(InputError::file(
+            "sweep-merge",
+            "no shard directories given",
+        ));
+    };
+    if seen.len() != p.n {
+        let mut missing: Vec<usize> = (1..=p.n).filter(|k| !seen.contains(k)).collect();
+        missing.truncate(10);
+        return Err(InputError::file(
+            "sweep-merge",
+            format!(
+                "{} of {} shards given; missing {missing:?}",
+                seen.len(),
+                p.n
+            ),
+        ));
+    }
+    rows.sort_by_key(|r| r.combination.index);
+    if rows.len() != p.total
+        || rows
+            .iter()
+            .enumerate()
+            .any(|(i, r)| r.combination.index != i)
+    {
+        return Err(InputError::file(
+            "sweep-merge",
+            format!(
+                "the shards hold {} rows, not the {} combinations numbered 0 to {}",
+                rows.len(),
+                p.total,
+                p.total.saturating_sub(1)
+            ),
+        ));
+    }
+    write_sweep(out, &name, &vehicle, &rows, None)
+}
