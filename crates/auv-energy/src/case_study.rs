@@ -27,9 +27,20 @@ pub fn run(a: CaseStudyArgs) -> Result<()> {
     let settings = Settings::default();
     let mut rows = Vec::new();
     let mut curves = Vec::new();
-    for c in cases(a.period_h * 3600.0) {
-        let paper = plan(&c.mission, c.mode, Objective::MaxRange, &settings)?;
-        let optimal = plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?;
+    // The nine cases planned on every core; printed in order.
+    use rayon::prelude::*;
+    let all = cases(a.period_h * 3600.0);
+    let planned: Vec<_> = all
+        .par_iter()
+        .map(|c| {
+            Ok::<_, auv_core::plan::PlanError>((
+                plan(&c.mission, c.mode, Objective::MaxRange, &settings)?,
+                plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?,
+            ))
+        })
+        .collect();
+    for (c, r) in all.into_iter().zip(planned) {
+        let (paper, optimal) = r?;
         rows.push(CaseRow::new(c.number, c.label, &paper, &optimal));
         curves.push((
             format!("{} {}", c.number, c.label),

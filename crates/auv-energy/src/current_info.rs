@@ -4,7 +4,6 @@ use crate::{emit, BadInput};
 use anyhow::Result;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_io::current_file::DateTime;
-use auv_io::curvilinear_file::load_field;
 use std::path::PathBuf;
 
 /// Flags of `current-info`.
@@ -28,6 +27,9 @@ pub struct CurrentInfoArgs {
     /// With --sample: a one-time file (a snapshot) holds at every time (`steady = true`).
     #[arg(long, requires = "sample")]
     steady: bool,
+    /// With --sample: the ensemble member to read of a file with a member dimension (`member`).
+    #[arg(long, requires = "sample")]
+    member: Option<usize>,
     /// A ROMS/CROCO file's grid kept in its own file (`grid_file`, CROCO's `croco_grd.nc`).
     #[arg(long, value_name = "GRID.nc")]
     grid_file: Option<PathBuf>,
@@ -47,6 +49,7 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
             steady: a.steady,
             vertical_uniform: a.vertical.as_deref() == Some("uniform"),
             grid_file: a.grid_file.clone(),
+            member: a.member,
         };
         let rows = auv_io::current_sample::sample_file(&a.file, points, &opt)?;
         return if a.json {
@@ -65,13 +68,15 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         .variables
         .as_ref()
         .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
-    let (_, info) = load_field(
+    let members = auv_io::current_file::member_count(&a.file)?;
+    let (_, info) = auv_io::curvilinear_file::load_field_member(
         &a.file,
         &start,
         vars.as_deref(),
         a.grid_file.as_deref(),
         LocalTangentPlane::new(0.0, 0.0),
         None,
+        members.map(|_| 0),
     )?;
     let res = |(a, b, n): (f64, f64, usize)| {
         if n > 1 {
@@ -109,9 +114,12 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         "regular latitude/longitude"
     };
     let text = format!(
-        "file        {}\nformat      {}\ngrid        {grid}\nvariables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {times}{} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
+        "file        {}\nformat      {}\ngrid        {grid}\n{}variables   {}\nlatitude    {} deg\nlongitude   {} deg\ndepth       {} m (positive down)\ntime        {times}{} h from {} (units `{}`, calendar {})\nmasked      {:.2} % of the values (land or missing)\n",
         a.file.display(),
         info.format,
+        members.map_or(String::new(), |n| format!(
+            "members     {n} (an ensemble; the figures below are member 0's)\n"
+        )),
         info.variables.join(", "),
         res(info.lat),
         res(info.lon),

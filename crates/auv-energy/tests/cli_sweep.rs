@@ -164,3 +164,51 @@ fn shards_merged_and_any_number_of_threads_give_the_same_bytes() {
         assert!(stderr(&r).contains(flag), "{}", stderr(&r));
     }
 }
+
+/// An ensemble in one NetCDF file (a member dimension, `standard_name = "realization"`):
+/// `plan` needs `member = k`; `[ensemble] members = "all"` sweeps every member, each row the
+/// plan of that member alone.
+#[test]
+fn a_member_dimension_is_an_ensemble() {
+    let dir = temp_dir("sweep-members");
+    let file = repo("tests/fixtures/ensemble_members.nc");
+    let text = |member: &str, ensemble: &str| {
+        format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\nwaypoints_geo = [[35.95, -122.1, 0.0], [36.1, -122.05, 0.0]]\n[current]\nkind = \"grid\"\nfile = \"{}\"\nstart_time = \"2000-01-01T00:00:00Z\"\n{member}\n[planner]\nmode = \"optimal\"\n{ensemble}",
+            file.display()
+        )
+    };
+    let s = dir.join("s.toml");
+    std::fs::write(&s, text("", "")).unwrap();
+    let r = run(&["plan", s.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        stderr(&r).contains("current.member") && stderr(&r).contains("4 ensemble members"),
+        "{}",
+        stderr(&r)
+    );
+    std::fs::write(&s, text("member = 0", "[ensemble]\nmembers = \"all\"\n")).unwrap();
+    let out = dir.join("out");
+    let r = run(&["sweep", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let rows: Vec<Vec<String>> = read(&out, "sweep.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for (k, row) in rows.iter().enumerate() {
+        std::fs::write(&s, text(&format!("member = {k}"), "")).unwrap();
+        let o = run(&["plan", "--json", s.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let e: f64 = row[9].parse().unwrap();
+        assert_eq!(e, j["energy_used_j"].as_f64().unwrap(), "member {k}");
+    }
+    // The members differ (0.05 m/s more eastward current each).
+    assert_ne!(rows[0][9], rows[3][9]);
+    std::fs::write(&s, text("member = 4", "")).unwrap();
+    let r = run(&["plan", s.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("member 4"), "{}", stderr(&r));
+}

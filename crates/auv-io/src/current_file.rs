@@ -40,6 +40,8 @@ pub struct GridInfo {
     pub depth_in_file: bool,
     /// What kind of grid, when it is not a regular latitude/longitude one (curvilinear, ROMS).
     pub grid: Option<String>,
+    /// Ensemble members in the file (1 without a member dimension).
+    pub members: usize,
 }
 
 /// The part of a file a mission needs: an area (deg) and a time window (s after the mission
@@ -399,6 +401,8 @@ enum Role {
     Depth,
     Lat,
     Lon,
+    /// An ensemble's member (CF `standard_name = "realization"`).
+    Member,
 }
 
 fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
@@ -429,7 +433,10 @@ fn role(name: &str, coord: Option<&netcdf_reader::NcVariable>) -> Option<Role> {
             "kilometers",
         ]
         .contains(&units.as_str());
-    if std == "time" || axis == "t" || units.contains(" since ") || n == "time" || n == "t" {
+    if std == "realization" || ["member", "realization", "ensemble", "number"].contains(&n.as_str())
+    {
+        Some(Role::Member)
+    } else if std == "time" || axis == "t" || units.contains(" since ") || n == "time" || n == "t" {
         Some(Role::Time)
     } else if projected && (axis == "x" || axis == "y" || std.starts_with("projection_")) {
         None
@@ -533,6 +540,43 @@ pub fn load_grid(
     variables: Option<&[String]>,
     plane: LocalTangentPlane,
     window: Option<Window>,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    load_grid_member(path, start, variables, plane, window, None)
+}
+
+/// The number of ensemble members of a current file: the size of its member dimension (CF
+/// `standard_name = "realization"`, or named `member`, `realization`, `ensemble`, `number`);
+/// `None` for a file without one (or a CSV).
+pub fn member_count(path: &Path) -> Result<Option<usize>, InputError> {
+    let name = path.display().to_string();
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        return Ok(None);
+    }
+    let nc = NcFile::open(path).map_err(|e| err(&name, format!("cannot read as NetCDF: {e}")))?;
+    let dims = nc
+        .dimensions()
+        .map_err(|e| err(&name, format!("cannot list dimensions: {e}")))?;
+    let vars = nc
+        .variables()
+        .map_err(|e| err(&name, format!("cannot list variables: {e}")))?;
+    Ok(dims
+        .iter()
+        .find(|d| role(&d.name, vars.iter().find(|v| v.name == d.name)) == Some(Role::Member))
+        .map(|d| d.size as usize))
+}
+
+/// [`load_grid`] of ensemble member `member` (0-based, along the file's member dimension); a
+/// file with several members needs one named, a file without a member dimension none.
+pub fn load_grid_member(
+    path: &Path,
+    start: &DateTime,
+    variables: Option<&[String]>,
+    plane: LocalTangentPlane,
+    window: Option<Window>,
+    member: Option<usize>,
 ) -> Result<(GridCurrent, GridInfo), InputError> {
     let name = path.display().to_string();
     if path
@@ -708,6 +752,34 @@ pub fn load_grid(
         roles.push(r);
         coords.push(values);
     }
+    let members = roles
+        .iter()
+        .position(|r| *r == Role::Member)
+        .map(|k| coords[k].len());
+    match (members, member) {
+        (Some(n), None) if n > 1 => {
+            return Err(InputError::key(
+                &name,
+                "current.member",
+                format!("the file holds {n} ensemble members: set member = k (0 to {}) to plan one, or [ensemble] members = \"all\" to sweep them", n - 1),
+            ))
+        }
+        (Some(n), Some(k)) if k >= n => {
+            return Err(InputError::key(
+                &name,
+                "current.member",
+                format!("member {k}: the file holds {n} (0 to {})", n - 1),
+            ))
+        }
+        (None, Some(k)) if k > 0 => {
+            return Err(InputError::key(
+                &name,
+                "current.member",
+                "the file has no member dimension",
+            ))
+        }
+        _ => {}
+    }
     if !roles.contains(&Role::Lat) || !roles.contains(&Role::Lon) {
         return Err(err(
             &name,
@@ -759,6 +831,10 @@ pub fn load_grid(
                 }
             }
             (Some(w), Role::Time) => cover(c, w.time.0, w.time.1),
+            (_, Role::Member) => {
+                let k = member.unwrap_or(0);
+                (k, k + 1)
+            }
             _ => (0, c.len()),
         })
         .collect();
@@ -918,6 +994,7 @@ pub fn load_grid(
         time_in_file: roles.contains(&Role::Time),
         depth_in_file: roles.contains(&Role::Depth) || scalar_depth.is_some(),
         grid: None,
+        members: members.unwrap_or(1),
     };
     Ok((g, info))
 }
@@ -1041,6 +1118,7 @@ fn load_lrauv_csv(
         time_in_file: true,
         depth_in_file: true,
         grid: None,
+        members: 1,
     };
     let g = GridCurrent::new(
         ax("time", t)?,
@@ -1199,6 +1277,7 @@ fn scattered(
         time_in_file: true,
         depth_in_file: true,
         grid: None,
+        members: 1,
     };
     let g = GridCurrent::new(
         ax("time", times.to_vec())?,

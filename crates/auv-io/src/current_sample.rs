@@ -25,6 +25,8 @@ pub struct SampleOptions {
     pub vertical_uniform: bool,
     /// `grid_file`: a ROMS/CROCO file's grid, when kept in its own file.
     pub grid_file: Option<std::path::PathBuf>,
+    /// `member`: the ensemble member of a file with a member dimension.
+    pub member: Option<usize>,
 }
 
 /// One point read.
@@ -128,13 +130,14 @@ pub fn sample_file(
         points.iter().map(|(r, _)| (r.lat_deg, r.lon_deg)),
         (t0 - 3600.0, t1 + 3600.0),
     );
-    let (g, info) = crate::curvilinear_file::load_field(
+    let (g, info) = crate::curvilinear_file::load_field_member(
         file,
         &start,
         opt.variables.as_deref(),
         opt.grid_file.as_deref(),
         plane,
         Some(window),
+        opt.member,
     )?;
     let name = file.display().to_string();
     if info.time_in_file && info.time.2 == 1 && !opt.steady {

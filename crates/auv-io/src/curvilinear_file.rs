@@ -26,9 +26,7 @@
 //! coordinates (centred differences, one-sided at the edges). A projected grid without 2-D
 //! latitude and longitude is refused: its coordinates are never read as degrees.
 
-use crate::current_file::{
-    attr_str, cover, err, load_grid, parse_time_units, DateTime, GridInfo, Window,
-};
+use crate::current_file::{attr_str, cover, err, parse_time_units, DateTime, GridInfo, Window};
 use crate::InputError;
 use auv_core::current::curvilinear::{CurvilinearGrid, Levels};
 use auv_core::current::grid::{Axis, GridCurrent, GridError, LocalTangentPlane};
@@ -107,6 +105,20 @@ pub fn load_field(
     plane: LocalTangentPlane,
     window: Option<Window>,
 ) -> Result<(Gridded, GridInfo), InputError> {
+    load_field_member(path, start, variables, grid_file, plane, window, None)
+}
+
+/// [`load_field`] of ensemble member `member` of a regular grid with a member dimension
+/// ([`crate::current_file::load_grid_member`]).
+pub fn load_field_member(
+    path: &Path,
+    start: &DateTime,
+    variables: Option<&[String]>,
+    grid_file: Option<&Path>,
+    plane: LocalTangentPlane,
+    window: Option<Window>,
+    member: Option<usize>,
+) -> Result<(Gridded, GridInfo), InputError> {
     let name = path.display().to_string();
     let is_csv = path
         .extension()
@@ -143,7 +155,8 @@ pub fn load_field(
             "grid_file is for ROMS/CROCO output",
         ));
     }
-    load_grid(path, start, variables, plane, window).map(|(g, i)| (Gridded::Regular(g), i))
+    crate::current_file::load_grid_member(path, start, variables, plane, window, member)
+        .map(|(g, i)| (Gridded::Regular(g), i))
 }
 
 /// A variable's values, unpacked, fill values as NaN.
@@ -628,6 +641,7 @@ fn roms(
         masked_fraction,
         time_in_file: true,
         depth_in_file: n > 1,
+        members: 1,
         grid: Some(format!(
             "ROMS/CROCO C-grid, {ny} x {nx} rho points, {n} s-levels (Vtransform {vt}, hc {hc} m), u and v averaged to the rho points and rotated by `angle`{}",
             if grid_file.is_some() { ", the grid from grid_file" } else { "" }
@@ -1132,6 +1146,7 @@ fn cf_grid(
         masked_fraction,
         time_in_file: t_dim.is_some(),
         depth_in_file: z_dim.is_some(),
+        members: 1,
         grid: Some(format!(
             "curvilinear{mapping}, {ny} x {nx} nodes, {} ({coord_names}){}",
             if proj.is_some() {

@@ -116,23 +116,29 @@ pub struct Compared {
     pub score: f64,
 }
 
-/// Plans every alternative and returns them with the index of the best.
+/// Plans every alternative (on every core) and returns them with the index of the best.
 pub fn compare(
     alternatives: &[Alternative],
     planner: &dyn Planner,
     objective: Objective,
     settings: &Settings,
 ) -> Result<(Vec<Compared>, usize), PlanError> {
-    let mut out = Vec::with_capacity(alternatives.len());
-    for a in alternatives {
-        let report = planner.plan(&a.mission, objective, settings)?;
-        let score = score(&a.mission, objective, &report.outcome);
-        out.push(Compared {
-            label: a.label.clone(),
-            report,
-            score,
-        });
-    }
+    // On every core (rayon); the results, and the first error in order, are the sequential
+    // ones whatever the number of threads.
+    use rayon::prelude::*;
+    let planned: Vec<Result<Compared, PlanError>> = alternatives
+        .par_iter()
+        .map(|a| {
+            let report = planner.plan(&a.mission, objective, settings)?;
+            let score = score(&a.mission, objective, &report.outcome);
+            Ok(Compared {
+                label: a.label.clone(),
+                report,
+                score,
+            })
+        })
+        .collect();
+    let out = planned.into_iter().collect::<Result<Vec<_>, _>>()?;
     let best = (0..out.len())
         .max_by(|&i, &j| out[i].score.total_cmp(&out[j].score).then(j.cmp(&i)))
         .unwrap_or(0);

@@ -2,6 +2,8 @@
 //!
 //! - `members = [{ kind = "tidal", ... }, { kind = "grid", file = "m1.nc", ... }]`: each member a
 //!   current table of any kind (a list of files, one per member, is members of kind `grid`);
+//! - `members = "all"`: every member of the `[current]` grid file's member dimension (CF
+//!   `standard_name = "realization"`, or named `member`, `realization`, `ensemble`, `number`);
 //! - `perturb = { members = 20, std_mps = 0.05, length_m = 10000.0, time_s = 43200.0, seed = 1 }`:
 //!   members made from the scenario's `[current]` by adding a seeded random field of that
 //!   standard deviation (m/s, each horizontal component) and correlation length and time
@@ -43,6 +45,7 @@ pub(crate) fn parse_ensemble(
     mut t: toml::Table,
     ctx: &Context,
     base: &CurrentKind,
+    base_table: Option<&toml::Table>,
     path: &Path,
 ) -> Result<Vec<Member>, InputError> {
     let src = ctx.src;
@@ -63,8 +66,52 @@ pub(crate) fn parse_ensemble(
         (None, None) => Err(InputError::key(
             src,
             "ensemble",
-            "needs members (a list of current tables) or perturb",
+            "needs members (a list of current tables, or \"all\") or perturb",
         )),
+        (Some(toml::Value::String(all)), None) if all == "all" => {
+            // Every member of the [current] file's member dimension.
+            let table = base_table
+                .filter(|t| t.get("kind").and_then(|k| k.as_str()) == Some("grid"))
+                .ok_or_else(|| {
+                    InputError::key(
+                        src,
+                        "ensemble.members",
+                        "\"all\" takes the members of the [current] grid file: [current] must be kind = \"grid\"",
+                    )
+                })?;
+            let file = match table.get("file") {
+                Some(toml::Value::String(f)) => f.clone(),
+                Some(toml::Value::Array(a)) => a
+                    .first()
+                    .and_then(|v| v.as_str())
+                    .unwrap_or_default()
+                    .to_string(),
+                _ => String::new(),
+            };
+            let f = super::resolve(ctx.dir, &file);
+            let n = crate::current_file::member_count(&f)?.ok_or_else(|| {
+                InputError::key(
+                    src,
+                    "ensemble.members",
+                    format!("{} has no member dimension", f.display()),
+                )
+            })?;
+            let current = Context {
+                table: "current",
+                ..*ctx
+            };
+            (0..n.min(MAX_MEMBERS))
+                .map(|k| {
+                    let mut tab = table.clone();
+                    tab.insert("member".into(), toml::Value::Integer(k as i64));
+                    let (kind, _) = parse_current(tab, &current)?;
+                    Ok(Member {
+                        label: format!("member {k}"),
+                        current: PathCurrent::new(kind),
+                    })
+                })
+                .collect()
+        }
         (Some(toml::Value::Array(list)), None) => {
             if list.is_empty() || list.len() > MAX_MEMBERS {
                 return Err(InputError::key(

@@ -382,7 +382,9 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFil
     let estimator = estimator::parse_estimator(src, raw.estimator.as_ref())?;
     let ensemble = match raw.ensemble.clone() {
         None => Vec::new(),
-        Some(t) => ensemble::parse_ensemble(t, &ctx("ensemble"), &kind, &full_path)?,
+        Some(t) => {
+            ensemble::parse_ensemble(t, &ctx("ensemble"), &kind, raw.current.as_ref(), &full_path)?
+        }
     };
     let name = raw.name.clone().unwrap_or_else(|| {
         FsPath::new(src)

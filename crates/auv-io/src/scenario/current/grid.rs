@@ -33,6 +33,8 @@ pub struct Grid {
     vertical: Option<Vertical>,
     /// The grid of a ROMS/CROCO file kept in its own file (CROCO's `croco_grd.nc`).
     grid_file: Option<String>,
+    /// The ensemble member to read, of a file with a member dimension (0-based).
+    member: Option<i64>,
 }
 
 /// `file`: one file, a list of files (a forecast delivered one file per day, read as one time
@@ -152,6 +154,12 @@ impl CurrentSource for Grid {
         let window = crate::current_file::Window::around(trace, (-3600.0, 60.0 * 86400.0));
         let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
         let grid_file = self.grid_file.as_ref().map(|g| resolve(ctx.dir, g));
+        let member = match self.member {
+            None => None,
+            Some(k) => Some(usize::try_from(k).map_err(|_| {
+                InputError::key(src, ctx.key("member"), format!("must be >= 0, got {k}"))
+            })?),
+        };
         if let Some(g) = &grid_file {
             if !g.is_file() {
                 return Err(InputError::key(
@@ -164,13 +172,14 @@ impl CurrentSource for Grid {
         let mut parts = Vec::with_capacity(files.len());
         for f in &files {
             parts.push(
-                crate::curvilinear_file::load_field(
+                crate::curvilinear_file::load_field_member(
                     f,
                     &start,
                     self.variables.as_deref(),
                     grid_file.as_deref(),
                     plane,
                     Some(window),
+                    member,
                 )
                 .map_err(|e| {
                     let file_key = ctx.key("file");
