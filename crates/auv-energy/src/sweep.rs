@@ -36,6 +36,9 @@ pub struct SweepArgs {
     /// Run shard K of N (1-based): the combinations numbered K-1 modulo N.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// Also draw the figures (probability and range against launch time) to DIR (PNG, SVG).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
 }
 
 /// Flags of `sweep-merge`.
@@ -164,6 +167,14 @@ pub fn run(a: SweepArgs) -> Result<()> {
         .as_ref()
         .map_or(String::new(), |v| v.params.name.clone());
     write_sweep(&a.out, &sc.name, &vehicle, &rows, shard_info)?;
+    if let Some(dir) = &a.plot {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| BadInput(format!("--plot: cannot create {}: {e}", dir.display())))?;
+        let summaries = auv_core::plan::sweep::summarize(&rows);
+        for c in auv_io::sweep_out::sweep_figures(&summaries) {
+            auv_io::plots::write(&c, dir)?;
+        }
+    }
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     emit(&format!(
         "{}: {} of {total} combinations planned ({failed} failed); wrote {}\n",

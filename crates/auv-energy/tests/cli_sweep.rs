@@ -34,8 +34,28 @@ fn the_probability_is_the_fraction_of_members_whose_own_plan_reaches_the_end() {
     let s = dir.join("s.toml");
     std::fs::write(&s, scenario(n)).unwrap();
     let out = dir.join("out");
-    let r = run(&["sweep", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let plots = dir.join("plots");
+    let r = run(&[
+        "sweep",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
     assert!(r.status.success(), "{}", stderr(&r));
+    for f in ["sweep_probability", "sweep_range"] {
+        for ext in ["png", "svg"] {
+            let p = plots.join(format!("{f}.{ext}"));
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
+    }
     let summary = read(&out, "summary.csv");
     let p: f64 = summary
         .lines()

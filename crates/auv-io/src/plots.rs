@@ -96,7 +96,14 @@ fn bounds(c: &Chart) -> ((f64, f64), (f64, f64)) {
         return ((0.0, 1.0), (0.0, 1.0));
     }
     let pad = |a: f64, b: f64| {
-        let span = (b - a).abs().max(1e-9 * a.abs().max(1.0)).max(1e-12);
+        let span = (b - a).abs();
+        // A flat line (a constant speed, a probability of 1 everywhere) gets a readable axis
+        // around its value rather than one of rounding-sized steps.
+        let span = if span < 1e-6 * a.abs().max(1.0) {
+            0.25 * a.abs().max(1.0)
+        } else {
+            span
+        };
         (a - 0.04 * span, b + 0.04 * span)
     };
     let (mut x, mut y) = (pad(x0, x1), pad(y0, y1));

@@ -322,3 +322,62 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
     }
     write_sweep(out, &name, &vehicle, &rows, None)
 }
+
+/// The sweep's figures: the probability of reaching the end against launch time, and the
+/// range's 10, 50 and 90 % quantiles against launch time, a line per hotel load and direction.
+pub fn sweep_figures(summaries: &[Summary]) -> Vec<crate::plots::Chart> {
+    use crate::plots::{Chart, Series};
+    let mut groups: Vec<(Direction, f64)> = Vec::new();
+    for s in summaries {
+        if !groups.contains(&(s.direction, s.hotel_w)) {
+            groups.push((s.direction, s.hotel_w));
+        }
+    }
+    let label = |d: Direction, h: f64| format!("{} W, {}", crate::limits::num(h), d.as_str());
+    let of = |d: Direction, h: f64| {
+        summaries
+            .iter()
+            .filter(move |s| s.direction == d && s.hotel_w == h)
+    };
+    let p = groups
+        .iter()
+        .map(|&(d, h)| {
+            Series::new(
+                label(d, h),
+                of(d, h)
+                    .map(|s| (s.launch_s / 3600.0, s.p_reach_end))
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut range = Vec::new();
+    for &(d, h) in &groups {
+        for (q, name) in [(0, "q10"), (1, "q50"), (2, "q90")] {
+            range.push(Series::new(
+                format!("{} {name}", label(d, h)),
+                of(d, h)
+                    .filter(|s| s.range_q_m[q].is_finite())
+                    .map(|s| (s.launch_s / 3600.0, s.range_q_m[q] / 1e3))
+                    .collect(),
+            ));
+        }
+    }
+    vec![
+        Chart {
+            name: "sweep_probability".into(),
+            title: "Probability of reaching the end with the reserve, over the members".into(),
+            x_label: "launch time (h)".into(),
+            y_label: "probability".into(),
+            series: p,
+            equal_axes: false,
+        },
+        Chart {
+            name: "sweep_range".into(),
+            title: "Range over the members: 10, 50 and 90 % quantiles".into(),
+            x_label: "launch time (h)".into(),
+            y_label: "range (km)".into(),
+            series: range,
+            equal_axes: false,
+        },
+    ]
+}
