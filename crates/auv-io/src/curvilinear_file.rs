@@ -769,19 +769,22 @@ fn proj_string(file: &str, g: &NcVariable) -> Result<String, InputError> {
     };
     let one = |k: &str| num(k).and_then(|v| v.first().copied());
     let kind = attr_str(g, "grid_mapping_name").unwrap_or_default();
+    // Where the scale is true: a standard parallel, or a scale factor at the origin.
+    let true_scale = || match (
+        one("standard_parallel"),
+        one("scale_factor_at_projection_origin"),
+    ) {
+        (Some(ts), _) => format!(" +lat_ts={ts}"),
+        (None, Some(k)) => format!(" +k_0={k}"),
+        _ => String::new(),
+    };
     let mut p = match kind.as_str() {
         "polar_stereographic" => {
             let lat0 = one("latitude_of_projection_origin").unwrap_or(90.0);
             let lon0 = one("straight_vertical_longitude_from_pole")
                 .or_else(|| one("longitude_of_projection_origin"))
                 .unwrap_or(0.0);
-            let mut p = format!("+proj=stere +lat_0={lat0} +lon_0={lon0}");
-            match (one("standard_parallel"), one("scale_factor_at_projection_origin")) {
-                (Some(ts), _) => p += &format!(" +lat_ts={ts}"),
-                (None, Some(k)) => p += &format!(" +k_0={k}"),
-                _ => {}
-            }
-            p
+            format!("+proj=stere +lat_0={lat0} +lon_0={lon0}{}", true_scale())
         }
         "stereographic" => format!(
             "+proj=stere +lat_0={} +lon_0={} +k_0={}",
@@ -809,18 +812,11 @@ fn proj_string(file: &str, g: &NcVariable) -> Result<String, InputError> {
             one("longitude_of_central_meridian").unwrap_or(0.0),
             one("scale_factor_at_central_meridian").unwrap_or(1.0)
         ),
-        "mercator" => {
-            let mut p = format!(
-                "+proj=merc +lon_0={}",
-                one("longitude_of_projection_origin").unwrap_or(0.0)
-            );
-            match (one("standard_parallel"), one("scale_factor_at_projection_origin")) {
-                (Some(ts), _) => p += &format!(" +lat_ts={ts}"),
-                (None, Some(k)) => p += &format!(" +k_0={k}"),
-                _ => {}
-            }
-            p
-        }
+        "mercator" => format!(
+            "+proj=merc +lon_0={}{}",
+            one("longitude_of_projection_origin").unwrap_or(0.0),
+            true_scale()
+        ),
         "lambert_azimuthal_equal_area" => format!(
             "+proj=laea +lat_0={} +lon_0={}",
             one("latitude_of_projection_origin").unwrap_or(0.0),
