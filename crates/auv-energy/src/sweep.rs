@@ -36,7 +36,8 @@ pub struct SweepArgs {
     /// Run shard K of N (1-based): the combinations numbered K-1 modulo N.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
-    /// Also draw the figures (probability and range against launch time) to DIR (PNG, SVG).
+    /// Also draw the figures to DIR (PNG, SVG): the probability of reaching the end as a heat
+    /// map over launch time and hotel load, and against launch time with the range quantiles.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
 }
@@ -173,6 +174,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
         let summaries = auv_core::plan::sweep::summarize(&rows);
         for c in auv_io::sweep_out::sweep_figures(&summaries) {
             auv_io::plots::write(&c, dir)?;
+        }
+        for h in auv_io::sweep_out::sweep_heatmaps(&summaries) {
+            auv_io::plots::write_heatmap(&h, dir)?;
         }
     }
     let failed = rows.iter().filter(|r| r.error.is_some()).count();

@@ -44,7 +44,7 @@ fn the_probability_is_the_fraction_of_members_whose_own_plan_reaches_the_end() {
         plots.to_str().unwrap(),
     ]);
     assert!(r.status.success(), "{}", stderr(&r));
-    for f in ["sweep_probability", "sweep_range"] {
+    for f in ["sweep_probability", "sweep_range", "sweep_probability_map"] {
         for ext in ["png", "svg"] {
             let p = plots.join(format!("{f}.{ext}"));
             assert!(

@@ -290,3 +290,145 @@ mod tests {
         assert!(!html.contains("<?xml"));
     }
 }
+
+/// A heat map: a value per cell of a grid of `x` by `y` (a probability over launch time and
+/// hotel load), colored from dark blue (0) through teal to yellow (1) and written in each cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Heatmap {
+    /// File stem.
+    pub name: String,
+    /// Title above the map.
+    pub title: String,
+    /// X axis label with unit.
+    pub x_label: String,
+    /// Y axis label with unit.
+    pub y_label: String,
+    /// Cell centres along x, increasing.
+    pub x: Vec<f64>,
+    /// Cell centres along y, increasing.
+    pub y: Vec<f64>,
+    /// Values in `[0, 1]`, row by row (`values[j * x.len() + i]` at `(x[i], y[j])`); NaN blank.
+    pub values: Vec<f64>,
+}
+
+/// The color of `v` in `[0, 1]`: linear between dark blue, teal and yellow.
+fn heat_color(v: f64) -> RGBColor {
+    let stops = [
+        (0.0, (38.0, 30.0, 110.0)),
+        (0.5, (33.0, 145.0, 140.0)),
+        (1.0, (253.0, 231.0, 37.0)),
+    ];
+    let v = v.clamp(0.0, 1.0);
+    let (a, b) = if v <= 0.5 {
+        (stops[0], stops[1])
+    } else {
+        (stops[1], stops[2])
+    };
+    let t = (v - a.0) / (b.0 - a.0);
+    let mix = |p: f64, q: f64| (p + (q - p) * t).round() as u8;
+    RGBColor(
+        mix(a.1 .0, b.1 .0),
+        mix(a.1 .1, b.1 .1),
+        mix(a.1 .2, b.1 .2),
+    )
+}
+
+/// The cell edges around increasing centres `c` (midway between them; a lone centre gets a
+/// cell of width 1).
+fn edges(c: &[f64]) -> Vec<f64> {
+    match c.len() {
+        0 => vec![0.0, 1.0],
+        1 => vec![c[0] - 0.5, c[0] + 0.5],
+        n => {
+            let mut e = Vec::with_capacity(n + 1);
+            e.push(c[0] - 0.5 * (c[1] - c[0]));
+            for w in c.windows(2) {
+                e.push(0.5 * (w[0] + w[1]));
+            }
+            e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+            e
+        }
+    }
+}
+
+fn draw_heatmap<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    h: &Heatmap,
+) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (ex, ey) = (edges(&h.x), edges(&h.y));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&h.title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&h.x_label)
+        .y_desc(&h.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(e)?;
+    let nx = h.x.len();
+    let label = nx * h.y.len() <= 600;
+    for (j, _) in h.y.iter().enumerate() {
+        for (i, _) in h.x.iter().enumerate() {
+            let v = h.values.get(j * nx + i).copied().unwrap_or(f64::NAN);
+            if v.is_nan() {
+                continue;
+            }
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                    heat_color(v).filled(),
+                )))
+                .map_err(e)?;
+            if label {
+                let color = if v > 0.6 { BLACK } else { WHITE };
+                let text = format!("{v:.2}");
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        text,
+                        (0.5 * (ex[i] + ex[i + 1]), 0.5 * (ey[j] + ey[j + 1])),
+                        ("sans-serif", 11).into_font().color(&color).pos(
+                            plotters::style::text_anchor::Pos::new(
+                                plotters::style::text_anchor::HPos::Center,
+                                plotters::style::text_anchor::VPos::Center,
+                            ),
+                        ),
+                    )))
+                    .map_err(e)?;
+            }
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Writes `DIR/NAME.png` and `DIR/NAME.svg` of a heat map.
+pub fn write_heatmap(h: &Heatmap, dir: &Path) -> Result<(), PlotError> {
+    register_font();
+    let err = |reason: String| PlotError {
+        name: h.name.clone(),
+        reason,
+    };
+    let png = dir.join(format!("{}.png", h.name));
+    let tmp = dir.join(format!("{}.partial.png", h.name));
+    {
+        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
+        draw_heatmap(root, h).map_err(err)?;
+    }
+    std::fs::rename(&tmp, &png).map_err(|e| err(e.to_string()))?;
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        draw_heatmap(root, h).map_err(err)?;
+    }
+    crate::output::write_atomic(&dir.join(format!("{}.svg", h.name)), &out)
+        .map_err(|e| err(e.to_string()))
+}

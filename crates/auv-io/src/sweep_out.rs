@@ -381,3 +381,44 @@ pub fn sweep_figures(summaries: &[Summary]) -> Vec<crate::plots::Chart> {
         },
     ]
 }
+
+/// The probability of reaching the end as a heat map over launch time and hotel load, one per
+/// direction (`sweep_probability_map`, `..._reverse`).
+pub fn sweep_heatmaps(summaries: &[Summary]) -> Vec<crate::plots::Heatmap> {
+    let mut dirs: Vec<Direction> = summaries.iter().map(|s| s.direction).collect();
+    dirs.sort();
+    dirs.dedup();
+    let sorted = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    dirs.into_iter()
+        .map(|d| {
+            let of: Vec<&Summary> = summaries.iter().filter(|s| s.direction == d).collect();
+            let x = sorted(of.iter().map(|s| s.launch_s / 3600.0).collect());
+            let y = sorted(of.iter().map(|s| s.hotel_w).collect());
+            let mut values = vec![f64::NAN; x.len() * y.len()];
+            for s in &of {
+                let i = x.partition_point(|v| *v < s.launch_s / 3600.0);
+                let j = y.partition_point(|v| *v < s.hotel_w);
+                values[j * x.len() + i] = s.p_reach_end;
+            }
+            crate::plots::Heatmap {
+                name: match d {
+                    Direction::Forward => "sweep_probability_map".into(),
+                    Direction::Reverse => "sweep_probability_map_reverse".into(),
+                },
+                title: format!(
+                    "Probability of reaching the end with the reserve ({})",
+                    d.as_str()
+                ),
+                x_label: "launch time (h)".into(),
+                y_label: "hotel load (W)".into(),
+                x,
+                y,
+                values,
+            }
+        })
+        .collect()
+}
