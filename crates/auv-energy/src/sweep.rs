@@ -7,7 +7,7 @@ use anyhow::Result;
 use auv_core::plan::optimal::Settings;
 use auv_core::plan::sweep::{combinations, run as run_sweep, shard, Axes, Direction};
 use auv_core::plan::Mission;
-use auv_io::sweep_out::{merge, write_sweep, ShardInfo};
+use auv_io::sweep_out::{merge, ShardInfo, SweepWriter};
 use std::path::PathBuf;
 
 /// Flags of `sweep`.
@@ -162,16 +162,40 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs.map_or(0, usize::from))
         .build()?;
-    let rows = pool.install(|| run_sweep(&members, &combos, &*sc.planner, sc.objective, &settings));
     let vehicle = sc
         .vehicle
         .as_ref()
         .map_or(String::new(), |v| v.params.name.clone());
-    write_sweep(&a.out, &sc.name, &vehicle, &rows, shard_info)?;
+    // Planned and written in batches of whole launch times (at least BATCH combinations, so
+    // that every core has work): the rows are not all kept, whatever the sweep's size.
+    const BATCH: usize = 256;
+    let mut writer = SweepWriter::create(&a.out, &vehicle)?;
+    let (mut planned, mut failed) = (0usize, 0usize);
+    let mut start = 0;
+    while start < combos.len() {
+        let mut end = (start + BATCH).min(combos.len());
+        while end < combos.len() && combos[end].launch_s == combos[end - 1].launch_s {
+            end += 1;
+        }
+        let rows = pool.install(|| {
+            run_sweep(
+                &members,
+                &combos[start..end],
+                &*sc.planner,
+                sc.objective,
+                &settings,
+            )
+        });
+        planned += rows.len();
+        failed += rows.iter().filter(|r| r.error.is_some()).count();
+        writer.push(&rows)?;
+        start = end;
+    }
+    let summaries = writer.summaries().to_vec();
+    writer.finish(&sc.name, shard_info)?;
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir)
             .map_err(|e| BadInput(format!("--plot: cannot create {}: {e}", dir.display())))?;
-        let summaries = auv_core::plan::sweep::summarize(&rows);
         for c in auv_io::sweep_out::sweep_figures(&summaries) {
             auv_io::plots::write(&c, dir)?;
         }
@@ -179,11 +203,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
             auv_io::plots::write_heatmap(&h, dir)?;
         }
     }
-    let failed = rows.iter().filter(|r| r.error.is_some()).count();
     emit(&format!(
-        "{}: {} of {total} combinations planned ({failed} failed); wrote {}\n",
+        "{}: {planned} of {total} combinations planned ({failed} failed); wrote {}\n",
         sc.name,
-        rows.len(),
         a.out.display()
     ))
 }

@@ -96,7 +96,7 @@ impl Gridded {
 
 /// Reads a current file of any kind the scenario accepts: ROMS/CROCO native output (its grid
 /// in `grid_file` when given), a CF file on a curvilinear grid, or a regular grid (NetCDF or
-/// LRAUV CSV, [`load_grid`]).
+/// LRAUV CSV, [`crate::current_file::load_grid`]).
 pub fn load_field(
     path: &Path,
     start: &DateTime,

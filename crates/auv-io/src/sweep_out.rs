@@ -46,31 +46,56 @@ fn quoted(s: &str) -> String {
     }
 }
 
+/// One line of `sweep.csv`.
+fn row_line(out: &mut String, r: &Row, vehicle: &str) {
+    let c = &r.combination;
+    let _ = writeln!(
+        out,
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        c.index,
+        num(c.launch_s),
+        c.member,
+        c.direction.as_str(),
+        num(r.hotel_w),
+        quoted(vehicle),
+        r.mode,
+        num(r.range_m),
+        num(r.endurance_s),
+        num(r.energy_used_j),
+        num(r.energy_left_j),
+        r.reached_end,
+        r.stop_reason,
+        quoted(r.error.as_deref().unwrap_or(""))
+    );
+}
+
+/// One line of `summary.csv`.
+fn summary_line(out: &mut String, s: &Summary) {
+    let _ = writeln!(
+        out,
+        "{},{},{},{},{},{},{},{},{},{},{},{}",
+        num(s.launch_s),
+        s.direction.as_str(),
+        num(s.hotel_w),
+        s.members,
+        s.failed,
+        num(s.p_reach_end),
+        num(s.range_q_m[0]),
+        num(s.range_q_m[1]),
+        num(s.range_q_m[2]),
+        num(s.energy_left_q_j[0]),
+        num(s.energy_left_q_j[1]),
+        num(s.energy_left_q_j[2])
+    );
+}
+
 /// `sweep.csv` of `rows`.
 pub fn rows_csv(rows: &[Row], vehicle: &str) -> String {
     let mut out = String::with_capacity(128 * (rows.len() + 1));
     out.push_str(COLUMNS);
     out.push('\n');
     for r in rows {
-        let c = &r.combination;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            c.index,
-            num(c.launch_s),
-            c.member,
-            c.direction.as_str(),
-            num(r.hotel_w),
-            quoted(vehicle),
-            r.mode,
-            num(r.range_m),
-            num(r.endurance_s),
-            num(r.energy_used_j),
-            num(r.energy_left_j),
-            r.reached_end,
-            r.stop_reason,
-            quoted(r.error.as_deref().unwrap_or(""))
-        );
+        row_line(&mut out, r, vehicle);
     }
     out
 }
@@ -80,28 +105,13 @@ pub fn summary_csv(summaries: &[Summary]) -> String {
     let mut out = String::from(SUMMARY_COLUMNS);
     out.push('\n');
     for s in summaries {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            num(s.launch_s),
-            s.direction.as_str(),
-            num(s.hotel_w),
-            s.members,
-            s.failed,
-            num(s.p_reach_end),
-            num(s.range_q_m[0]),
-            num(s.range_q_m[1]),
-            num(s.range_q_m[2]),
-            num(s.energy_left_q_j[0]),
-            num(s.energy_left_q_j[1]),
-            num(s.energy_left_q_j[2])
-        );
+        summary_line(&mut out, s);
     }
     out
 }
 
 /// `summary.json`: the sweep's size and the best launch per direction and hotel load.
-pub fn summary_json(name: &str, rows: &[Row], summaries: &[Summary]) -> String {
+pub fn summary_json(name: &str, rows: usize, failed: usize, summaries: &[Summary]) -> String {
     let best: Vec<serde_json::Value> = best_launches(summaries)
         .into_iter()
         .map(|s| {
@@ -117,9 +127,9 @@ pub fn summary_json(name: &str, rows: &[Row], summaries: &[Summary]) -> String {
     let members = summaries.iter().map(|s| s.members).max().unwrap_or(0);
     let j = serde_json::json!({
         "name": name,
-        "combinations": rows.len(),
+        "combinations": rows,
         "members": members,
-        "failed": rows.iter().filter(|r| r.error.is_some()).count(),
+        "failed": failed,
         "best_launches": best,
     });
     format!(
@@ -128,7 +138,104 @@ pub fn summary_json(name: &str, rows: &[Row], summaries: &[Summary]) -> String {
     )
 }
 
-/// Writes a sweep's (or a shard's) files to `dir`.
+/// A sweep's (or a shard's) files being written to `dir`, block by block: rows are not kept,
+/// only the summaries (one per launch time, direction and hotel load). Each block must hold
+/// whole groups (all the members of a launch time, direction and hotel load), which blocks of
+/// whole launch times do.
+pub struct SweepWriter {
+    dir: std::path::PathBuf,
+    vehicle: String,
+    rows: crate::output::AtomicFile,
+    summary: crate::output::AtomicFile,
+    summaries: Vec<Summary>,
+    count: usize,
+    failed: usize,
+}
+
+impl SweepWriter {
+    /// Starts writing to `dir` (created if needed).
+    pub fn create(dir: &Path, vehicle: &str) -> Result<Self, InputError> {
+        let d = dir.display().to_string();
+        std::fs::create_dir_all(dir)
+            .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
+        let open = |f: &str, header: &str| -> Result<crate::output::AtomicFile, InputError> {
+            let p = dir.join(f);
+            let mut a = crate::output::AtomicFile::create(&p).map_err(|e| {
+                InputError::file(&p.display().to_string(), format!("cannot write: {e}"))
+            })?;
+            std::io::Write::write_all(&mut a, format!("{header}\n").as_bytes()).map_err(|e| {
+                InputError::file(&p.display().to_string(), format!("cannot write: {e}"))
+            })?;
+            Ok(a)
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            vehicle: vehicle.to_string(),
+            rows: open("sweep.csv", COLUMNS)?,
+            summary: open("summary.csv", SUMMARY_COLUMNS)?,
+            summaries: Vec::new(),
+            count: 0,
+            failed: 0,
+        })
+    }
+
+    /// Appends a block of rows (whole groups, in the combinations' order).
+    pub fn push(&mut self, rows: &[Row]) -> Result<(), InputError> {
+        let io = |e: std::io::Error| {
+            InputError::file(
+                &self.dir.display().to_string(),
+                format!("cannot write: {e}"),
+            )
+        };
+        let mut text = String::with_capacity(128 * rows.len());
+        for r in rows {
+            row_line(&mut text, r, &self.vehicle);
+        }
+        std::io::Write::write_all(&mut self.rows, text.as_bytes()).map_err(io)?;
+        let block = summarize(rows);
+        let mut text = String::new();
+        for s in &block {
+            summary_line(&mut text, s);
+        }
+        std::io::Write::write_all(&mut self.summary, text.as_bytes()).map_err(io)?;
+        self.count += rows.len();
+        self.failed += rows.iter().filter(|r| r.error.is_some()).count();
+        self.summaries.extend(block);
+        Ok(())
+    }
+
+    /// The summaries so far.
+    pub fn summaries(&self) -> &[Summary] {
+        &self.summaries
+    }
+
+    /// Finishes the files (`summary.json`, and `shard.json` for a shard).
+    pub fn finish(self, name: &str, shard: Option<ShardInfo>) -> Result<(), InputError> {
+        let d = self.dir.display().to_string();
+        let io = |e: std::io::Error| InputError::file(&d, format!("cannot write: {e}"));
+        self.rows.commit().map_err(io)?;
+        self.summary.commit().map_err(io)?;
+        let put = |f: &str, text: String| {
+            let p = self.dir.join(f);
+            write_atomic(&p, text).map_err(|e| {
+                InputError::file(&p.display().to_string(), format!("cannot write: {e}"))
+            })
+        };
+        put(
+            "summary.json",
+            summary_json(name, self.count, self.failed, &self.summaries),
+        )?;
+        if let Some(s) = shard {
+            put(
+                "shard.json",
+                format!("{}\n", serde_json::to_string_pretty(&s).expect("JSON")),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes a sweep's (or a shard's) rows to `dir` at once.
 pub fn write_sweep(
     dir: &Path,
     name: &str,
@@ -136,64 +243,75 @@ pub fn write_sweep(
     rows: &[Row],
     shard: Option<ShardInfo>,
 ) -> Result<(), InputError> {
-    let d = dir.display().to_string();
-    std::fs::create_dir_all(dir)
-        .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
-    let summaries = summarize(rows);
-    let put = |f: &str, text: String| {
-        let p = dir.join(f);
-        write_atomic(&p, text)
-            .map_err(|e| InputError::file(&p.display().to_string(), format!("cannot write: {e}")))
-    };
-    put("sweep.csv", rows_csv(rows, vehicle))?;
-    put("summary.csv", summary_csv(&summaries))?;
-    put("summary.json", summary_json(name, rows, &summaries))?;
-    if let Some(s) = shard {
-        put(
-            "shard.json",
-            format!("{}\n", serde_json::to_string_pretty(&s).expect("JSON")),
-        )?;
+    let mut w = SweepWriter::create(dir, vehicle)?;
+    for block in launch_blocks(rows) {
+        w.push(block)?;
     }
-    Ok(())
+    w.finish(name, shard)
 }
 
-/// The rows of a `sweep.csv` (and the vehicle column), read back exactly.
-pub fn read_rows(path: &Path) -> Result<(Vec<Row>, String), InputError> {
-    let name = path.display().to_string();
-    let mut rdr = csv::ReaderBuilder::new()
-        .from_path(path)
-        .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
-    let headers = rdr
-        .headers()
-        .map_err(|e| InputError::file(&name, e.to_string()))?
-        .iter()
-        .collect::<Vec<_>>()
-        .join(",");
-    if headers != COLUMNS {
-        return Err(InputError::file(
-            &name,
-            format!("not a sweep table: columns {headers}, expected {COLUMNS}"),
-        ));
+/// `rows` cut where the launch time changes (whole groups).
+pub fn launch_blocks(rows: &[Row]) -> impl Iterator<Item = &[Row]> {
+    rows.chunk_by(|a, b| a.combination.launch_s == b.combination.launch_s)
+}
+
+/// The rows of a `sweep.csv`, read back exactly, one at a time.
+pub struct RowReader {
+    name: String,
+    records: csv::StringRecordsIntoIter<std::fs::File>,
+    line: usize,
+}
+
+impl RowReader {
+    /// Opens a `sweep.csv`, checking its columns.
+    pub fn open(path: &Path) -> Result<Self, InputError> {
+        let name = path.display().to_string();
+        let mut rdr = csv::ReaderBuilder::new()
+            .from_path(path)
+            .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+        let headers = rdr
+            .headers()
+            .map_err(|e| InputError::file(&name, e.to_string()))?
+            .iter()
+            .collect::<Vec<_>>()
+            .join(",");
+        if headers != COLUMNS {
+            return Err(InputError::file(
+                &name,
+                format!("not a sweep table: columns {headers}, expected {COLUMNS}"),
+            ));
+        }
+        Ok(Self {
+            name,
+            records: rdr.into_records(),
+            line: 0,
+        })
     }
-    let mut vehicle = String::new();
-    let mut rows = Vec::new();
-    for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| InputError::file(&name, e.to_string()))?;
-        let bad = |what: &str| InputError::file(&name, format!("row {}: bad {what}", i + 1));
+
+    /// The next row and its vehicle column, or `None` at the end.
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> Result<Option<(Row, String)>, InputError> {
+        let Some(rec) = self.records.next() else {
+            return Ok(None);
+        };
+        self.line += 1;
+        let name = &self.name;
+        let i = self.line;
+        let rec = rec.map_err(|e| InputError::file(name, e.to_string()))?;
+        let bad = |what: &str| InputError::file(name, format!("row {i}: bad {what}"));
+        let col = |k: usize| COLUMNS.split(',').nth(k).unwrap_or("");
         let f = |k: usize| -> Result<f64, InputError> {
             let s = &rec[k];
             if s.is_empty() {
                 Ok(f64::NAN)
             } else {
-                s.parse()
-                    .map_err(|_| bad(COLUMNS.split(',').nth(k).unwrap_or("")))
+                s.parse().map_err(|_| bad(col(k)))
             }
         };
-        let u = |k: usize| -> Result<usize, InputError> {
-            rec[k]
-                .parse()
-                .map_err(|_| bad(COLUMNS.split(',').nth(k).unwrap_or("")))
-        };
+        let u = |k: usize| -> Result<usize, InputError> { rec[k].parse().map_err(|_| bad(col(k))) };
+        if rec.len() != COLUMNS.split(',').count() {
+            return Err(bad("number of columns"));
+        }
         let direction = match &rec[3] {
             "forward" => Direction::Forward,
             "reverse" => Direction::Reverse,
@@ -211,8 +329,7 @@ pub fn read_rows(path: &Path) -> Result<(Vec<Row>, String), InputError> {
             .map(|p| p.name)
             .find(|n| *n == &rec[6])
             .ok_or_else(|| bad("mode"))?;
-        vehicle = rec[5].to_string();
-        rows.push(Row {
+        let row = Row {
             combination: Combination {
                 index: u(0)?,
                 launch_s: f(1)?,
@@ -229,12 +346,14 @@ pub fn read_rows(path: &Path) -> Result<(Vec<Row>, String), InputError> {
             reached_end: &rec[11] == "true",
             stop_reason: stop,
             error: (!rec[13].is_empty()).then(|| rec[13].to_string()),
-        });
+        };
+        Ok(Some((row, rec[5].to_string())))
     }
-    Ok((rows, vehicle))
 }
 
-/// Joins shard directories into what one process would have written to `out`.
+/// Joins shard directories into what one process would have written to `out`, reading the
+/// shards' rows in turn (row `i` is in shard `i mod n + 1`) and writing them block by block:
+/// memory does not grow with the sweep.
 pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
     let name = match shards.first() {
         Some(d) => {
@@ -246,12 +365,15 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
                 .map_err(|e| InputError::file(&p.display().to_string(), e.to_string()))?;
             j["name"].as_str().unwrap_or_default().to_string()
         }
-        None => String::new(),
+        None => {
+            return Err(InputError::file(
+                "sweep-merge",
+                "no shard directories given",
+            ))
+        }
     };
-    let mut rows: Vec<Row> = Vec::new();
-    let mut vehicle = String::new();
     let mut plan: Option<ShardInfo> = None;
-    let mut seen = Vec::new();
+    let mut by_k: Vec<Option<&Path>> = Vec::new();
     for d in shards {
         let p = d.join("shard.json");
         let text = std::fs::read_to_string(&p).map_err(|e| {
@@ -273,54 +395,81 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
                 ));
             }
         }
-        if seen.contains(&s.k) {
+        if by_k.is_empty() {
+            by_k = vec![None; s.n];
+        }
+        if s.k == 0 || s.k > by_k.len() || by_k[s.k - 1].is_some() {
             return Err(InputError::file(
                 &p.display().to_string(),
                 format!("shard {}/{} given twice", s.k, s.n),
             ));
         }
-        seen.push(s.k);
+        by_k[s.k - 1] = Some(d);
         plan = Some(s);
-        let (r, v) = read_rows(&d.join("sweep.csv"))?;
-        rows.extend(r);
-        vehicle = v;
     }
-    let Some(p) = plan else {
-        return Err(InputError::file(
-            "sweep-merge",
-            "no shard directories given",
-        ));
-    };
-    if seen.len() != p.n {
-        let mut missing: Vec<usize> = (1..=p.n).filter(|k| !seen.contains(k)).collect();
-        missing.truncate(10);
+    let p = plan.expect("at least one shard");
+    let missing: Vec<usize> = (1..=p.n)
+        .filter(|k| by_k[k - 1].is_none())
+        .take(10)
+        .collect();
+    if !missing.is_empty() {
         return Err(InputError::file(
             "sweep-merge",
             format!(
                 "{} of {} shards given; missing {missing:?}",
-                seen.len(),
+                p.n - (1..=p.n).filter(|k| by_k[k - 1].is_none()).count(),
                 p.n
             ),
         ));
     }
-    rows.sort_by_key(|r| r.combination.index);
-    if rows.len() != p.total
-        || rows
-            .iter()
-            .enumerate()
-            .any(|(i, r)| r.combination.index != i)
-    {
-        return Err(InputError::file(
+    let mut readers = Vec::with_capacity(p.n);
+    for d in by_k.iter().flatten() {
+        readers.push(RowReader::open(&d.join("sweep.csv"))?);
+    }
+    let mut first_vehicle: Option<String> = None;
+    let mut writer: Option<SweepWriter> = None;
+    let mut block: Vec<Row> = Vec::new();
+    let short = |i: usize| {
+        InputError::file(
             "sweep-merge",
             format!(
-                "the shards hold {} rows, not the {} combinations numbered 0 to {}",
-                rows.len(),
+                "the shards do not hold the {} combinations numbered 0 to {} (row {i} is missing or out of place)",
                 p.total,
                 p.total.saturating_sub(1)
             ),
-        ));
+        )
+    };
+    for i in 0..p.total {
+        let (row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
+        if row.combination.index != i {
+            return Err(short(i));
+        }
+        if first_vehicle.is_none() {
+            first_vehicle = Some(vehicle.clone());
+            writer = Some(SweepWriter::create(out, &vehicle)?);
+        }
+        if block
+            .last()
+            .is_some_and(|b| b.combination.launch_s != row.combination.launch_s)
+        {
+            writer.as_mut().expect("created").push(&block)?;
+            block.clear();
+        }
+        block.push(row);
     }
-    write_sweep(out, &name, &vehicle, &rows, None)
+    for r in &mut readers {
+        if r.next()?.is_some() {
+            return Err(short(p.total));
+        }
+    }
+    let mut w = match writer {
+        Some(w) => w,
+        None => SweepWriter::create(out, "")?,
+    };
+    if !block.is_empty() {
+        w.push(&block)?;
+    }
+    w.finish(&name, None)
 }
 
 /// The sweep's figures: the probability of reaching the end against launch time, and the
