@@ -11,6 +11,8 @@ if ! command -v slurmctld > /dev/null 2>&1; then
 fi
 host=$(hostname -s)
 cpus=$(nproc)
+# The daemons find each other by the host's name: make sure it resolves (to loopback).
+getent hosts "$host" > /dev/null || echo "127.0.0.1 $host" >> /etc/hosts
 work=$(mktemp -d /tmp/auv-slurm.XXXXXX)
 mkdir -p /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge /etc/munge
 # munge: a key and the daemon.
