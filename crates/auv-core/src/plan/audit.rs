@@ -74,23 +74,22 @@ struct Sampler<'a> {
 }
 
 impl Sampler<'_> {
-    fn velocity(&self, leg: usize, s_m: f64, t_s: f64) -> Result<Vector3, CurrentError> {
+    /// The water velocity at arc length `s` on leg `leg`, position `p` there.
+    fn velocity(&self, p: &Vector3, s_m: f64, t_s: f64) -> Result<Vector3, CurrentError> {
         match (&self.m.current.kind, &self.field) {
             (CurrentKind::Stretches(st), _) => Ok(st
                 .iter()
                 .find(|x| s_m >= x.from_m && s_m < x.to_m)
                 .map_or(Vector3::zeros(), |x| x.velocity_ned_mps)),
-            (_, Some(f)) => {
-                let p = self.m.path.position_on(leg, s_m);
-                Ok(f.sample(&p, t_s, &Vector3::zeros())?.velocity_ned_mps)
-            }
+            (_, Some(f)) => Ok(f.sample(p, t_s, &Vector3::zeros())?.velocity_ned_mps),
             (_, None) => unreachable!("a field for every kind but stretches"),
         }
     }
 
     fn components(&self, leg: usize, s_m: f64, t_s: f64) -> Result<PathComponents, CurrentError> {
-        let v = self.velocity(leg, s_m, t_s)?;
-        let tan = self.m.path.direction_at(leg, s_m);
+        // Position and direction from one evaluation of the path (a geodesic's is not free).
+        let (p, tan) = self.m.path.frame_at(leg, s_m);
+        let v = self.velocity(&p, s_m, t_s)?;
         let along = v.dot(&tan);
         Ok(PathComponents {
             along_mps: along,
