@@ -200,7 +200,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             auv_io::plots::write(&c, dir)?;
         }
         for h in auv_io::sweep_out::sweep_heatmaps(&summaries) {
-            auv_io::plots::write_heatmap(&h, dir)?;
+            auv_io::plots::write(&h, dir)?;
         }
     }
     emit(&format!(

@@ -171,37 +171,73 @@ fn draw<DB: DrawingBackend>(
 /// Size of every figure (pixels).
 pub const SIZE: (u32, u32) = (960, 600);
 
-/// The chart as an SVG document.
-pub fn svg(c: &Chart) -> Result<String, PlotError> {
+/// A figure this module draws: a line [`Chart`] or a [`Heatmap`].
+pub trait Figure {
+    /// File stem.
+    fn name(&self) -> &str;
+    /// Draws it on `root`.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>;
+}
+
+impl Figure for Chart {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw(root, self)
+    }
+}
+
+impl Figure for Heatmap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw_heatmap(root, self)
+    }
+}
+
+fn plot_error(f: &impl Figure, reason: String) -> PlotError {
+    PlotError {
+        name: f.name().to_string(),
+        reason,
+    }
+}
+
+/// The figure as an SVG document.
+pub fn svg(f: &impl Figure) -> Result<String, PlotError> {
     register_font();
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        draw(root, c).map_err(|reason| PlotError {
-            name: c.name.clone(),
-            reason,
-        })?;
+        f.draw_on(root).map_err(|r| plot_error(f, r))?;
     }
     Ok(out)
 }
 
 /// Writes `DIR/NAME.png` and `DIR/NAME.svg`; returns the SVG text.
-pub fn write(c: &Chart, dir: &Path) -> Result<String, PlotError> {
+pub fn write(f: &impl Figure, dir: &Path) -> Result<String, PlotError> {
     register_font();
-    let err = |reason: String| PlotError {
-        name: c.name.clone(),
-        reason,
-    };
-    let png = dir.join(format!("{}.png", c.name));
+    let err = |reason: String| plot_error(f, reason);
+    let png = dir.join(format!("{}.png", f.name()));
     // The bitmap encoder picks its format from the extension: the partial file keeps it.
-    let tmp = dir.join(format!("{}.partial.png", c.name));
+    let tmp = dir.join(format!("{}.partial.png", f.name()));
     {
         let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-        draw(root, c).map_err(err)?;
+        f.draw_on(root).map_err(err)?;
     }
     std::fs::rename(&tmp, &png).map_err(|e| err(e.to_string()))?;
-    let text = svg(c)?;
-    crate::output::write_atomic(&dir.join(format!("{}.svg", c.name)), &text)
+    let text = svg(f)?;
+    crate::output::write_atomic(&dir.join(format!("{}.svg", f.name())), &text)
         .map_err(|e| err(e.to_string()))?;
     Ok(text)
 }
@@ -408,27 +444,4 @@ fn draw_heatmap<DB: DrawingBackend>(
     }
     root.present().map_err(e)?;
     Ok(())
-}
-
-/// Writes `DIR/NAME.png` and `DIR/NAME.svg` of a heat map.
-pub fn write_heatmap(h: &Heatmap, dir: &Path) -> Result<(), PlotError> {
-    register_font();
-    let err = |reason: String| PlotError {
-        name: h.name.clone(),
-        reason,
-    };
-    let png = dir.join(format!("{}.png", h.name));
-    let tmp = dir.join(format!("{}.partial.png", h.name));
-    {
-        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-        draw_heatmap(root, h).map_err(err)?;
-    }
-    std::fs::rename(&tmp, &png).map_err(|e| err(e.to_string()))?;
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        draw_heatmap(root, h).map_err(err)?;
-    }
-    crate::output::write_atomic(&dir.join(format!("{}.svg", h.name)), &out)
-        .map_err(|e| err(e.to_string()))
 }
