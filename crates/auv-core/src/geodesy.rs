@@ -161,20 +161,13 @@ impl GeodesicLeg {
         self.length_m
     }
 
-    /// The start and the end, as given (deg).
-    pub fn ends(&self) -> [(f64, f64); 2] {
-        [self.from, self.to]
-    }
-
     /// The point `s_m` metres from the start, from the interpolation table (within the leg;
     /// beyond its ends, and near a pole, by the direct problem: the geodesic goes on). The ends
     /// themselves are returned as given.
     pub fn at(&self, s_m: f64) -> GeoFix {
         let n = self.nodes.len();
-        if n < 2 || !(0.0..=self.length_m).contains(&s_m) {
-            return self.exact(s_m);
-        }
-        if s_m == 0.0 || s_m == self.length_m {
+        // Beyond the table (and at its ends, given exactly), the direct problem.
+        if n < 2 || !(s_m > 0.0 && s_m < self.length_m) {
             return self.exact(s_m);
         }
         let h = self.spacing_m;

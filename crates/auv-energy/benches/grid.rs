@@ -11,18 +11,24 @@ fn main() {
     divan::main();
 }
 
+/// `n` eastward and northward values of a field with structure but no meaning (m/s).
+fn synthetic(n: usize) -> (Vec<f64>, Vec<f64>) {
+    (
+        (0..n)
+            .map(|k| ((k % 97) as f64 * 0.01).sin() * 0.3)
+            .collect(),
+        (0..n)
+            .map(|k| ((k % 89) as f64 * 0.013).cos() * 0.2)
+            .collect(),
+    )
+}
+
 fn grid() -> GridCurrent {
     let t: Vec<f64> = (0..24).map(|k| k as f64 * 3600.0).collect();
     let z: Vec<f64> = vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0, 50.0];
     let lat: Vec<f64> = (0..100).map(|k| 35.5 + 0.01 * k as f64).collect();
     let lon: Vec<f64> = (0..100).map(|k| -122.5 + 0.01 * k as f64).collect();
-    let n = t.len() * z.len() * lat.len() * lon.len();
-    let e: Vec<f64> = (0..n)
-        .map(|k| ((k % 97) as f64 * 0.01).sin() * 0.3)
-        .collect();
-    let nn: Vec<f64> = (0..n)
-        .map(|k| ((k % 89) as f64 * 0.013).cos() * 0.2)
-        .collect();
+    let (e, nn) = synthetic(t.len() * z.len() * lat.len() * lon.len());
     GridCurrent::new(
         Axis::new("time", t).unwrap(),
         Axis::new("depth", z).unwrap(),
@@ -82,13 +88,7 @@ fn curvilinear(
     }
     let times: Vec<f64> = (0..5).map(|d| d as f64 * 86400.0).collect();
     let z: Vec<f64> = vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0, 50.0];
-    let n = times.len() * z.len() * ny * nx;
-    let e: Vec<f64> = (0..n)
-        .map(|k| ((k % 97) as f64 * 0.01).sin() * 0.3)
-        .collect();
-    let nn: Vec<f64> = (0..n)
-        .map(|k| ((k % 89) as f64 * 0.013).cos() * 0.2)
-        .collect();
+    let (e, nn) = synthetic(times.len() * z.len() * ny * nx);
     let levels = if terrain_following {
         // ROMS-like: 10 levels spread over a sea floor 60 to 140 m deep, varying in space.
         let floor: Vec<f64> = (0..ny * nx)

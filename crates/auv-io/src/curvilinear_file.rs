@@ -64,32 +64,21 @@ impl Gridded {
 
     /// Parts of one forecast (one file per day) joined along time.
     pub fn join_in_time(parts: Vec<Gridded>) -> Result<Gridded, GridError> {
-        let regular = parts.iter().all(|p| matches!(p, Self::Regular(_)));
-        let curvilinear = parts.iter().all(|p| matches!(p, Self::Curvilinear(_)));
-        if regular {
-            let g = parts
-                .into_iter()
-                .map(|p| match p {
-                    Self::Regular(g) => g,
-                    Self::Curvilinear(_) => unreachable!("all regular"),
-                })
-                .collect();
-            GridCurrent::join_in_time(g).map(Self::Regular)
-        } else if curvilinear {
-            let g = parts
-                .into_iter()
-                .map(|p| match p {
-                    Self::Curvilinear(g) => g,
-                    Self::Regular(_) => unreachable!("all curvilinear"),
-                })
-                .collect();
-            CurvilinearGrid::join_in_time(g).map(Self::Curvilinear)
-        } else {
-            Err(GridError::Mismatch(
+        let (mut regular, mut curvilinear) = (Vec::new(), Vec::new());
+        for p in parts {
+            match p {
+                Self::Regular(g) => regular.push(g),
+                Self::Curvilinear(g) => curvilinear.push(g),
+            }
+        }
+        match (regular.is_empty(), curvilinear.is_empty()) {
+            (_, true) => GridCurrent::join_in_time(regular).map(Self::Regular),
+            (true, false) => CurvilinearGrid::join_in_time(curvilinear).map(Self::Curvilinear),
+            (false, false) => Err(GridError::Mismatch(
                 1,
                 0,
                 "one is a regular grid, the other curvilinear".into(),
-            ))
+            )),
         }
     }
 }
@@ -365,30 +354,22 @@ fn roms(
         }
         None => (nc, name.to_string()),
     };
-    let need = |f: &NcFile, fname: &str, v: &str, why: &str| -> Result<Vec<f64>, InputError> {
-        if f.variable(v).is_err() {
-            let hint = if grid_file.is_none() {
-                " (CROCO keeps the grid in its own file: name it with grid_file)"
-            } else {
-                ""
-            };
-            return Err(err(fname, format!("{what}: no `{v}` ({why}){hint}")));
-        }
-        read_all(f, fname, v)
+    let hint = if grid_file.is_none() {
+        " (CROCO keeps the grid in its own file: name it with grid_file)"
+    } else {
+        ""
     };
-    let lat_v = g.variable("lat_rho").map_err(|_| {
-        err(
-            &gname,
-            format!(
-                "{what}: no `lat_rho` (the rho points' latitude){}",
-                if grid_file.is_none() {
-                    " (CROCO keeps the grid in its own file: name it with grid_file)"
-                } else {
-                    ""
-                }
-            ),
-        )
-    })?;
+    let missing = |v: &str, why: &str| err(&gname, format!("{what}: no `{v}` ({why}){hint}"));
+    let need = |v: &str, why: &str| -> Result<Vec<f64>, InputError> {
+        if g.variable(v).is_err() {
+            return Err(missing(v, why));
+        }
+        read_all(g, &gname, v)
+    };
+    let lat_why = "the rho points' latitude";
+    let lat_v = g
+        .variable("lat_rho")
+        .map_err(|_| missing("lat_rho", lat_why))?;
     let gd = dims(lat_v);
     if gd.len() != 2 {
         return Err(err(&gname, format!("{what}: `lat_rho` is not 2-D")));
@@ -400,9 +381,9 @@ fn roms(
             format!("{what}: a grid of {ny} x {nx} rho points is too small to interpolate"),
         ));
     }
-    let lat = need(g, &gname, "lat_rho", "the rho points' latitude")?;
-    let lon = need(g, &gname, "lon_rho", "the rho points' longitude")?;
-    let h = need(g, &gname, "h", "the bathymetry, for the s-levels' depths")?;
+    let lat = need("lat_rho", lat_why)?;
+    let lon = need("lon_rho", "the rho points' longitude")?;
+    let h = need("h", "the bathymetry, for the s-levels' depths")?;
     let angle = if g.variable("angle").is_ok() {
         read_all(g, &gname, "angle")?
     } else {

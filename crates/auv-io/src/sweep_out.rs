@@ -89,27 +89,6 @@ fn summary_line(out: &mut String, s: &Summary) {
     );
 }
 
-/// `sweep.csv` of `rows`.
-pub fn rows_csv(rows: &[Row], vehicle: &str) -> String {
-    let mut out = String::with_capacity(128 * (rows.len() + 1));
-    out.push_str(COLUMNS);
-    out.push('\n');
-    for r in rows {
-        row_line(&mut out, r, vehicle);
-    }
-    out
-}
-
-/// `summary.csv` of `summaries`.
-pub fn summary_csv(summaries: &[Summary]) -> String {
-    let mut out = String::from(SUMMARY_COLUMNS);
-    out.push('\n');
-    for s in summaries {
-        summary_line(&mut out, s);
-    }
-    out
-}
-
 /// `summary.json`: the sweep's size and the best launch per direction and hotel load.
 pub fn summary_json(name: &str, rows: usize, failed: usize, summaries: &[Summary]) -> String {
     let best: Vec<serde_json::Value> = best_launches(summaries)
@@ -233,26 +212,6 @@ impl SweepWriter {
         }
         Ok(())
     }
-}
-
-/// Writes a sweep's (or a shard's) rows to `dir` at once.
-pub fn write_sweep(
-    dir: &Path,
-    name: &str,
-    vehicle: &str,
-    rows: &[Row],
-    shard: Option<ShardInfo>,
-) -> Result<(), InputError> {
-    let mut w = SweepWriter::create(dir, vehicle)?;
-    for block in launch_blocks(rows) {
-        w.push(block)?;
-    }
-    w.finish(name, shard)
-}
-
-/// `rows` cut where the launch time changes (whole groups).
-pub fn launch_blocks(rows: &[Row]) -> impl Iterator<Item = &[Row]> {
-    rows.chunk_by(|a, b| a.combination.launch_s == b.combination.launch_s)
 }
 
 /// The rows of a `sweep.csv`, read back exactly, one at a time.
@@ -408,18 +367,13 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         plan = Some(s);
     }
     let p = plan.expect("at least one shard");
-    let missing: Vec<usize> = (1..=p.n)
-        .filter(|k| by_k[k - 1].is_none())
-        .take(10)
-        .collect();
+    let mut missing: Vec<usize> = (1..=p.n).filter(|k| by_k[k - 1].is_none()).collect();
     if !missing.is_empty() {
+        let given = p.n - missing.len();
+        missing.truncate(10);
         return Err(InputError::file(
             "sweep-merge",
-            format!(
-                "{} of {} shards given; missing {missing:?}",
-                p.n - (1..=p.n).filter(|k| by_k[k - 1].is_none()).count(),
-                p.n
-            ),
+            format!("{given} of {} shards given; missing {missing:?}", p.n),
         ));
     }
     let mut readers = Vec::with_capacity(p.n);

@@ -272,20 +272,6 @@ impl CurvilinearGrid {
         (self.ny, self.nx)
     }
 
-    /// The levels.
-    pub fn levels(&self) -> &Levels {
-        &self.levels
-    }
-
-    /// Latitude and longitude ranges of the nodes (deg).
-    pub fn extent_deg(&self) -> ((f64, f64), (f64, f64)) {
-        let b = &self.buckets;
-        (
-            (b.lat0, b.lat0 + b.rows as f64 / b.per_lat),
-            (b.lon0, b.lon0 + b.cols as f64 / b.per_lon),
-        )
-    }
-
     /// Fraction of the values that are masked.
     pub fn masked_fraction(&self) -> f64 {
         super::grid::masked_fraction(&self.data)

@@ -172,16 +172,6 @@ impl Path {
         self.geo.is_some()
     }
 
-    /// The geographic waypoints `[lat_deg, lon_deg, depth_m]`, for a geodesic path.
-    pub fn geo_waypoints(&self) -> Option<&[[f64; 3]]> {
-        self.geo.as_deref().map(|g| g.waypoints.as_slice())
-    }
-
-    /// The local tangent plane of a geodesic path's NED waypoints.
-    pub fn plane(&self) -> Option<LocalTangentPlane> {
-        self.geo.as_deref().map(|g| g.plane)
-    }
-
     /// For a geodesic path, the point at arc length `s` on leg `leg` (latitude, longitude,
     /// the geodesic's azimuth) and the depth there.
     pub fn geo_on(&self, leg: usize, s_m: f64) -> Option<(GeoFix, f64)> {
