@@ -232,3 +232,62 @@ fn a_member_dimension_is_an_ensemble() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("member 4"), "{}", stderr(&r));
 }
+
+/// Every `[ensemble]` mistake, a missing `grid_file` and a bad launch window exit 2 naming
+/// the key or flag.
+#[test]
+fn ensemble_and_sweep_input_errors_name_the_key() {
+    let dir = temp_dir("sweep-errors");
+    let base = scenario(2);
+    let (head, _) = base.split_once("[ensemble]").unwrap();
+    let f = dir.join("s.toml");
+    for (ensemble, key) in [
+        ("[ensemble]\n", "ensemble"),
+        ("[ensemble]\nmembers = []\n", "ensemble.members"),
+        ("[ensemble]\nmembers = [1]\n", "ensemble.members[0]"),
+        ("[ensemble]\nmembers = [{ kind = \"tide\" }]\n", "ensemble.members[0].kind"),
+        ("[ensemble]\nmembers = \"all\"\n", "ensemble.members"),
+        ("[ensemble]\nweights = 1\n", "ensemble.weights"),
+        (
+            "[ensemble]\nmembers = [{ kind = \"uniform\", velocity_ned_mps = [0.1, 0, 0] }]\nperturb = { members = 2, std_mps = 0.1, length_m = 1e3, time_s = 3600.0 }\n",
+            "ensemble",
+        ),
+        ("[ensemble]\nperturb = { members = 0, std_mps = 0.1, length_m = 1e3, time_s = 3600.0 }\n", "ensemble.perturb.members"),
+        ("[ensemble]\nperturb = { members = 3, std_mps = 3.0, length_m = 1e3, time_s = 3600.0 }\n", "ensemble.perturb.std_mps"),
+        ("[ensemble]\nperturb = { members = 3, std_mps = 0.1, length_m = -1.0, time_s = 3600.0 }\n", "ensemble.perturb.length_m"),
+        ("[ensemble]\nperturb = { members = 3, std_mps = 0.1, length_m = 1e3, time_s = 3600.0, seed = -2 }\n", "ensemble.perturb.seed"),
+    ] {
+        std::fs::write(&f, format!("{head}{ensemble}")).unwrap();
+        let r = run(&["sweep", f.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+        assert_eq!(r.status.code(), Some(2), "{ensemble}: {}", stderr(&r));
+        assert!(stderr(&r).contains(key), "{ensemble}: {}", stderr(&r));
+    }
+    std::fs::write(&f, base).unwrap();
+    let r = run(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "--launch-window",
+        "10,0,5",
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("--launch-window"), "{}", stderr(&r));
+    // A grid_file that is not there.
+    let roms = repo("tests/fixtures/croco_his.nc");
+    std::fs::write(
+        &f,
+        format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\nwaypoints_geo = [[35.99, -122.01, 10.0], [36.01, -121.99, 10.0]]\n[current]\nkind = \"grid\"\nfile = \"{}\"\ngrid_file = \"no_such_grid.nc\"\nstart_time = \"2020-01-01T00:00:00Z\"\n",
+            roms.display()
+        ),
+    )
+    .unwrap();
+    let r = run(&["plan", f.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        stderr(&r).contains("current.grid_file") && stderr(&r).contains("no_such_grid.nc"),
+        "{}",
+        stderr(&r)
+    );
+}
