@@ -68,9 +68,9 @@ pub fn run(a: CurrentInfoArgs) -> Result<()> {
         .variables
         .as_ref()
         .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
-    let members = auv_io::current_file::member_count(&a.file)?;
+    let members = auv_io::current_file::member_count(a.file.as_path())?;
     let (_, info) = auv_io::curvilinear_file::load_field_member(
-        &a.file,
+        a.file.as_path().into(),
         &start,
         vars.as_deref(),
         a.grid_file.as_deref(),

@@ -13,6 +13,55 @@ use auv_core::current::grid::{Axis, GridCurrent, LocalTangentPlane};
 use netcdf_reader::{NcFile, NcSliceInfo, NcSliceInfoElem};
 use std::path::Path;
 
+/// Where a current file's bytes are: a file on disk, or a NetCDF image in memory (a dataset
+/// handed over by a program without writing a file, as the Python package's
+/// `GridCurrent.from_xarray` does). Both are read by the same code.
+#[derive(Clone, Copy, Debug)]
+pub enum Source<'a> {
+    /// A file (NetCDF, or an LRAUV CSV by its `.csv` extension).
+    File(&'a Path),
+    /// A NetCDF file's bytes, and the name errors call it by.
+    Memory {
+        /// What errors call it (for example `<xarray dataset 1>`).
+        name: &'a str,
+        /// The bytes of a NetCDF file (classic or NetCDF-4).
+        bytes: &'a [u8],
+    },
+}
+
+impl<'a> From<&'a Path> for Source<'a> {
+    fn from(p: &'a Path) -> Self {
+        Self::File(p)
+    }
+}
+
+impl Source<'_> {
+    /// The name errors give.
+    pub fn name(&self) -> String {
+        match self {
+            Self::File(p) => p.display().to_string(),
+            Self::Memory { name, .. } => name.to_string(),
+        }
+    }
+
+    /// An LRAUV CSV file (by its extension).
+    pub fn is_csv(&self) -> bool {
+        match self {
+            Self::File(p) => p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")),
+            Self::Memory { .. } => false,
+        }
+    }
+
+    /// Opens it as NetCDF.
+    pub fn open(&self) -> Result<NcFile, InputError> {
+        match self {
+            Self::File(p) => NcFile::open(p),
+            Self::Memory { bytes, .. } => NcFile::from_bytes(bytes),
+        }
+        .map_err(|e| err(&self.name(), format!("cannot read as NetCDF: {e}")))
+    }
+}
+
 /// What a current file holds, for `current-info` and error messages.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridInfo {
@@ -541,21 +590,19 @@ pub fn load_grid(
     plane: LocalTangentPlane,
     window: Option<Window>,
 ) -> Result<(GridCurrent, GridInfo), InputError> {
-    load_grid_member(path, start, variables, plane, window, None)
+    load_grid_member(Source::File(path), start, variables, plane, window, None)
 }
 
 /// The number of ensemble members of a current file: the size of its member dimension (CF
 /// `standard_name = "realization"`, or named `member`, `realization`, `ensemble`, `number`);
 /// `None` for a file without one (or a CSV).
-pub fn member_count(path: &Path) -> Result<Option<usize>, InputError> {
-    let name = path.display().to_string();
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-    {
+pub fn member_count<'a>(source: impl Into<Source<'a>>) -> Result<Option<usize>, InputError> {
+    let source = source.into();
+    let name = source.name();
+    if source.is_csv() {
         return Ok(None);
     }
-    let nc = NcFile::open(path).map_err(|e| err(&name, format!("cannot read as NetCDF: {e}")))?;
+    let nc = source.open()?;
     let dims = nc
         .dimensions()
         .map_err(|e| err(&name, format!("cannot list dimensions: {e}")))?;
@@ -571,21 +618,20 @@ pub fn member_count(path: &Path) -> Result<Option<usize>, InputError> {
 /// [`load_grid`] of ensemble member `member` (0-based, along the file's member dimension); a
 /// file with several members needs one named, a file without a member dimension none.
 pub fn load_grid_member(
-    path: &Path,
+    source: Source<'_>,
     start: &DateTime,
     variables: Option<&[String]>,
     plane: LocalTangentPlane,
     window: Option<Window>,
     member: Option<usize>,
 ) -> Result<(GridCurrent, GridInfo), InputError> {
-    let name = path.display().to_string();
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-    {
-        return load_lrauv_csv(path, plane);
+    let name = source.name();
+    if let Source::File(path) = source {
+        if source.is_csv() {
+            return load_lrauv_csv(path, plane);
+        }
     }
-    let nc = NcFile::open(path).map_err(|e| err(&name, format!("cannot read as NetCDF: {e}")))?;
+    let nc = source.open()?;
     let vars = nc
         .variables()
         .map_err(|e| err(&name, format!("cannot list variables: {e}")))?;

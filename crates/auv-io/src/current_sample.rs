@@ -131,7 +131,7 @@ pub fn sample_file(
         (t0 - 3600.0, t1 + 3600.0),
     );
     let (g, info) = crate::curvilinear_file::load_field_member(
-        file,
+        crate::current_file::Source::File(file),
         &start,
         opt.variables.as_deref(),
         opt.grid_file.as_deref(),

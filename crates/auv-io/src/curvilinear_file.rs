@@ -26,7 +26,9 @@
 //! coordinates (centred differences, one-sided at the edges). A projected grid without 2-D
 //! latitude and longitude is refused: its coordinates are never read as degrees.
 
-use crate::current_file::{attr_str, cover, err, parse_time_units, DateTime, GridInfo, Window};
+use crate::current_file::{
+    attr_str, cover, err, parse_time_units, DateTime, GridInfo, Source, Window,
+};
 use crate::InputError;
 use auv_core::current::curvilinear::{CurvilinearGrid, Levels};
 use auv_core::current::grid::{Axis, GridCurrent, GridError, LocalTangentPlane};
@@ -94,13 +96,21 @@ pub fn load_field(
     plane: LocalTangentPlane,
     window: Option<Window>,
 ) -> Result<(Gridded, GridInfo), InputError> {
-    load_field_member(path, start, variables, grid_file, plane, window, None)
+    load_field_member(
+        Source::File(path),
+        start,
+        variables,
+        grid_file,
+        plane,
+        window,
+        None,
+    )
 }
 
 /// [`load_field`] of ensemble member `member` of a regular grid with a member dimension
 /// ([`crate::current_file::load_grid_member`]).
 pub fn load_field_member(
-    path: &Path,
+    source: Source<'_>,
     start: &DateTime,
     variables: Option<&[String]>,
     grid_file: Option<&Path>,
@@ -108,13 +118,9 @@ pub fn load_field_member(
     window: Option<Window>,
     member: Option<usize>,
 ) -> Result<(Gridded, GridInfo), InputError> {
-    let name = path.display().to_string();
-    let is_csv = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    if !is_csv {
-        let nc =
-            NcFile::open(path).map_err(|e| err(&name, format!("cannot read as NetCDF: {e}")))?;
+    let name = source.name();
+    if !source.is_csv() {
+        let nc = source.open()?;
         let vars = nc
             .variables()
             .map_err(|e| err(&name, format!("cannot list variables: {e}")))?;
@@ -144,7 +150,7 @@ pub fn load_field_member(
             "grid_file is for ROMS/CROCO output",
         ));
     }
-    crate::current_file::load_grid_member(path, start, variables, plane, window, member)
+    crate::current_file::load_grid_member(source, start, variables, plane, window, member)
         .map(|(g, i)| (Gridded::Regular(g), i))
 }
 

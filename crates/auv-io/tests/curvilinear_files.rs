@@ -219,3 +219,58 @@ fn a_grid_mapping_places_a_projected_grid_as_its_2d_coordinates_do() {
         );
     }
 }
+
+/// A file's bytes held in memory (`Source::Memory`, as the Python package hands a dataset
+/// over) read exactly as the file: regular, ROMS and polar-stereographic grids, and a member.
+#[test]
+fn bytes_in_memory_read_as_the_file() {
+    use auv_io::current_file::Source;
+    use auv_io::curvilinear_file::load_field_member;
+    let start = DateTime::parse("2020-01-01T00:00:00Z").unwrap();
+    let plane = LocalTangentPlane::new(36.0, -122.0);
+    for (file, member) in [
+        ("hycom_like.nc", None),
+        ("roms_v2.nc", None),
+        ("polar_stereo.nc", None),
+        ("ensemble_members.nc", Some(2)),
+    ] {
+        let path = fixture(file);
+        let bytes = std::fs::read(&path).unwrap();
+        let from_file =
+            load_field_member(Source::File(&path), &start, None, None, plane, None, member)
+                .unwrap();
+        let memory = Source::Memory {
+            name: "<memory>",
+            bytes: &bytes,
+        };
+        let from_memory =
+            load_field_member(memory, &start, None, None, plane, None, member).unwrap();
+        // (Debug text: land is NaN, which is not equal to itself.)
+        assert_eq!(
+            format!("{:?}", from_file.0),
+            format!("{:?}", from_memory.0),
+            "{file}"
+        );
+        assert_eq!(from_file.1.time, from_memory.1.time, "{file}");
+        assert_eq!(from_file.1.depth, from_memory.1.depth, "{file}");
+    }
+    // Errors name the data by its name.
+    let e = load_field_member(
+        Source::Memory {
+            name: "<memory 7>",
+            bytes: b"not a NetCDF file",
+        },
+        &start,
+        None,
+        None,
+        plane,
+        None,
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("<memory 7>: cannot read as NetCDF"),
+        "{e}"
+    );
+}

@@ -313,6 +313,22 @@ pub fn load_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
 /// # Ok::<(), auv_io::InputError>(())
 /// ```
 pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFile, InputError> {
+    parse_scenario_with(src, text, dir, &MemoryFiles::new())
+}
+
+/// Current data held in memory, by the name a scenario's `file` key gives it (a NetCDF
+/// image each: see [`crate::current_file::Source::Memory`]).
+pub type MemoryFiles = std::collections::BTreeMap<String, Arc<[u8]>>;
+
+/// [`parse_scenario`], where a current's `file` may also name data held in `memory` (a
+/// program's dataset, not a file: the Python package's `GridCurrent.from_xarray`). A name
+/// found in `memory` is read from there; any other is a file.
+pub fn parse_scenario_with(
+    src: &str,
+    text: &str,
+    dir: &FsPath,
+    memory: &MemoryFiles,
+) -> Result<ScenarioFile, InputError> {
     let raw: RawScenario = parse_toml(src, text)?;
     let vehicle = match &raw.vehicle {
         None => None,
@@ -366,6 +382,7 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFil
         dir,
         plane,
         path: &full_path,
+        memory,
     };
     let (kind, transient_j) = match raw.current.clone() {
         None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),

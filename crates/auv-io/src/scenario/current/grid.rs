@@ -60,13 +60,34 @@ fn matches(pattern: &[char], name: &[char]) -> bool {
     }
 }
 
-/// The files a `file` key names, resolved against the scenario's directory, patterns expanded.
-fn expand(
+/// One part of a forecast: a file, or data held in memory under a name.
+enum Part<'a> {
+    File(std::path::PathBuf),
+    Memory(&'a str, &'a [u8]),
+}
+
+impl Part<'_> {
+    fn source(&self) -> crate::current_file::Source<'_> {
+        match self {
+            Self::File(p) => crate::current_file::Source::File(p),
+            Self::Memory(name, bytes) => crate::current_file::Source::Memory { name, bytes },
+        }
+    }
+
+    fn display(&self) -> String {
+        self.source().name()
+    }
+}
+
+/// The parts a `file` key names: data held in memory by that name, or files resolved against
+/// the scenario's directory, patterns expanded.
+fn expand<'a>(
     src: &str,
     key: &str,
-    dir: &std::path::Path,
-    files: &Files,
-) -> Result<Vec<std::path::PathBuf>, InputError> {
+    ctx: &Context<'a>,
+    files: &'a Files,
+) -> Result<Vec<Part<'a>>, InputError> {
+    let dir = ctx.dir;
     let names: Vec<&String> = match files {
         Files::One(f) => vec![f],
         Files::Many(list) => list.iter().collect(),
@@ -76,13 +97,17 @@ fn expand(
     }
     let mut out = Vec::new();
     for n in names {
+        if let Some(bytes) = ctx.memory.get(n.as_str()) {
+            out.push(Part::Memory(n, bytes));
+            continue;
+        }
         let path = resolve(dir, n);
         let file_name = path
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
         if !file_name.contains(['*', '?']) {
-            out.push(path);
+            out.push(Part::File(path));
             continue;
         }
         let parent = path.parent().unwrap_or(std::path::Path::new("."));
@@ -108,7 +133,7 @@ fn expand(
             ));
         }
         found.sort();
-        out.extend(found);
+        out.extend(found.into_iter().map(Part::File));
     }
     Ok(out)
 }
@@ -152,7 +177,7 @@ impl CurrentSource for Grid {
                 .collect()
         });
         let window = crate::current_file::Window::around(trace, (-3600.0, 60.0 * 86400.0));
-        let files = expand(src, &ctx.key("file"), ctx.dir, &self.file)?;
+        let files = expand(src, &ctx.key("file"), ctx, &self.file)?;
         let grid_file = self.grid_file.as_ref().map(|g| resolve(ctx.dir, g));
         let member = match self.member {
             None => None,
@@ -173,7 +198,7 @@ impl CurrentSource for Grid {
         for f in &files {
             parts.push(
                 crate::curvilinear_file::load_field_member(
-                    f,
+                    f.source(),
                     &start,
                     self.variables.as_deref(),
                     grid_file.as_deref(),
@@ -195,7 +220,7 @@ impl CurrentSource for Grid {
                 })?,
             );
         }
-        let path = files[0].clone();
+        let path = files[0].display();
         let (g, info) = if parts.len() == 1 {
             parts.pop().expect("one part")
         } else {
@@ -226,7 +251,7 @@ impl CurrentSource for Grid {
                 ctx.key("steady"),
                 format!(
                     "{} holds one time ({} h from the mission's start_time {st}): a snapshot, not a forecast; set steady = true to use it at every time",
-                    path.display(),
+                    path,
                     num((t0 / 360.0).round() / 10.0)
                 ),
             ));
@@ -237,7 +262,7 @@ impl CurrentSource for Grid {
                 ctx.key("steady"),
                 format!(
                     "steady = true is for a file with one time; {} holds {nt}",
-                    path.display()
+                    path
                 ),
             ));
         }
@@ -255,7 +280,7 @@ impl CurrentSource for Grid {
                     ctx.key("vertical"),
                     format!(
                         "{} has one depth level, {} m, valid from the surface down to it; the path goes to {} m: set vertical = \"uniform\" to use that level's current at every depth",
-                        path.display(),
+                        path,
                         num(z0),
                         num(deepest)
                     ),

@@ -40,6 +40,8 @@ pub struct Context<'a> {
     pub plane: Option<LocalTangentPlane>,
     /// The path (with `return_to_start` applied).
     pub path: &'a Path,
+    /// Current data held in memory, by name (see [`crate::scenario::parse_scenario_with`]).
+    pub memory: &'a crate::scenario::MemoryFiles,
 }
 
 impl Context<'_> {
