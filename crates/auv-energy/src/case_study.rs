@@ -3,10 +3,7 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::{Context, Result};
-use auv_core::plan::case_study::cases;
-use auv_core::plan::optimal::{plan, Settings};
-use auv_core::plan::{Mode, Objective};
-use auv_io::case_study_report::{csv, json, table, CaseRow};
+use auv_io::case_study_report::{csv, json, run as run_cases, table, CaseStudy};
 use std::path::PathBuf;
 
 /// Flags of `case-study`.
@@ -24,31 +21,7 @@ pub struct CaseStudyArgs {
 
 /// Runs `case-study`.
 pub fn run(a: CaseStudyArgs) -> Result<()> {
-    let settings = Settings::default();
-    let mut rows = Vec::new();
-    let mut curves = Vec::new();
-    // The nine cases planned on every core; printed in order.
-    use rayon::prelude::*;
-    let all = cases(a.period_h * 3600.0);
-    let planned: Vec<_> = all
-        .par_iter()
-        .map(|c| {
-            Ok::<_, auv_core::plan::PlanError>((
-                plan(&c.mission, c.mode, Objective::MaxRange, &settings)?,
-                plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?,
-            ))
-        })
-        .collect();
-    for (c, r) in all.into_iter().zip(planned) {
-        let (paper, optimal) = r?;
-        rows.push(CaseRow::new(c.number, c.label, &paper, &optimal));
-        curves.push((
-            format!("{} {}", c.number, c.label),
-            c.mission.initial_energy_j,
-            paper.outcome.segments,
-            optimal.outcome.segments,
-        ));
-    }
+    let CaseStudy { rows, curves } = run_cases(a.period_h)?;
     let charts = auv_io::figures::case_study_figures(&curves);
     let text = table(&rows, a.period_h);
     if let Some(dir) = &a.out {

@@ -3,9 +3,7 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::Result;
-use auv_core::plan::choose::{compare, directions, launch_times, start_points, Alternative};
-use auv_core::plan::optimal::Settings;
-use auv_io::plan_report::{ChooseJson, ComparisonJson};
+use auv_io::plan_report::{choose_json, ChooseError, ChooseRequest};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -31,54 +29,21 @@ pub struct ChooseArgs {
 /// Runs `choose`.
 pub fn run(a: ChooseArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
-    let m = &sc.mission;
-    let mut groups: Vec<(&str, Vec<Alternative>)> = Vec::new();
-    let starts = start_points(m, &sc.base_path, sc.out_and_back);
-    let none_asked = !a.directions && !a.starts && a.launch_window.is_none();
-    if a.directions || none_asked {
-        groups.push(("direction", directions(m)));
-    }
-    if a.starts || (none_asked && starts.is_some()) {
-        match starts {
-            Some(s) => groups.push(("start", s)),
-            None => {
-                return Err(BadInput(format!(
-                    "--starts: {}: the path is neither a closed loop nor an out-and-back (return_to_start)",
-                    a.scenario.display()
-                ))
-                .into())
+    let request = ChooseRequest {
+        directions: a.directions,
+        starts: a.starts,
+        launch_window: a.launch_window,
+    };
+    let results = request
+        .compare(&sc, &a.scenario.display().to_string())
+        .map_err(|e| match e {
+            ChooseError::Plan(p) => crate::plan_error(&a.scenario, p),
+            ChooseError::Request(arg, why) => {
+                BadInput(format!("--{}: {why}", arg.replace('_', "-"))).into()
             }
-        }
-    }
-    if let Some([from, to, step]) = a.launch_window {
-        if !(step > 0.0 && to >= from) {
-            return Err(BadInput(format!(
-                "--launch-window: need FROM <= TO and STEP > 0, got {from},{to},{step}"
-            ))
-            .into());
-        }
-        if (to - from) / step > 10_000.0 {
-            return Err(BadInput("--launch-window: more than 10000 launch times".into()).into());
-        }
-        groups.push(("launch_time", launch_times(m, from, to, step)));
-    }
-    let settings = Settings::default();
-    let mut results = Vec::with_capacity(groups.len());
-    for (what, alts) in &groups {
-        let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)
-            .map_err(|e| crate::plan_error(&a.scenario, e))?;
-        results.push((*what, res, best));
-    }
+        })?;
     if a.json {
-        let j = ChooseJson {
-            comparisons: results
-                .iter()
-                .map(|(what, res, best)| ComparisonJson::new(what, res, *best))
-                .collect(),
-            mode: sc.planner.name(),
-            name: &sc.name,
-        };
-        return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
+        return emit(&choose_json(&sc, &results));
     }
     let mut text = String::new();
     for (what, res, best) in &results {

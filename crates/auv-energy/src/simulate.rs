@@ -4,7 +4,6 @@
 use crate::{emit, BadInput};
 use anyhow::{Context, Result};
 use auv_core::sim::mission::SetupError;
-use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
 use auv_io::simulate_out::{timeseries_header, write_sample, SummaryJson};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -46,22 +45,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             SetupError::Plan(p) => crate::plan_error(&a.scenario, p),
             e => BadInput(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))).into(),
         })?;
-    let st = &sc.simulation;
-    let num = auv_io::limits::num;
-    let (steps, rows) = (prepared.steps(), prepared.rows());
-    if !a.allow_large && steps > MAX_STEPS {
-        return Err(BadInput(format!(
-            "{src}: key `simulation.dt_s`: {} s steps over the mission (about {} s) are {} steps, beyond the limit of {MAX_STEPS:e}; pass --allow-large to run it anyway",
-            num(st.dt_s), num(prepared.horizon_s.round()), num(steps.ceil())
-        ))
-        .into());
-    }
-    if !a.allow_large && a.out.is_some() && rows > MAX_ROWS {
-        return Err(BadInput(format!(
-            "{src}: key `simulation.output_every_s`: the time series would have {} rows (about {:.1} GB), beyond the limit of {MAX_ROWS:e}; pass --allow-large to write it anyway",
-            num(rows.ceil()), rows * 400.0 / 1e9
-        ))
-        .into());
+    if !a.allow_large {
+        auv_io::simulate_out::check_run_size(
+            &src,
+            &prepared,
+            &sc.simulation,
+            a.out.is_some(),
+            "pass --allow-large",
+        )?;
     }
     // A torpedo's fins and propeller have states: three more columns.
     let with_actuators = prepared.vehicle().kind.body().is_some();

@@ -5,9 +5,8 @@
 use crate::{args, emit, BadInput};
 use anyhow::Result;
 use auv_core::plan::optimal::Settings;
-use auv_core::plan::sweep::{combinations, run as run_sweep, shard, Axes, Direction};
-use auv_core::plan::Mission;
-use auv_io::sweep_out::{merge, ShardInfo, SweepWriter};
+use auv_core::plan::sweep::{blocks, run as run_sweep, shard};
+use auv_io::sweep_out::{merge, ShardInfo, SweepInputError, SweepRequest, SweepWriter};
 use std::path::PathBuf;
 
 /// Flags of `sweep`.
@@ -53,90 +52,43 @@ pub struct SweepMergeArgs {
     out: PathBuf,
 }
 
-/// The most combinations a sweep may have.
-const MAX_COMBINATIONS: usize = 1_000_000;
-
 /// Runs `sweep`.
 pub fn run(a: SweepArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
-    let base = sc.planning_mission();
-    let members: Vec<Mission> = if sc.ensemble.is_empty() {
-        vec![base.clone()]
-    } else {
-        sc.ensemble
-            .iter()
-            .map(|m| Mission {
-                current: m.current.clone(),
-                ..base.clone()
-            })
-            .collect()
+    let flag =
+        |e: SweepInputError| BadInput(format!("--{}: {}", e.argument.replace('_', "-"), e.reason));
+    let members = match a.members.as_deref().map(str::trim) {
+        None | Some("all") => None,
+        Some(list) => Some(
+            list.split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse::<usize>()
+                        .map_err(|_| BadInput(format!("--members: `{s}` is not a member number")))
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
     };
-    let member_ids: Vec<usize> = match a.members.as_deref().map(str::trim) {
-        None | Some("all") => (0..members.len()).collect(),
-        Some(list) => list
-            .split(',')
-            .map(|s| {
-                s.trim()
-                    .parse::<usize>()
-                    .ok()
-                    .filter(|k| *k < members.len())
-                    .ok_or_else(|| {
-                        BadInput(format!(
-                            "--members: `{s}` is not a member number (0 to {})",
-                            members.len() - 1
-                        ))
-                    })
-            })
-            .collect::<Result<_, _>>()?,
+    let hotel_w = match &a.hotel_w {
+        None => None,
+        Some(list) => Some(
+            list.split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse::<f64>()
+                        .map_err(|_| BadInput(format!("--hotel-w: `{s}` is not a number")))
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
     };
-    let launch_s = match a.launch_window {
-        None => vec![0.0],
-        Some([from, to, step]) => {
-            if !(step > 0.0 && to >= from) {
-                return Err(BadInput(format!(
-                    "--launch-window: need FROM <= TO and STEP > 0, got {from},{to},{step}"
-                ))
-                .into());
-            }
-            let n = ((to - from) / step + 1e-9).floor();
-            if n > 10_000.0 {
-                return Err(
-                    BadInput("--launch-window: more than 10000 launch times".into()).into(),
-                );
-            }
-            (0..=n as usize).map(|k| from + k as f64 * step).collect()
-        }
-    };
-    let hotel_w: Vec<Option<f64>> = match &a.hotel_w {
-        None => vec![None],
-        Some(list) => list
-            .split(',')
-            .map(|s| {
-                args::within(s, 0.0, 1e5, "a hotel load, W")
-                    .map(Some)
-                    .map_err(|e| BadInput(format!("--hotel-w: {e}")))
-            })
-            .collect::<Result<_, _>>()?,
-    };
-    let axes = Axes {
-        launch_s,
-        members: member_ids,
-        directions: if a.directions {
-            vec![Direction::Forward, Direction::Reverse]
-        } else {
-            vec![Direction::Forward]
-        },
+    let request = SweepRequest {
+        launch_window: a.launch_window,
+        members,
         hotel_w,
+        directions: a.directions,
     };
-    let all = combinations(&axes);
-    if all.len() > MAX_COMBINATIONS {
-        return Err(BadInput(format!(
-            "{} combinations: more than {MAX_COMBINATIONS}",
-            all.len()
-        ))
-        .into());
-    }
-    let total = all.len();
+    let setup = request.setup(&sc).map_err(flag)?;
+    let total = setup.combinations.len();
     let shard_info = match &a.shard {
         None => None,
         Some(s) => {
@@ -155,32 +107,23 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     };
     let combos = match shard_info {
-        Some(s) => shard(all, s.k, s.n),
-        None => all,
+        Some(s) => shard(setup.combinations, s.k, s.n),
+        None => setup.combinations,
     };
     let settings = Settings::default();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs.map_or(0, usize::from))
         .build()?;
-    let vehicle = sc
-        .vehicle
-        .as_ref()
-        .map_or(String::new(), |v| v.params.name.clone());
-    // Planned and written in batches of whole launch times (at least BATCH combinations, so
+    // Planned and written in blocks of whole launch times (at least BATCH combinations, so
     // that every core has work): the rows are not all kept, whatever the sweep's size.
     const BATCH: usize = 256;
-    let mut writer = SweepWriter::create(&a.out, &vehicle)?;
+    let mut writer = SweepWriter::create(&a.out, &setup.vehicle)?;
     let (mut planned, mut failed) = (0usize, 0usize);
-    let mut start = 0;
-    while start < combos.len() {
-        let mut end = (start + BATCH).min(combos.len());
-        while end < combos.len() && combos[end].launch_s == combos[end - 1].launch_s {
-            end += 1;
-        }
+    for block in blocks(&combos, BATCH) {
         let rows = pool.install(|| {
             run_sweep(
-                &members,
-                &combos[start..end],
+                &setup.members,
+                &combos[block],
                 &*sc.planner,
                 sc.objective,
                 &settings,
@@ -189,7 +132,6 @@ pub fn run(a: SweepArgs) -> Result<()> {
         planned += rows.len();
         failed += rows.iter().filter(|r| r.error.is_some()).count();
         writer.push(&rows)?;
-        start = end;
     }
     let summaries = writer.summaries().to_vec();
     writer.finish(&sc.name, shard_info)?;

@@ -168,3 +168,38 @@ pub fn json(rows: &[CaseRow], period_h: f64) -> String {
     .expect("finite numbers serialize")
         + "\n"
 }
+
+/// The case study planned: a row per case, and each case's name, initial energy and the two
+/// schedules (the paper's rule, optimal) for the figures.
+pub struct CaseStudy {
+    /// A row per case, in order.
+    pub rows: Vec<CaseRow>,
+    /// Per case: its title, initial energy (J), the paper's schedule, the optimal one.
+    pub curves: Vec<(
+        String,
+        f64,
+        Vec<auv_core::plan::Segment>,
+        Vec<auv_core::plan::Segment>,
+    )>,
+}
+
+/// Plans the paper's nine cases (Section 4.1) with reversals every `period_h` hours, by the
+/// paper's rule and by the optimal planner, on every core (the results in case order).
+pub fn run(period_h: f64) -> Result<CaseStudy, auv_core::plan::PlanError> {
+    let all = auv_core::plan::case_study::plan_all(period_h * 3600.0)?;
+    let mut out = CaseStudy {
+        rows: Vec::with_capacity(all.len()),
+        curves: Vec::with_capacity(all.len()),
+    };
+    for (c, paper, optimal) in all {
+        out.rows
+            .push(CaseRow::new(c.number, c.label, &paper, &optimal));
+        out.curves.push((
+            format!("{} {}", c.number, c.label),
+            c.mission.initial_energy_j,
+            paper.outcome.segments,
+            optimal.outcome.segments,
+        ));
+    }
+    Ok(out)
+}

@@ -228,3 +228,97 @@ impl<'a> ComparisonJson<'a> {
         }
     }
 }
+
+/// What `choose` compares (its flags; the Python package's `choose` arguments).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ChooseRequest {
+    /// The two directions along the path.
+    pub directions: bool,
+    /// The start points (a closed loop's waypoints; an out-and-back's ends).
+    pub starts: bool,
+    /// Launch times `[from, to, step]` (s).
+    pub launch_window: Option<[f64; 3]>,
+}
+
+/// Why a comparison cannot be made: a request that does not fit the scenario (which argument,
+/// and why), or a plan that failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ChooseError {
+    /// The argument (as the Python package names it: `starts`, `launch_window`) and why.
+    #[error("{0}: {1}")]
+    Request(&'static str, String),
+    /// A plan failed.
+    #[error(transparent)]
+    Plan(#[from] auv_core::plan::PlanError),
+}
+
+/// One group of compared alternatives: what is chosen, each alternative planned, the best.
+pub type Comparison = (&'static str, Vec<auv_core::plan::choose::Compared>, usize);
+
+impl ChooseRequest {
+    /// Plans the alternatives asked for (nothing asked: the directions, and the start points
+    /// when the path has them); `file` names the scenario in errors.
+    pub fn compare(
+        &self,
+        sc: &crate::Scenario,
+        file: &str,
+    ) -> Result<Vec<Comparison>, ChooseError> {
+        use auv_core::plan::choose::{compare, directions, launch_times, start_points};
+        let m = &sc.mission;
+        let mut groups = Vec::new();
+        let starts = start_points(m, &sc.base_path, sc.out_and_back);
+        let none_asked = !self.directions && !self.starts && self.launch_window.is_none();
+        if self.directions || none_asked {
+            groups.push(("direction", directions(m)));
+        }
+        if self.starts || (none_asked && starts.is_some()) {
+            match starts {
+                Some(s) => groups.push(("start", s)),
+                None => {
+                    return Err(ChooseError::Request(
+                        "starts",
+                        format!("{file}: the path is neither a closed loop nor an out-and-back (return_to_start)"),
+                    ))
+                }
+            }
+        }
+        if let Some([from, to, step]) = self.launch_window {
+            if !(step > 0.0 && to >= from) {
+                return Err(ChooseError::Request(
+                    "launch_window",
+                    format!("need FROM <= TO and STEP > 0, got {from},{to},{step}"),
+                ));
+            }
+            if (to - from) / step > crate::sweep_out::MAX_LAUNCH_TIMES {
+                return Err(ChooseError::Request(
+                    "launch_window",
+                    "more than 10000 launch times".into(),
+                ));
+            }
+            groups.push(("launch_time", launch_times(m, from, to, step)));
+        }
+        let settings = auv_core::plan::optimal::Settings::default();
+        let mut out = Vec::with_capacity(groups.len());
+        for (what, alts) in &groups {
+            let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)?;
+            out.push((*what, res, best));
+        }
+        Ok(out)
+    }
+}
+
+/// `choose --json` of `results` for the scenario `sc`, as text (with its final line end).
+pub fn choose_json(sc: &crate::Scenario, results: &[Comparison]) -> String {
+    let j = ChooseJson {
+        comparisons: results
+            .iter()
+            .map(|(what, res, best)| ComparisonJson::new(what, res, *best))
+            .collect(),
+        mode: sc.planner.name(),
+        name: &sc.name,
+    };
+    format!(
+        "{}\n",
+        serde_json::to_string_pretty(&j).expect("JSON of plain values")
+    )
+}

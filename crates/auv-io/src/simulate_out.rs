@@ -130,6 +130,56 @@ pub fn write_sample<W: Write>(w: &mut W, s: &Sample, actuators: bool) -> io::Res
     w.write_all(b"\n")
 }
 
+/// The values of one sample, in the columns of [`timeseries_header`], as numbers at full
+/// precision (for a program's arrays, where `timeseries.csv` rounds): a flag is 0 or 1, a
+/// count its value, no value (no estimate yet) NaN.
+pub fn sample_values(s: &Sample, actuators: bool, out: &mut Vec<f64>) {
+    out.extend(columns(actuators).map(|(_, value)| match value(s) {
+        Cell::Fixed3(v) | Cell::Sci6(v) | Cell::Sci9(v) => v,
+        Cell::Flag(b) => f64::from(u8::from(b)),
+        Cell::Count(n) => n as f64,
+        Cell::Empty => f64::NAN,
+    }));
+}
+
+/// Refuses a run beyond [`crate::limits::MAX_RUN_STEPS`] integration steps, or, when it
+/// writes its time series (`writes_rows`), beyond [`crate::limits::MAX_RUN_ROWS`] rows, naming
+/// the key to change; `allow` says how to run it anyway (`pass --allow-large`).
+pub fn check_run_size(
+    src: &str,
+    prepared: &auv_core::sim::mission::Prepared,
+    settings: &crate::scenario::SimulationSettings,
+    writes_rows: bool,
+    allow: &str,
+) -> Result<(), crate::InputError> {
+    use crate::limits::{num, MAX_RUN_ROWS, MAX_RUN_STEPS};
+    let (steps, rows) = (prepared.steps(), prepared.rows());
+    if steps > MAX_RUN_STEPS {
+        return Err(crate::InputError::key(
+            src,
+            "simulation.dt_s",
+            format!(
+                "{} s steps over the mission (about {} s) are {} steps, beyond the limit of {MAX_RUN_STEPS:e}; {allow} to run it anyway",
+                num(settings.dt_s),
+                num(prepared.horizon_s.round()),
+                num(steps.ceil())
+            ),
+        ));
+    }
+    if writes_rows && rows > MAX_RUN_ROWS {
+        return Err(crate::InputError::key(
+            src,
+            "simulation.output_every_s",
+            format!(
+                "the time series would have {} rows (about {:.1} GB), beyond the limit of {MAX_RUN_ROWS:e}; {allow} to write it anyway",
+                num(rows.ceil()),
+                rows * 400.0 / 1e9
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[derive(Serialize)]
 struct LedgerJson {
     propulsion_mechanical_j: f64,
@@ -303,6 +353,12 @@ mod tests {
         assert_eq!(f[44..], ["1.000000e-1", "0.000000e0", "9.000000e2"]);
         assert_eq!((fields[0], fields[22], fields[43]), ("1.500", "1", "2"));
         assert_eq!(fields[39..43], ["", "", "", ""]);
+        // The values for a program: one per column, at full precision, NaN where empty.
+        let mut v = Vec::new();
+        sample_values(&a, true, &mut v);
+        assert_eq!(v.len(), 47);
+        assert_eq!((v[0], v[22], v[43], v[46]), (1.5, 1.0, 2.0, 900.0));
+        assert!(v[39..43].iter().all(|x| x.is_nan()));
         let with = Sample {
             estimate: Some((auv_core::Vector3::new(0.1, 0.0, 0.0), 0.01)),
             ..s

@@ -46,6 +46,159 @@ fn quoted(s: &str) -> String {
     }
 }
 
+/// What a sweep varies, as a user asks for it (the flags of `sweep`, the arguments of the
+/// Python package's `sweep`); [`SweepRequest::setup`] checks it against the scenario.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SweepRequest {
+    /// Launch times `[from, to, step]` (s); `None`: 0 only.
+    pub launch_window: Option<[f64; 3]>,
+    /// Member numbers (0-based); `None`: every member.
+    pub members: Option<Vec<usize>>,
+    /// Hotel loads (W); `None`: the scenario's.
+    pub hotel_w: Option<Vec<f64>>,
+    /// Both directions along the path.
+    pub directions: bool,
+}
+
+/// A sweep request that does not fit the scenario: which argument, and why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{argument}: {reason}")]
+pub struct SweepInputError {
+    /// The argument, as the Python package names it (`launch_window`; the CLI's flag is
+    /// `--launch-window`).
+    pub argument: &'static str,
+    /// Why.
+    pub reason: String,
+}
+
+/// A sweep ready to plan: each member's mission, the axes and every combination.
+pub struct SweepSetup {
+    /// Each member's planning mission (the scenario's one without an `[ensemble]`).
+    pub members: Vec<auv_core::plan::Mission>,
+    /// What is varied.
+    pub axes: auv_core::plan::sweep::Axes,
+    /// Every combination, numbered.
+    pub combinations: Vec<Combination>,
+    /// The vehicle's name (the `vehicle` column; empty without a `[vehicle]`).
+    pub vehicle: String,
+}
+
+/// The most combinations a sweep may have.
+pub const MAX_COMBINATIONS: usize = 1_000_000;
+
+/// The most launch times a window may give.
+pub const MAX_LAUNCH_TIMES: f64 = 10_000.0;
+
+impl SweepRequest {
+    /// Checks the request against the scenario: member numbers within its members, a window
+    /// `from <= to` with `step > 0` of at most [`MAX_LAUNCH_TIMES`] launches, hotel loads
+    /// within 0 to 100 kW, at most [`MAX_COMBINATIONS`] combinations.
+    pub fn setup(&self, sc: &crate::Scenario) -> Result<SweepSetup, SweepInputError> {
+        use auv_core::plan::sweep::{combinations, Axes, Direction};
+        let bad = |argument, reason: String| SweepInputError { argument, reason };
+        let base = sc.planning_mission();
+        let members: Vec<auv_core::plan::Mission> = if sc.ensemble.is_empty() {
+            vec![base.clone()]
+        } else {
+            sc.ensemble
+                .iter()
+                .map(|m| auv_core::plan::Mission {
+                    current: m.current.clone(),
+                    ..base.clone()
+                })
+                .collect()
+        };
+        let member_ids = match &self.members {
+            None => (0..members.len()).collect(),
+            Some(list) => {
+                if list.is_empty() {
+                    return Err(bad("members", "an empty list".into()));
+                }
+                if let Some(k) = list.iter().find(|k| **k >= members.len()) {
+                    return Err(bad(
+                        "members",
+                        format!("`{k}` is not a member number (0 to {})", members.len() - 1),
+                    ));
+                }
+                list.clone()
+            }
+        };
+        let launch_s = match self.launch_window {
+            None => vec![0.0],
+            Some([from, to, step]) => {
+                if !(from.is_finite() && to.is_finite() && step > 0.0 && to >= from) {
+                    return Err(bad(
+                        "launch_window",
+                        format!("need FROM <= TO and STEP > 0, got {from},{to},{step}"),
+                    ));
+                }
+                let n = ((to - from) / step + 1e-9).floor();
+                if n > MAX_LAUNCH_TIMES {
+                    return Err(bad(
+                        "launch_window",
+                        format!("more than {MAX_LAUNCH_TIMES} launch times"),
+                    ));
+                }
+                (0..=n as usize).map(|k| from + k as f64 * step).collect()
+            }
+        };
+        let hotel_w = match &self.hotel_w {
+            None => vec![None],
+            Some(list) => {
+                if list.is_empty() {
+                    return Err(bad("hotel_w", "an empty list".into()));
+                }
+                if let Some(h) = list.iter().find(|h| !(**h >= 0.0 && **h <= 1e5)) {
+                    return Err(bad(
+                        "hotel_w",
+                        format!(
+                            "must be a finite number within [0, 100000] (a hotel load, W), got {h}"
+                        ),
+                    ));
+                }
+                list.iter().copied().map(Some).collect()
+            }
+        };
+        let axes = Axes {
+            launch_s,
+            members: member_ids,
+            directions: if self.directions {
+                vec![Direction::Forward, Direction::Reverse]
+            } else {
+                vec![Direction::Forward]
+            },
+            hotel_w,
+        };
+        let count =
+            axes.launch_s.len() * axes.members.len() * axes.directions.len() * axes.hotel_w.len();
+        if count > MAX_COMBINATIONS {
+            return Err(bad(
+                "launch_window",
+                format!("{count} combinations: more than {MAX_COMBINATIONS}"),
+            ));
+        }
+        let combinations = combinations(&axes);
+        Ok(SweepSetup {
+            members,
+            axes,
+            combinations,
+            vehicle: sc
+                .vehicle
+                .as_ref()
+                .map_or(String::new(), |v| v.params.name.clone()),
+        })
+    }
+}
+
+/// The lines of `sweep.csv` for `rows` (without the header, [`COLUMNS`]).
+pub fn rows_csv(rows: &[Row], vehicle: &str) -> String {
+    let mut text = String::with_capacity(128 * rows.len());
+    for r in rows {
+        row_line(&mut text, r, vehicle);
+    }
+    text
+}
+
 /// One line of `sweep.csv`.
 fn row_line(out: &mut String, r: &Row, vehicle: &str) {
     let c = &r.combination;
@@ -166,10 +319,7 @@ impl SweepWriter {
                 format!("cannot write: {e}"),
             )
         };
-        let mut text = String::with_capacity(128 * rows.len());
-        for r in rows {
-            row_line(&mut text, r, &self.vehicle);
-        }
+        let text = rows_csv(rows, &self.vehicle);
         std::io::Write::write_all(&mut self.rows, text.as_bytes()).map_err(io)?;
         let block = summarize(rows);
         let mut text = String::new();
@@ -524,4 +674,79 @@ pub fn sweep_heatmaps(summaries: &[Summary]) -> Vec<crate::plots::Heatmap> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(ensemble: &str) -> crate::Scenario {
+        let text = format!(
+            "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n[battery]\ninitial_energy_j = 1.728e6\n[path]\nstraight_m = 5000.0\n{ensemble}"
+        );
+        crate::parse_scenario("s.toml", &text, ".".as_ref())
+            .unwrap()
+            .into_scenario()
+            .unwrap()
+    }
+
+    /// The request is checked against the scenario, each refusal naming its argument.
+    #[test]
+    fn requests_are_checked_naming_the_argument() {
+        let sc = scenario("[ensemble]\nmembers = [{ kind = \"uniform\", velocity_ned_mps = [0.1, 0.0, 0.0] }, { kind = \"uniform\", velocity_ned_mps = [-0.1, 0.0, 0.0] }]\n");
+        let ok = SweepRequest {
+            launch_window: Some([0.0, 7200.0, 3600.0]),
+            members: Some(vec![1]),
+            hotel_w: Some(vec![10.0, 30.0]),
+            directions: true,
+        }
+        .setup(&sc)
+        .unwrap();
+        assert_eq!(ok.members.len(), 2);
+        assert_eq!(ok.combinations.len(), 3 * 2 * 2);
+        assert_eq!(ok.axes.members, vec![1]);
+        let bad = |r: SweepRequest| r.setup(&sc).err().expect("refused").argument;
+        let base = SweepRequest::default();
+        assert_eq!(
+            bad(SweepRequest {
+                members: Some(vec![2]),
+                ..base.clone()
+            }),
+            "members"
+        );
+        assert_eq!(
+            bad(SweepRequest {
+                members: Some(vec![]),
+                ..base.clone()
+            }),
+            "members"
+        );
+        for w in [
+            [10.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0],
+            [0.0, f64::NAN, 1.0],
+            [0.0, 1e9, 1.0],
+        ] {
+            assert_eq!(
+                bad(SweepRequest {
+                    launch_window: Some(w),
+                    ..base.clone()
+                }),
+                "launch_window",
+                "{w:?}"
+            );
+        }
+        for h in [vec![-1.0], vec![f64::INFINITY], vec![]] {
+            assert_eq!(
+                bad(SweepRequest {
+                    hotel_w: Some(h),
+                    ..base.clone()
+                }),
+                "hotel_w"
+            );
+        }
+        // Without an [ensemble], the scenario is the one member.
+        let one = SweepRequest::default().setup(&scenario("")).unwrap();
+        assert_eq!((one.members.len(), one.combinations.len()), (1, 1));
+    }
 }

@@ -116,3 +116,28 @@ pub fn cases(period_s: f64) -> Vec<Case> {
         })
         .collect()
 }
+
+/// Every case of [`cases`] planned by its rule (the paper's) and by the optimal planner, on
+/// every core; the results in case order, the first error in order whatever the threads.
+pub fn plan_all(
+    period_s: f64,
+) -> Result<Vec<(Case, super::optimal::PlanReport, super::optimal::PlanReport)>, super::PlanError> {
+    use super::optimal::{plan, Settings};
+    use super::Objective;
+    use rayon::prelude::*;
+    let settings = Settings::default();
+    let all = cases(period_s);
+    let planned: Vec<_> = all
+        .par_iter()
+        .map(|c| {
+            Ok::<_, super::PlanError>((
+                plan(&c.mission, c.mode, Objective::MaxRange, &settings)?,
+                plan(&c.mission, Mode::Optimal, Objective::MaxRange, &settings)?,
+            ))
+        })
+        .collect();
+    all.into_iter()
+        .zip(planned)
+        .map(|(c, r)| r.map(|(paper, optimal)| (c, paper, optimal)))
+        .collect()
+}

@@ -97,6 +97,23 @@ pub fn shard(all: Vec<Combination>, k: usize, n: usize) -> Vec<Combination> {
         .collect()
 }
 
+/// The combinations split into blocks of whole launch times, each of at least `min_len`
+/// combinations (but the last): blocks that hold whole groups (all the members of a launch
+/// time, direction and hotel load), to plan on every core and write one after the other.
+pub fn blocks(combos: &[Combination], min_len: usize) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < combos.len() {
+        let mut end = (start + min_len.max(1)).min(combos.len());
+        while end < combos.len() && combos[end].launch_s == combos[end - 1].launch_s {
+            end += 1;
+        }
+        out.push(start..end);
+        start = end;
+    }
+    out
+}
+
 /// A power curve with another hotel load: `P(u) - P_hotel + hotel_w`.
 #[derive(Clone)]
 pub struct WithHotel {
@@ -353,6 +370,30 @@ mod tests {
             .collect();
         seen.sort();
         assert_eq!(seen, (0..48).collect::<Vec<_>>());
+    }
+
+    /// Blocks hold whole launch times, at least `min_len` combinations but the last, and
+    /// cover every combination once, in order.
+    #[test]
+    fn blocks_hold_whole_launch_times() {
+        let axes = Axes {
+            launch_s: vec![0.0, 3600.0, 7200.0, 10800.0],
+            members: vec![0, 1, 2],
+            directions: vec![Direction::Forward],
+            hotel_w: vec![None, Some(30.0)],
+        };
+        let all = combinations(&axes);
+        for min_len in [0, 1, 5, 6, 7, 24, 100] {
+            let b = blocks(&all, min_len);
+            assert_eq!(b.first().map(|r| r.start), Some(0));
+            assert_eq!(b.last().map(|r| r.end), Some(all.len()));
+            assert!(b.windows(2).all(|w| w[0].end == w[1].start));
+            for r in &b {
+                assert_eq!(r.len() % 6, 0, "{min_len}: {r:?} splits a launch time");
+                assert!(r.end == all.len() || r.len() >= min_len);
+            }
+        }
+        assert!(blocks(&[], 10).is_empty());
     }
 
     #[test]
