@@ -8,7 +8,9 @@ venv=target/ci-venv
 rm -rf "$venv"
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q --upgrade pip
-"$venv/bin/pip" install -q "./crates/auv-py[test]"
+"$venv/bin/pip" install -q "./crates/auv-py[test]" mypy
+# The package type-checks strictly (its annotations and the extension module's stubs).
+"$venv/bin/mypy" --strict --ignore-missing-imports crates/auv-py/python/auv_energy
 export AUV_ENERGY_BIN="$PWD/target/release/auv-energy"
 "$venv/bin/python" -m pytest -q crates/auv-py/tests
 (cd target && "../$venv/bin/python" -m pytest -q --doctest-modules --pyargs auv_energy)

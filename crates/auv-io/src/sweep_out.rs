@@ -96,17 +96,10 @@ impl SweepRequest {
     pub fn setup(&self, sc: &crate::Scenario) -> Result<SweepSetup, SweepInputError> {
         use auv_core::plan::sweep::{combinations, Axes, Direction};
         let bad = |argument, reason: String| SweepInputError { argument, reason };
-        let base = sc.planning_mission();
         let members: Vec<auv_core::plan::Mission> = if sc.ensemble.is_empty() {
-            vec![base.clone()]
+            vec![sc.planning_mission()]
         } else {
-            sc.ensemble
-                .iter()
-                .map(|m| auv_core::plan::Mission {
-                    current: m.current.clone(),
-                    ..base.clone()
-                })
-                .collect()
+            sc.member_missions()
         };
         let member_ids = match &self.members {
             None => (0..members.len()).collect(),
@@ -365,9 +358,9 @@ impl SweepWriter {
 }
 
 /// The rows of a `sweep.csv`, read back exactly, one at a time.
-pub struct RowReader {
+pub struct RowReader<R: std::io::Read = std::fs::File> {
     name: String,
-    records: csv::StringRecordsIntoIter<std::fs::File>,
+    records: csv::StringRecordsIntoIter<R>,
     line: usize,
 }
 
@@ -375,9 +368,25 @@ impl RowReader {
     /// Opens a `sweep.csv`, checking its columns.
     pub fn open(path: &Path) -> Result<Self, InputError> {
         let name = path.display().to_string();
-        let mut rdr = csv::ReaderBuilder::new()
+        let rdr = csv::ReaderBuilder::new()
             .from_path(path)
             .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+        Self::checked(name, rdr)
+    }
+}
+
+impl<R: std::io::Read> RowReader<R> {
+    /// Reads a sweep's rows from `reader` (`sweep.csv`'s text: its header, then the rows;
+    /// booleans in any case, as a table written back by a program), `name` naming it in
+    /// errors.
+    pub fn from_reader(name: &str, reader: R) -> Result<Self, InputError> {
+        Self::checked(
+            name.to_string(),
+            csv::ReaderBuilder::new().from_reader(reader),
+        )
+    }
+
+    fn checked(name: String, mut rdr: csv::Reader<R>) -> Result<Self, InputError> {
         let headers = rdr
             .headers()
             .map_err(|e| InputError::file(&name, e.to_string()))?
@@ -452,12 +461,46 @@ impl RowReader {
             endurance_s: f(8)?,
             energy_used_j: f(9)?,
             energy_left_j: f(10)?,
-            reached_end: &rec[11] == "true",
+            reached_end: rec[11].eq_ignore_ascii_case("true"),
             stop_reason: stop,
             error: (!rec[13].is_empty()).then(|| rec[13].to_string()),
         };
         Ok(Some((row, rec[5].to_string())))
     }
+}
+
+/// What `sweep` writes beside `sweep.csv` (`summary.csv`, and `summary.json` for the sweep
+/// `sweep_name`), from its rows read back (`text`: `sweep.csv`'s, as a program hands them
+/// back; `name` names it in errors). Rows are summarized by whole launch times, as `sweep`
+/// does.
+pub fn summaries_of(
+    name: &str,
+    text: &str,
+    sweep_name: &str,
+) -> Result<(String, String), InputError> {
+    let mut reader = RowReader::from_reader(name, text.as_bytes())?;
+    let (mut summaries, mut group, mut count, mut failed) = (Vec::new(), Vec::new(), 0, 0);
+    while let Some((row, _)) = reader.next()? {
+        count += 1;
+        failed += usize::from(row.error.is_some());
+        if group
+            .last()
+            .is_some_and(|r: &Row| r.combination.launch_s != row.combination.launch_s)
+        {
+            summaries.extend(summarize(&group));
+            group.clear();
+        }
+        group.push(row);
+    }
+    summaries.extend(summarize(&group));
+    let mut csv_text = format!("{SUMMARY_COLUMNS}\n");
+    for s in &summaries {
+        summary_line(&mut csv_text, s);
+    }
+    Ok((
+        csv_text,
+        summary_json(sweep_name, count, failed, &summaries),
+    ))
 }
 
 /// Joins shard directories into what one process would have written to `out`, reading the

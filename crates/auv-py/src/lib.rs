@@ -186,17 +186,21 @@ impl Scenario {
     }
 }
 
-/// `plan --json` of the scenario, as text.
+/// `plan --json` of the scenario, as text; `robust` as `plan --robust` (`None`: the
+/// scenario's `[ensemble] robust`).
 #[pyfunction]
-fn plan_json(py: Python<'_>, sc: &Scenario) -> PyResult<String> {
+#[pyo3(signature = (sc, robust=None))]
+fn plan_json(py: Python<'_>, sc: &Scenario, robust: Option<&str>) -> PyResult<String> {
     let s = &sc.inner;
-    let report = py
-        .detach(|| {
-            s.planner
-                .plan(&s.mission, s.objective, &Settings::default())
-        })
+    let statistic = robust
+        .map(auv_io::plan_report::parse_statistic)
+        .transpose()
+        .map_err(|e| value_error(format!("robust: {e}")))?;
+    let p = py
+        .detach(|| auv_io::plan_report::plan_scenario(s, statistic))
         .map_err(|e| plan_error(&sc.src, e))?;
-    let j = PlanJson::new(&s.name, &s.mission, s.objective, &report);
+    let j =
+        PlanJson::new(&s.name, &s.mission, s.objective, &p.report).with_robust(p.robust.as_ref());
     serde_json::to_string(&j).map_err(value_error)
 }
 
@@ -439,6 +443,14 @@ fn sweep_rows(
     })
 }
 
+/// `summary.csv` and `summary.json` (as text) of a sweep's rows given back as `sweep.csv`
+/// text; `name` is the sweep's name in `summary.json`.
+#[pyfunction]
+fn sweep_summary(py: Python<'_>, rows_csv: String, name: String) -> PyResult<(String, String)> {
+    py.detach(|| auv_io::sweep_out::summaries_of("the sweep's rows", &rows_csv, &name))
+        .map_err(value_error)
+}
+
 /// The Rust side of `auv_energy`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -454,5 +466,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_columns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_count, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_summary, m)?)?;
     Ok(())
 }

@@ -105,3 +105,18 @@ def test_sweep_equals_cli(cli, tmp_path, example, flags, kwargs):
     pd.testing.assert_frame_equal(got, expected)
     # Whatever the number of threads.
     pd.testing.assert_frame_equal(ae.sweep(sc, jobs=1, **kwargs), expected)
+    # The summary by the CLI's code, from the table handed back.
+    summary = ae.sweep_summary(got, name=sc.name)
+    pd.testing.assert_frame_equal(summary.table, pd.read_csv(tmp_path / "summary.csv"))
+    assert summary.to_dict() == json.loads((tmp_path / "summary.json").read_text())
+
+
+def test_robust_plan_equals_cli(cli):
+    path = REPO / "examples" / "ensemble-phase-tidal.toml"
+    for flag in ["range_quantile:0.1", "off"]:
+        expected = json.loads(run_cli(cli, "plan", "--json", "--robust", flag, path).stdout)
+        p = ae.plan(ae.Scenario.from_toml(path), robust=flag)
+        assert p.to_dict() == expected
+        assert (p.robust is None) == (flag == "off")
+    with pytest.raises(ValueError, match="robust: `best`"):
+        ae.plan(ae.Scenario.from_toml(path), robust="best")

@@ -7,7 +7,8 @@ command-line tool (``_core``, PyO3); results equal the CLI's JSON and CSV.
 - :func:`plan` -> :class:`Plan` (``plan --json``; ``segments`` as a DataFrame);
 - :func:`simulate` -> :class:`Simulation` (``summary.json`` and the time series);
 - :func:`choose` -> :class:`Choice`, :func:`case_study` -> :class:`CaseStudy`;
-- :func:`sweep` -> ``pandas.DataFrame`` (``sweep.csv``), on local cores or a Dask cluster.
+- :func:`sweep` -> ``pandas.DataFrame`` (``sweep.csv``), on local cores or a Dask cluster;
+  :func:`sweep_summary` -> :class:`SweepSummary` (``summary.csv``, ``summary.json``).
 
 The GIL is released while Rust works; Ctrl-C stops a long simulation. Bad input raises
 ``ValueError`` naming the file (or ``<dict>``), the key and the reason.
@@ -26,7 +27,7 @@ from ._results import (
     simulate,
 )
 from ._scenario import GridCurrent, Scenario
-from ._sweep import sweep
+from ._sweep import SweepSummary, sweep, sweep_summary
 
 __all__ = [
     "__version__",
@@ -42,4 +43,6 @@ __all__ = [
     "choose",
     "case_study",
     "sweep",
+    "sweep_summary",
+    "SweepSummary",
 ]

@@ -85,6 +85,11 @@ class Plan:
     energy_error_j = property(
         lambda self: self._d["energy_error_j"], doc="Audit: energy error (J)."
     )
+    robust = property(
+        lambda self: copy.deepcopy(self._d.get("robust")),
+        doc="On an ensemble: the robust schedule, the candidates and the value of perfect "
+        "information (``plan --json``'s ``robust``); else None.",
+    )
 
     @property
     def segments(self) -> Any:
@@ -105,8 +110,11 @@ class Plan:
         )
 
 
-def plan(scenario: Scenario) -> Plan:
-    """Plans the scenario's speed schedule, as ``auv-energy plan --json`` does.
+def plan(scenario: Scenario, *, robust: Optional[str] = None) -> Plan:
+    """Plans the scenario's speed schedule, as ``auv-energy plan --json`` does. On a scenario
+    with an ``[ensemble]``, :attr:`Plan.robust` is the robust schedule over its members, by
+    ``robust`` (``"reach_probability"``, ``"range_quantile:0.1"``, ``"off"``; by default the
+    scenario's ``[ensemble] robust``), as ``plan --robust``.
 
     >>> from auv_energy import Scenario, plan
     >>> sc = Scenario.from_dict({
@@ -123,7 +131,7 @@ def plan(scenario: Scenario) -> Plan:
     50000
     """
     sc = _check_scenario(scenario)
-    return Plan(json.loads(_core.plan_json(sc._core)))
+    return Plan(json.loads(_core.plan_json(sc._core, robust)))
 
 
 class SimulationError(RuntimeError):
@@ -247,7 +255,7 @@ class Choice:
         """The best option's label for ``what`` (``direction``, ``start``, ``launch_time``)."""
         for c in self._d["comparisons"]:
             if c["what"] == what:
-                return c["best"]
+                return str(c["best"])
         raise KeyError(what)
 
     @property

@@ -7,6 +7,7 @@ import os
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from . import _core
+from ._core import Scenario as _CoreScenario
 
 _memory_names = itertools.count(1)
 
@@ -156,7 +157,7 @@ def _first_time(ds: Any) -> str:
             return f"{first}Z"
         if c.size and c.dtype == object and hasattr(c.values.flat[0], "isoformat"):
             # cftime dates (360-day and other model calendars)
-            return c.values.flat[0].isoformat().replace(" ", "T") + "Z"
+            return str(c.values.flat[0].isoformat()).replace(" ", "T") + "Z"
     raise ValueError(
         "from_xarray: start_time: the dataset has no time coordinate to start from; "
         "give start_time='2026-01-01T00:00:00Z'"
@@ -228,6 +229,8 @@ class Scenario:
     """
 
     __slots__ = ("_core", "_source")
+    _core: _CoreScenario
+    _source: Tuple[str, str, str, Dict[str, bytes]]
 
     def __init__(self) -> None:
         raise TypeError("make a Scenario with Scenario.from_toml(path) or Scenario.from_dict(d)")

@@ -4,8 +4,9 @@ the local cores or spread over a Dask cluster, as one table equal to the CLI's `
 from __future__ import annotations
 
 import io
+import json
 import math
-from typing import Any, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 from . import _core
 from ._results import _check_scenario, _window
@@ -100,3 +101,52 @@ def sweep(
         for a in range(0, n, size)
     ]
     return _frame("".join(client.gather(futures)))
+
+
+class SweepSummary:
+    """Over the members, per launch time, direction and hotel load: what ``auv-energy sweep``
+    writes to ``summary.csv`` (:attr:`table`) and ``summary.json`` (:meth:`to_dict`: the
+    counts and the best launches)."""
+
+    __slots__ = ("table", "_d")
+
+    def __init__(self, table: Any, d: Dict[str, Any]) -> None:
+        self.table = table
+        self._d = d
+
+    @property
+    def best_launches(self) -> List[Dict[str, Any]]:
+        """Per direction and hotel load, the launch with the highest probability of reaching
+        the end with the reserve intact (then the highest median range)."""
+        return [dict(b) for b in self._d["best_launches"]]
+
+    def to_dict(self) -> Dict[str, Any]:
+        """``summary.json``."""
+        return dict(json.loads(json.dumps(self._d)))
+
+
+def sweep_summary(rows: Any, name: str = "sweep") -> SweepSummary:
+    """The summary of a sweep's rows (the DataFrame :func:`sweep` returns, or ``sweep.csv``
+    read with pandas): per launch time, direction and hotel load the probability of reaching
+    the end with the reserve intact over the members and the 10/50/90 % quantiles of range and
+    of energy left, computed by the same code as the CLI's ``summary.csv``; ``name`` is the
+    sweep's name in :meth:`SweepSummary.to_dict`.
+
+    >>> from auv_energy import Scenario, sweep, sweep_summary
+    >>> sc = Scenario.from_dict({
+    ...     "power": {"hotel_w": 20.0, "propulsion_coefficient": 24.0, "max_speed_mps": 2.0},
+    ...     "battery": {"initial_energy_j": 1.728e6},
+    ...     "path": {"straight_m": 50000.0},
+    ...     "ensemble": {"members": [
+    ...         {"kind": "uniform", "velocity_ned_mps": [0.3, 0.0, 0.0]},
+    ...         {"kind": "uniform", "velocity_ned_mps": [-0.3, 0.0, 0.0]}]},
+    ... })
+    >>> s = sweep_summary(sweep(sc, hotel_w=[10, 40]))  # against 0.3 m/s, only the light load gets there
+    >>> s.table[["hotel_w", "members", "p_reach_end"]].values.tolist()
+    [[10.0, 2.0, 0.5], [40.0, 2.0, 0.0]]
+    """
+    import pandas as pd
+
+    text = rows.to_csv(index=False, na_rep="", float_format=None)
+    csv_text, summary = _core.sweep_summary(text, name)
+    return SweepSummary(pd.read_csv(io.StringIO(csv_text)), json.loads(summary))
