@@ -4,7 +4,7 @@ use crate::emit;
 use anyhow::Result;
 use auv_core::plan::optimal::{plan, Settings};
 use auv_core::plan::Mode;
-use auv_io::plan_report::{plan_table, PlanJson};
+use auv_io::plan_report::{plan_scenario, plan_table, PlanJson, ScenarioPlan};
 use std::path::PathBuf;
 
 /// Flags of `plan`.
@@ -15,6 +15,10 @@ pub struct PlanArgs {
     /// Print one JSON object (the scripting contract) instead of the table.
     #[arg(long)]
     json: bool,
+    /// On a scenario with an `[ensemble]`: pick the robust schedule by `reach_probability`,
+    /// `range_quantile:Q` (0 < Q < 1), or `off` (default: the scenario's `[ensemble] robust`).
+    #[arg(long, value_name = "STATISTIC")]
+    robust: Option<String>,
     #[command(flatten)]
     outputs: crate::report::Outputs,
 }
@@ -23,10 +27,14 @@ pub struct PlanArgs {
 pub fn run(a: PlanArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
     let settings = Settings::default();
-    let report = sc
-        .planner
-        .plan(&sc.mission, sc.objective, &settings)
-        .map_err(|e| crate::plan_error(&a.scenario, e))?;
+    let statistic = a
+        .robust
+        .as_deref()
+        .map(auv_io::plan_report::parse_statistic)
+        .transpose()
+        .map_err(|e| crate::BadInput(format!("--robust: {e}")))?;
+    let ScenarioPlan { report, robust } =
+        plan_scenario(&sc, statistic).map_err(|e| crate::plan_error(&a.scenario, e))?;
     if a.outputs.any() {
         let o = &report.outcome;
         let rows = vec![
@@ -55,7 +63,8 @@ pub fn run(a: PlanArgs) -> Result<()> {
         a.outputs.emit(&sc.name, &rows, Some(&table), &charts)?;
     }
     if a.json {
-        let j = PlanJson::new(&sc.name, &sc.mission, sc.objective, &report);
+        let j = PlanJson::new(&sc.name, &sc.mission, sc.objective, &report)
+            .with_robust(robust.as_ref());
         return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
     }
     let mut text = plan_table(&sc.name, &sc.mission, sc.objective, &report);
@@ -71,6 +80,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
             if p > 0.0 { 100.0 * (r - p) / p } else { 0.0 },
             (report.outcome.energy_used_j - paper.outcome.energy_used_j) / 1e3
         ));
+    }
+    if let Some(r) = &robust {
+        text.push_str(&auv_io::plan_report::robust_table(r));
     }
     emit(&text)
 }

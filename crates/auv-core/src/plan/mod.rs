@@ -34,6 +34,7 @@ pub mod path;
 pub mod planner;
 pub mod power;
 pub mod propagate;
+pub mod robust;
 pub mod sweep;
 
 use along::PathCurrent;

@@ -247,6 +247,7 @@ fn optimal(
                     Policy::Constant(u) => Source::Constant(u),
                     // The search sails constant water speeds, never ground speeds.
                     Policy::ConstantGround(g) => Source::Constant(g),
+                    Policy::ByDistance(_) => unreachable!("the search flies no fixed schedule"),
                 };
                 return Ok(report(outcome, a, "optimal", Some(source), evaluations));
             }
@@ -268,7 +269,7 @@ fn search(
     settings: &Settings,
     opt: &Options,
     evaluations: &mut usize,
-) -> Result<Vec<(Policy, f64)>, PlanError> {
+) -> Result<Vec<(Policy<'static>, f64)>, PlanError> {
     let inner = Options {
         record: false,
         ..*opt
@@ -392,10 +393,10 @@ fn maximize<E, F>(
     a: f64,
     b: f64,
     how: Scan,
-) -> Result<(f64, Policy, Outcome), PlanError>
+) -> Result<(f64, Policy<'static>, Outcome), PlanError>
 where
     E: FnMut(Policy) -> Result<(f64, Outcome), PlanError>,
-    F: Fn(f64) -> Policy,
+    F: Fn(f64) -> Policy<'static>,
 {
     let Scan {
         points: n,
@@ -409,7 +410,10 @@ where
         .collect();
     let mut scores = Vec::with_capacity(n);
     let mut best: Option<(f64, Policy, Outcome)> = None;
-    let keep = |s: f64, p: Policy, o: Outcome, best: &mut Option<(f64, Policy, Outcome)>| {
+    let keep = |s: f64,
+                p: Policy<'static>,
+                o: Outcome,
+                best: &mut Option<(f64, Policy<'static>, Outcome)>| {
         if best.as_ref().is_none_or(|b| s > b.0) {
             *best = Some((s, p, o));
         }

@@ -17,7 +17,7 @@ use crate::numeric::{illinois, Probe};
 
 /// How the water speed is chosen along the way.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Policy {
+pub enum Policy<'a> {
     /// One water speed throughout (m/s).
     Constant(f64),
     /// One speed over ground along the path throughout (m/s): the water speed follows the
@@ -31,6 +31,100 @@ pub enum Policy {
         /// Initial value of time (W).
         mu0_w: f64,
     },
+    /// A water speed for each stretch of the path, whatever the current: a schedule as water
+    /// speed against distance (one plan's schedule flown in another current).
+    ByDistance(&'a SpeedByDistance),
+}
+
+/// A schedule as water speed against distance along the path: speed `speed_mps[i]` up to
+/// `end_m[i]` (increasing), the last speed on to the end of the path. A schedule has no
+/// clock: a plan's holds (waiting with no headway) and its timing are not carried over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedByDistance {
+    end_m: Vec<f64>,
+    speed_mps: Vec<f64>,
+}
+
+impl SpeedByDistance {
+    /// The schedule of a plan's segments (those that move along the path; equal speeds
+    /// merged), or `None` for a plan that never moves.
+    pub fn from_segments(segments: &[Segment]) -> Option<Self> {
+        let mut out = Self {
+            end_m: Vec::new(),
+            speed_mps: Vec::new(),
+        };
+        for s in segments.iter().filter(|s| s.end_m > s.start_m) {
+            match (out.speed_mps.last(), out.end_m.last_mut()) {
+                (Some(u), Some(e)) if *u == s.water_speed_mps => *e = s.end_m,
+                _ => {
+                    out.end_m.push(s.end_m);
+                    out.speed_mps.push(s.water_speed_mps);
+                }
+            }
+        }
+        (!out.speed_mps.is_empty()).then_some(out)
+    }
+
+    /// One speed throughout.
+    pub fn constant(speed_mps: f64) -> Self {
+        Self {
+            end_m: vec![f64::INFINITY],
+            speed_mps: vec![speed_mps],
+        }
+    }
+
+    /// The speed at arc length `s_m` (the stretch ahead at a boundary).
+    pub fn speed_at(&self, s_m: f64) -> f64 {
+        let i = self.end_m.partition_point(|e| *e <= s_m);
+        self.speed_mps[i.min(self.speed_mps.len() - 1)]
+    }
+
+    /// The stretches: `(start_m, end_m, speed_mps)`, the last one's end the path's `length_m`.
+    pub fn stretches(&self, length_m: f64) -> Vec<(f64, f64, f64)> {
+        let mut start = 0.0;
+        let mut out = Vec::with_capacity(self.end_m.len());
+        for (i, (&e, &u)) in self.end_m.iter().zip(&self.speed_mps).enumerate() {
+            let end = if i + 1 == self.end_m.len() {
+                length_m
+            } else {
+                e.min(length_m)
+            };
+            if end > start {
+                out.push((start, end, u));
+            }
+            start = end;
+        }
+        out
+    }
+
+    /// The slowest and fastest speeds.
+    pub fn speed_range(&self) -> (f64, f64) {
+        self.speed_mps
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), u| {
+                (a.min(*u), b.max(*u))
+            })
+    }
+
+    /// The changes of speed inside `(0, length_m)`.
+    fn breaks(&self, length_m: f64) -> impl Iterator<Item = f64> + '_ {
+        let n = self.end_m.len().saturating_sub(1);
+        self.end_m[..n]
+            .iter()
+            .copied()
+            .filter(move |e| *e > 0.0 && *e < length_m)
+    }
+}
+
+/// The events in space of a run: the current's, and a schedule's changes of speed.
+fn space_events(m: &Mission, policy: Policy<'_>) -> Vec<f64> {
+    let mut events = m.current.space_events(&m.path);
+    if let Policy::ByDistance(d) = policy {
+        events.extend(d.breaks(m.path.length_m()));
+        events.sort_by(f64::total_cmp);
+        events.dedup();
+    }
+    events
 }
 
 /// Numerical settings of a run.
@@ -62,8 +156,18 @@ struct Choice {
     p: f64,
 }
 
-fn choose(m: &Mission, policy: Policy, mu: f64, c: PathComponents) -> Result<Choice, NoHeadway> {
+fn choose(
+    m: &Mission,
+    policy: Policy<'_>,
+    mu: f64,
+    c: PathComponents,
+    s_m: f64,
+) -> Result<Choice, NoHeadway> {
     let leak = m.leakage_w;
+    let policy = match policy {
+        Policy::ByDistance(d) => Policy::Constant(d.speed_at(s_m)),
+        p => p,
+    };
     let power = m.power.as_ref();
     match policy {
         Policy::Constant(u) => match c.ground_speed(u) {
@@ -115,6 +219,7 @@ fn choose(m: &Mission, policy: Policy, mu: f64, c: PathComponents) -> Result<Cho
             g: b.ground_speed_mps,
             p: power.power_w(b.water_speed_mps) + leak,
         }),
+        Policy::ByDistance(_) => unreachable!("a schedule by distance is a constant speed here"),
     }
 }
 
@@ -177,16 +282,21 @@ struct State {
 
 /// Runs `policy` along the mission from launch until the battery reaches its reserve, the path
 /// ends, or headway is lost.
-pub fn run(m: &Mission, policy: Policy, opt: &Options) -> Result<Outcome, PlanError> {
-    if let Policy::Constant(u) = policy {
-        let max = m.power.max_speed_mps();
+pub fn run(m: &Mission, policy: Policy<'_>, opt: &Options) -> Result<Outcome, PlanError> {
+    let speeds = match policy {
+        Policy::Constant(u) => Some((u, u)),
+        Policy::ByDistance(d) => Some(d.speed_range()),
+        _ => None,
+    };
+    if let Some((lo, hi)) = speeds {
+        let (u, max) = (hi, m.power.max_speed_mps());
         if u > max * (1.0 + 1e-12) {
             return Err(PlanError::TooFast {
                 speed_mps: u,
                 max_mps: max,
             });
         }
-        let min = m.power.min_speed_mps();
+        let (u, min) = (lo, m.power.min_speed_mps());
         if u < min * (1.0 - 1e-12) {
             return Err(PlanError::TooSlow {
                 speed_mps: u,
@@ -306,13 +416,13 @@ fn next_event(events: &[f64], next: &mut usize, s: f64, l: f64) -> f64 {
 
 fn run_exact(
     m: &Mission,
-    policy: Policy,
+    policy: Policy<'_>,
     st: &mut State,
     log: &mut Log,
 ) -> Result<StopReason, PlanError> {
     let path = &m.path;
     let l = path.length_m();
-    let events = m.current.space_events(path);
+    let events = space_events(m, policy);
     let mut next_ev = 0usize;
     loop {
         if st.s >= l {
@@ -325,7 +435,7 @@ fn run_exact(
         let mid = 0.5 * (st.s + s_next);
         let leg = path.leg_at(mid);
         let comps = m.current.components(path, leg, mid, after(m, st.t))?;
-        let Ok(ch) = choose(m, policy, st.mu, comps) else {
+        let Ok(ch) = choose(m, policy, st.mu, comps, mid) else {
             return Ok(StopReason::NoHeadway);
         };
         let dt_space = (s_next - st.s) / ch.g;
@@ -392,7 +502,7 @@ fn run_exact(
 /// well defined (the audit checks whatever schedule results).
 fn decide(
     m: &Mission,
-    policy: Policy,
+    policy: Policy<'_>,
     leg: usize,
     s: f64,
     t: f64,
@@ -407,7 +517,7 @@ fn decide(
             PathComponents::default(),
         )
     };
-    let ch = match choose(m, policy, mu, comps) {
+    let ch = match choose(m, policy, mu, comps, s) {
         Ok(c) => c,
         Err(e) => return Ok(Err(e)),
     };
@@ -437,7 +547,7 @@ const HOLD_FLOOR_MPS: f64 = 1e-3;
 /// optimum moves from knot to knot).
 fn step(
     m: &Mission,
-    policy: Policy,
+    policy: Policy<'_>,
     leg: usize,
     y: &State,
     dt: f64,
@@ -505,14 +615,14 @@ enum Limit {
 
 fn run_integrated(
     m: &Mission,
-    policy: Policy,
+    policy: Policy<'_>,
     opt: &Options,
     st: &mut State,
     log: &mut Log,
 ) -> Result<StopReason, PlanError> {
     let path = &m.path;
     let l = path.length_m();
-    let events = m.current.space_events(path);
+    let events = space_events(m, policy);
     let mut next_ev = 0usize;
     loop {
         if st.s >= l {

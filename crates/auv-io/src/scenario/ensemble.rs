@@ -8,6 +8,11 @@
 //!   members made from the scenario's `[current]` by adding a seeded random field of that
 //!   standard deviation (m/s, each horizontal component) and correlation length and time
 //!   (`auv_core::current::perturbed`).
+//!
+//! `robust` says what `plan` picks a robust schedule by ([`auv_core::plan::robust`]):
+//! `"reach_probability"` (the default: the probability of reaching the end with the reserve
+//! intact, then the least mean energy), `{ range_quantile = 0.1 }` (the 10 % quantile of the
+//! range, 0 < q < 1), or `"off"`.
 
 use super::current::{parse_current, Context};
 use super::positive;
@@ -50,11 +55,12 @@ pub(crate) fn parse_ensemble(
 ) -> Result<Vec<Member>, InputError> {
     let src = ctx.src;
     let (members, perturb) = (t.remove("members"), t.remove("perturb"));
+    t.remove("robust");
     if let Some(k) = t.keys().next() {
         return Err(InputError::key(
             src,
             format!("ensemble.{k}"),
-            "unknown key: expected members or perturb",
+            "unknown key: expected members, perturb or robust",
         ));
     }
     match (members, perturb) {
@@ -201,5 +207,44 @@ pub(crate) fn parse_ensemble(
                 })
                 .collect())
         }
+    }
+}
+
+/// Reads `[ensemble] robust` (see the module's documentation): `None` for `"off"`.
+pub(crate) fn parse_robust(
+    src: &str,
+    t: &toml::Table,
+) -> Result<Option<auv_core::plan::robust::Statistic>, InputError> {
+    use auv_core::plan::robust::Statistic;
+    let key = "ensemble.robust";
+    let expected = "expected \"reach_probability\", { range_quantile = 0.1 } or \"off\"";
+    match t.get("robust") {
+        None => Ok(Some(Statistic::ReachProbability)),
+        Some(toml::Value::String(s)) => match s.as_str() {
+            "reach_probability" => Ok(Some(Statistic::ReachProbability)),
+            "off" => Ok(None),
+            other => Err(InputError::key(
+                src,
+                key,
+                format!("unknown `{other}`: {expected}"),
+            )),
+        },
+        Some(toml::Value::Table(q)) => {
+            let v = match (q.get("range_quantile"), q.len()) {
+                (Some(v), 1) => v,
+                _ => return Err(InputError::key(src, key, expected)),
+            };
+            let k = "ensemble.robust.range_quantile";
+            let q = crate::toml_util::number(src, k, v.clone())?;
+            if !(q > 0.0 && q < 1.0) {
+                return Err(InputError::key(
+                    src,
+                    k,
+                    format!("a quantile between 0 and 1 (exclusive), got {q}"),
+                ));
+            }
+            Ok(Some(Statistic::RangeQuantile(q)))
+        }
+        Some(_) => Err(InputError::key(src, key, expected)),
     }
 }

@@ -121,6 +121,9 @@ pub struct Scenario {
     pub base_path: Path,
     /// `[ensemble]`: the members of an uncertain forecast (empty without one).
     pub ensemble: Vec<ensemble::Member>,
+    /// `[ensemble] robust`: what `plan` picks a robust schedule by (`None`: no ensemble, or
+    /// `"off"`).
+    pub robust: Option<auv_core::plan::robust::Statistic>,
 }
 
 impl Scenario {
@@ -138,6 +141,19 @@ impl Scenario {
 }
 
 impl Scenario {
+    /// Each `[ensemble]` member's planning mission (the scenario's, with the member's
+    /// current); empty without an ensemble.
+    pub fn member_missions(&self) -> Vec<Mission> {
+        let base = self.planning_mission();
+        self.ensemble
+            .iter()
+            .map(|m| Mission {
+                current: m.current.clone(),
+                ..base.clone()
+            })
+            .collect()
+    }
+
     /// The simulated mission: the vehicle in the true current, the planner and the outer loop
     /// on the forecast. A scenario without a `[vehicle]` is refused naming the key.
     pub fn mission_sim(&self) -> Result<MissionSim, InputError> {
@@ -183,6 +199,7 @@ pub struct ScenarioFile {
     out_and_back: bool,
     base_path: Path,
     ensemble: Vec<ensemble::Member>,
+    robust: Option<auv_core::plan::robust::Statistic>,
 }
 
 impl ScenarioFile {
@@ -263,6 +280,7 @@ impl ScenarioFile {
             out_and_back: self.out_and_back,
             base_path: self.base_path,
             ensemble: self.ensemble,
+            robust: self.robust,
         })
     }
 
@@ -397,10 +415,20 @@ pub fn parse_scenario_with(
         )),
     };
     let estimator = estimator::parse_estimator(src, raw.estimator.as_ref())?;
-    let ensemble = match raw.ensemble.clone() {
-        None => Vec::new(),
+    let (ensemble, robust) = match raw.ensemble.clone() {
+        None => (Vec::new(), None),
         Some(t) => {
-            ensemble::parse_ensemble(t, &ctx("ensemble"), &kind, raw.current.as_ref(), &full_path)?
+            let robust = ensemble::parse_robust(src, &t)?;
+            (
+                ensemble::parse_ensemble(
+                    t,
+                    &ctx("ensemble"),
+                    &kind,
+                    raw.current.as_ref(),
+                    &full_path,
+                )?,
+                robust,
+            )
         }
     };
     let name = raw.name.clone().unwrap_or_else(|| {
@@ -427,6 +455,7 @@ pub fn parse_scenario_with(
         out_and_back,
         base_path,
         ensemble,
+        robust,
     })
 }
 
