@@ -172,4 +172,37 @@ mod tests {
         assert_eq!(back, c);
         assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
     }
+
+    /// Every number reads back to the same bits (serde_json's `float_roundtrip`: without it
+    /// some read back one unit in the last place off, and a cached calibration planned
+    /// differently from a fresh one).
+    #[test]
+    fn stored_numbers_read_back_to_the_bit() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let points: Vec<CalibrationPoint> = (0..20_000)
+            .map(|_| {
+                x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                let a = (x >> 11) as f64 / (1u64 << 53) as f64;
+                CalibrationPoint {
+                    speed_mps: 3.0 * a,
+                    power_w: 20.0 + 1.0e4 * a * a * a,
+                }
+            })
+            .collect();
+        let c = Calibration {
+            points,
+            max_speed_mps: 2.0,
+            min_speed_mps: 0.0,
+            fit_hotel_w: 20.0,
+            fit_coefficient: 24.0,
+            fit_rms_w: 0.0,
+            fit_max_relative: 0.0,
+        };
+        let text = serde_json::to_vec(&Stored::from(&c)).unwrap();
+        let back: Calibration = serde_json::from_slice::<Stored>(&text).unwrap().into();
+        for (a, b) in back.points.iter().zip(&c.points) {
+            assert_eq!(a.speed_mps.to_bits(), b.speed_mps.to_bits());
+            assert_eq!(a.power_w.to_bits(), b.power_w.to_bits());
+        }
+    }
 }
