@@ -26,6 +26,10 @@ pub struct SweepArgs {
     /// Both directions along the path.
     #[arg(long)]
     directions: bool,
+    /// Vehicles to sweep (comma-separated presets or vehicle files), each in place of the
+    /// scenario's `[vehicle]`, its power curve calibrated; default the scenario's.
+    #[arg(long, value_name = "LIST")]
+    vehicles: Option<String>,
     /// The directory to write `sweep.csv`, `summary.csv` and `summary.json` to.
     #[arg(long)]
     out: PathBuf,
@@ -54,7 +58,6 @@ pub struct SweepMergeArgs {
 
 /// Runs `sweep`.
 pub fn run(a: SweepArgs) -> Result<()> {
-    let sc = crate::load_scenario(&a.scenario)?;
     let flag =
         |e: SweepInputError| BadInput(format!("--{}: {}", e.argument.replace('_', "-"), e.reason));
     let members = match a.members.as_deref().map(str::trim) {
@@ -87,7 +90,29 @@ pub fn run(a: SweepArgs) -> Result<()> {
         hotel_w,
         directions: a.directions,
     };
-    let setup = request.setup(&sc).map_err(flag)?;
+    let scenarios = match &a.vehicles {
+        None => vec![crate::load_scenario(&a.scenario)?],
+        Some(list) => {
+            let src = a.scenario.display().to_string();
+            let text = std::fs::read_to_string(&a.scenario)
+                .map_err(|e| BadInput(format!("{src}: cannot read: {e}")))?;
+            let dir = a.scenario.parent().unwrap_or(std::path::Path::new("."));
+            let mut out = Vec::new();
+            for v in list.split(',').map(str::trim) {
+                if v.is_empty() {
+                    return Err(BadInput(format!("--vehicles: an empty name in `{list}`")).into());
+                }
+                let text = auv_io::scenario::with_vehicle(&src, &text, v)?;
+                out.push(
+                    auv_io::parse_scenario(&src, &text, dir)?
+                        .resolve(auv_io::calibration_cache::calibrate_vehicle)?,
+                );
+            }
+            out
+        }
+    };
+    let sc = &scenarios[0];
+    let setup = request.setup_vehicles(&scenarios).map_err(flag)?;
     let total = setup.combinations.len();
     let shard_info = match &a.shard {
         None => None,
@@ -117,7 +142,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     // Planned and written in blocks of whole launch times (at least BATCH combinations, so
     // that every core has work): the rows are not all kept, whatever the sweep's size.
     const BATCH: usize = 256;
-    let mut writer = SweepWriter::create(&a.out, &setup.vehicle)?;
+    let mut writer = SweepWriter::create(&a.out, &setup.vehicles)?;
     let (mut planned, mut failed) = (0usize, 0usize);
     for block in blocks(&combos, BATCH) {
         let rows = pool.install(|| {

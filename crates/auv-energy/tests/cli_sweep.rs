@@ -291,3 +291,98 @@ fn ensemble_and_sweep_input_errors_name_the_key() {
         stderr(&r)
     );
 }
+
+/// `--vehicles`: the same scenario flown by each vehicle (its power curve calibrated), the
+/// vehicle the outermost axis; the `vehicle` column names it, the summary is per vehicle, and
+/// shards merged are again one process's bytes. A scenario that gives its own power curve is
+/// refused (every vehicle would fly it), and so is an unknown vehicle.
+#[test]
+fn vehicles_are_an_axis() {
+    let dir = temp_dir("sweep-vehicles");
+    let s = dir.join("s.toml");
+    let text = "name = \"two vehicles\"\n[power]\nhotel_w = 20.0\n[battery]\ninitial_energy_j = 5.0e5\n[path]\nwaypoints_ned_m = [[0.0, 0.0, 5.0], [2000.0, 0.0, 5.0]]\n[current]\nkind = \"uniform\"\nvelocity_ned_mps = [-0.2, 0.0, 0.0]\n[planner]\nmode = \"optimal\"\n";
+    std::fs::write(&s, text).unwrap();
+    let sweep = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            s.to_str().unwrap(),
+            "--vehicles",
+            "bluerov2-heavy,remus100",
+            "--hotel-w",
+            "10,30",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert!(r.status.success(), "{}", stderr(&r));
+    };
+    let one = dir.join("one");
+    sweep(&one, &[]);
+    let rows: Vec<Vec<String>> = read(&one, "sweep.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    let vehicles: Vec<&str> = rows.iter().map(|r| r[5].as_str()).collect();
+    assert_eq!(vehicles[0], vehicles[1]);
+    assert_eq!(vehicles[2], vehicles[3]);
+    assert_ne!(vehicles[0], vehicles[2]);
+    assert!(vehicles[2].to_lowercase().contains("remus"), "{vehicles:?}");
+    // Different vehicles, different energies for the same 2 km.
+    assert_ne!(rows[0][9], rows[2][9]);
+    let summary = read(&one, "summary.csv");
+    assert!(summary.lines().next().unwrap().ends_with(",vehicle"));
+    assert_eq!(summary.lines().count(), 5);
+    let j: Value = serde_json::from_str(&read(&one, "summary.json")).unwrap();
+    assert_eq!(j["best_launches"].as_array().unwrap().len(), 4);
+    // Sharded and merged: the same bytes.
+    let (a, b, merged) = (dir.join("a"), dir.join("b"), dir.join("merged"));
+    sweep(&a, &["--shard", "1/3"]);
+    sweep(&b, &["--shard", "2/3"]);
+    let c = dir.join("c");
+    sweep(&c, &["--shard", "3/3"]);
+    let r = run(&[
+        "sweep-merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        c.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    for f in ["sweep.csv", "summary.csv", "summary.json"] {
+        assert_eq!(read(&one, f), read(&merged, f), "{f}");
+    }
+    // A given power curve: refused naming [power].
+    std::fs::write(
+        &s,
+        text.replace(
+            "hotel_w = 20.0",
+            "hotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0",
+        ),
+    )
+    .unwrap();
+    let r = run(&[
+        "sweep",
+        s.to_str().unwrap(),
+        "--vehicles",
+        "remus100",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("key `power`"), "{}", stderr(&r));
+    std::fs::write(&s, text).unwrap();
+    let r = run(&[
+        "sweep",
+        s.to_str().unwrap(),
+        "--vehicles",
+        "no-such-auv",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("no-such-auv"), "{}", stderr(&r));
+}

@@ -17,7 +17,7 @@ use std::path::Path;
 pub const COLUMNS: &str = "combo,launch_s,member,direction,hotel_w,vehicle,mode,range_m,endurance_s,energy_used_j,energy_left_j,reached_end,stop_reason,error";
 
 /// The columns of `summary.csv`.
-pub const SUMMARY_COLUMNS: &str = "launch_s,direction,hotel_w,members,failed,p_reach_end,range_q10_m,range_q50_m,range_q90_m,energy_left_q10_j,energy_left_q50_j,energy_left_q90_j";
+pub const SUMMARY_COLUMNS: &str = "launch_s,direction,hotel_w,members,failed,p_reach_end,range_q10_m,range_q50_m,range_q90_m,energy_left_q10_j,energy_left_q50_j,energy_left_q90_j,vehicle";
 
 /// Which shard a directory holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -71,16 +71,18 @@ pub struct SweepInputError {
     pub reason: String,
 }
 
-/// A sweep ready to plan: each member's mission, the axes and every combination.
+/// A sweep ready to plan: each vehicle's mission in each member's current, the axes and
+/// every combination.
 pub struct SweepSetup {
-    /// Each member's planning mission (the scenario's one without an `[ensemble]`).
-    pub members: Vec<auv_core::plan::Mission>,
+    /// `members[v][k]`: vehicle `v`'s planning mission in member `k`'s current (the
+    /// scenario's current without an `[ensemble]`).
+    pub members: Vec<Vec<auv_core::plan::Mission>>,
     /// What is varied.
     pub axes: auv_core::plan::sweep::Axes,
     /// Every combination, numbered.
     pub combinations: Vec<Combination>,
-    /// The vehicle's name (the `vehicle` column; empty without a `[vehicle]`).
-    pub vehicle: String,
+    /// Each vehicle's name (the `vehicle` column; empty without a `[vehicle]`).
+    pub vehicles: Vec<String>,
 }
 
 /// The most combinations a sweep may have.
@@ -94,13 +96,31 @@ impl SweepRequest {
     /// `from <= to` with `step > 0` of at most [`MAX_LAUNCH_TIMES`] launches, hotel loads
     /// within 0 to 100 kW, at most [`MAX_COMBINATIONS`] combinations.
     pub fn setup(&self, sc: &crate::Scenario) -> Result<SweepSetup, SweepInputError> {
+        self.setup_vehicles(std::slice::from_ref(sc))
+    }
+
+    /// [`Self::setup`] over several vehicles: `scenarios` the same scenario with each vehicle
+    /// in turn (the vehicle the outermost axis of the combinations).
+    pub fn setup_vehicles(
+        &self,
+        scenarios: &[crate::Scenario],
+    ) -> Result<SweepSetup, SweepInputError> {
         use auv_core::plan::sweep::{combinations, Axes, Direction};
         let bad = |argument, reason: String| SweepInputError { argument, reason };
-        let members: Vec<auv_core::plan::Mission> = if sc.ensemble.is_empty() {
-            vec![sc.planning_mission()]
-        } else {
-            sc.member_missions()
-        };
+        if scenarios.is_empty() {
+            return Err(bad("vehicles", "an empty list".into()));
+        }
+        let all_members: Vec<Vec<auv_core::plan::Mission>> = scenarios
+            .iter()
+            .map(|s| {
+                if s.ensemble.is_empty() {
+                    vec![s.planning_mission()]
+                } else {
+                    s.member_missions()
+                }
+            })
+            .collect();
+        let members = &all_members[0];
         let member_ids = match &self.members {
             None => (0..members.len()).collect(),
             Some(list) => {
@@ -161,9 +181,13 @@ impl SweepRequest {
                 vec![Direction::Forward]
             },
             hotel_w,
+            vehicles: scenarios.len(),
         };
-        let count =
-            axes.launch_s.len() * axes.members.len() * axes.directions.len() * axes.hotel_w.len();
+        let count = axes.vehicles
+            * axes.launch_s.len()
+            * axes.members.len()
+            * axes.directions.len()
+            * axes.hotel_w.len();
         if count > MAX_COMBINATIONS {
             return Err(bad(
                 "launch_window",
@@ -172,24 +196,49 @@ impl SweepRequest {
         }
         let combinations = combinations(&axes);
         Ok(SweepSetup {
-            members,
+            members: all_members,
             axes,
             combinations,
-            vehicle: sc
-                .vehicle
-                .as_ref()
-                .map_or(String::new(), |v| v.params.name.clone()),
+            vehicles: scenarios
+                .iter()
+                .map(|s| {
+                    s.vehicle
+                        .as_ref()
+                        .map_or(String::new(), |v| v.params.name.clone())
+                })
+                .collect(),
         })
     }
 }
 
-/// The lines of `sweep.csv` for `rows` (without the header, [`COLUMNS`]).
-pub fn rows_csv(rows: &[Row], vehicle: &str) -> String {
+/// The lines of `sweep.csv` for `rows` (without the header, [`COLUMNS`]), `vehicles` the
+/// vehicles' names by index.
+pub fn rows_csv(rows: &[Row], vehicles: &[String]) -> String {
     let mut text = String::with_capacity(128 * rows.len());
     for r in rows {
-        row_line(&mut text, r, vehicle);
+        row_line(&mut text, r, vehicle_name(vehicles, r.combination.vehicle));
     }
     text
+}
+
+fn vehicle_name(vehicles: &[String], k: usize) -> &str {
+    vehicles.get(k).map_or("", |s| s.as_str())
+}
+
+/// Vehicle names to indices, in the order first seen (rows read back carry names).
+#[derive(Default)]
+struct VehicleNames(Vec<String>);
+
+impl VehicleNames {
+    fn index(&mut self, name: &str) -> usize {
+        match self.0.iter().position(|n| n == name) {
+            Some(k) => k,
+            None => {
+                self.0.push(name.to_string());
+                self.0.len() - 1
+            }
+        }
+    }
 }
 
 /// One line of `sweep.csv`.
@@ -216,10 +265,10 @@ fn row_line(out: &mut String, r: &Row, vehicle: &str) {
 }
 
 /// One line of `summary.csv`.
-fn summary_line(out: &mut String, s: &Summary) {
+fn summary_line(out: &mut String, s: &Summary, vehicles: &[String]) {
     let _ = writeln!(
         out,
-        "{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
         num(s.launch_s),
         s.direction.as_str(),
         num(s.hotel_w),
@@ -231,16 +280,25 @@ fn summary_line(out: &mut String, s: &Summary) {
         num(s.range_q_m[2]),
         num(s.energy_left_q_j[0]),
         num(s.energy_left_q_j[1]),
-        num(s.energy_left_q_j[2])
+        num(s.energy_left_q_j[2]),
+        quoted(vehicle_name(vehicles, s.vehicle))
     );
 }
 
-/// `summary.json`: the sweep's size and the best launch per direction and hotel load.
-pub fn summary_json(name: &str, rows: usize, failed: usize, summaries: &[Summary]) -> String {
+/// `summary.json`: the sweep's size and the best launch per vehicle, direction and hotel
+/// load.
+pub fn summary_json(
+    name: &str,
+    rows: usize,
+    failed: usize,
+    summaries: &[Summary],
+    vehicles: &[String],
+) -> String {
     let best: Vec<serde_json::Value> = best_launches(summaries)
         .into_iter()
         .map(|s| {
             serde_json::json!({
+                "vehicle": vehicle_name(vehicles, s.vehicle),
                 "direction": s.direction.as_str(),
                 "hotel_w": s.hotel_w,
                 "launch_s": s.launch_s,
@@ -269,7 +327,7 @@ pub fn summary_json(name: &str, rows: usize, failed: usize, summaries: &[Summary
 /// whole launch times do.
 pub struct SweepWriter {
     dir: std::path::PathBuf,
-    vehicle: String,
+    vehicles: Vec<String>,
     rows: crate::output::AtomicFile,
     summary: crate::output::AtomicFile,
     summaries: Vec<Summary>,
@@ -278,8 +336,8 @@ pub struct SweepWriter {
 }
 
 impl SweepWriter {
-    /// Starts writing to `dir` (created if needed).
-    pub fn create(dir: &Path, vehicle: &str) -> Result<Self, InputError> {
+    /// Starts writing to `dir` (created if needed), `vehicles` the vehicles' names by index.
+    pub fn create(dir: &Path, vehicles: &[String]) -> Result<Self, InputError> {
         let d = dir.display().to_string();
         std::fs::create_dir_all(dir)
             .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
@@ -295,7 +353,7 @@ impl SweepWriter {
         };
         Ok(Self {
             dir: dir.to_path_buf(),
-            vehicle: vehicle.to_string(),
+            vehicles: vehicles.to_vec(),
             rows: open("sweep.csv", COLUMNS)?,
             summary: open("summary.csv", SUMMARY_COLUMNS)?,
             summaries: Vec::new(),
@@ -312,12 +370,12 @@ impl SweepWriter {
                 format!("cannot write: {e}"),
             )
         };
-        let text = rows_csv(rows, &self.vehicle);
+        let text = rows_csv(rows, &self.vehicles);
         std::io::Write::write_all(&mut self.rows, text.as_bytes()).map_err(io)?;
         let block = summarize(rows);
         let mut text = String::new();
         for s in &block {
-            summary_line(&mut text, s);
+            summary_line(&mut text, s, &self.vehicles);
         }
         std::io::Write::write_all(&mut self.summary, text.as_bytes()).map_err(io)?;
         self.count += rows.len();
@@ -345,7 +403,13 @@ impl SweepWriter {
         };
         put(
             "summary.json",
-            summary_json(name, self.count, self.failed, &self.summaries),
+            summary_json(
+                name,
+                self.count,
+                self.failed,
+                &self.summaries,
+                &self.vehicles,
+            ),
         )?;
         if let Some(s) = shard {
             put(
@@ -450,6 +514,8 @@ impl<R: std::io::Read> RowReader<R> {
         let row = Row {
             combination: Combination {
                 index: u(0)?,
+                // The vehicle is its name (returned beside the row): the caller numbers it.
+                vehicle: 0,
                 launch_s: f(1)?,
                 member: u(2)?,
                 direction,
@@ -480,13 +546,15 @@ pub fn summaries_of(
 ) -> Result<(String, String), InputError> {
     let mut reader = RowReader::from_reader(name, text.as_bytes())?;
     let (mut summaries, mut group, mut count, mut failed) = (Vec::new(), Vec::new(), 0, 0);
-    while let Some((row, _)) = reader.next()? {
+    let mut names = VehicleNames::default();
+    while let Some((mut row, vehicle)) = reader.next()? {
+        row.combination.vehicle = names.index(&vehicle);
         count += 1;
         failed += usize::from(row.error.is_some());
-        if group
-            .last()
-            .is_some_and(|r: &Row| r.combination.launch_s != row.combination.launch_s)
-        {
+        if group.last().is_some_and(|r: &Row| {
+            (r.combination.vehicle, r.combination.launch_s)
+                != (row.combination.vehicle, row.combination.launch_s)
+        }) {
             summaries.extend(summarize(&group));
             group.clear();
         }
@@ -495,11 +563,11 @@ pub fn summaries_of(
     summaries.extend(summarize(&group));
     let mut csv_text = format!("{SUMMARY_COLUMNS}\n");
     for s in &summaries {
-        summary_line(&mut csv_text, s);
+        summary_line(&mut csv_text, s, &names.0);
     }
     Ok((
         csv_text,
-        summary_json(sweep_name, count, failed, &summaries),
+        summary_json(sweep_name, count, failed, &summaries, &names.0),
     ))
 }
 
@@ -573,8 +641,8 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
     for d in by_k.iter().flatten() {
         readers.push(RowReader::open(&d.join("sweep.csv"))?);
     }
-    let mut first_vehicle: Option<String> = None;
-    let mut writer: Option<SweepWriter> = None;
+    let mut names = VehicleNames::default();
+    let mut writer = SweepWriter::create(out, &[])?;
     let mut block: Vec<Row> = Vec::new();
     let short = |i: usize| {
         InputError::file(
@@ -587,19 +655,17 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         )
     };
     for i in 0..p.total {
-        let (row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
+        let (mut row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
         if row.combination.index != i {
             return Err(short(i));
         }
-        if first_vehicle.is_none() {
-            first_vehicle = Some(vehicle.clone());
-            writer = Some(SweepWriter::create(out, &vehicle)?);
-        }
-        if block
-            .last()
-            .is_some_and(|b| b.combination.launch_s != row.combination.launch_s)
-        {
-            writer.as_mut().expect("created").push(&block)?;
+        row.combination.vehicle = names.index(&vehicle);
+        writer.vehicles.clone_from(&names.0);
+        if block.last().is_some_and(|b| {
+            (b.combination.vehicle, b.combination.launch_s)
+                != (row.combination.vehicle, row.combination.launch_s)
+        }) {
+            writer.push(&block)?;
             block.clear();
         }
         block.push(row);
@@ -609,14 +675,10 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
             return Err(short(p.total));
         }
     }
-    let mut w = match writer {
-        Some(w) => w,
-        None => SweepWriter::create(out, "")?,
-    };
     if !block.is_empty() {
-        w.push(&block)?;
+        writer.push(&block)?;
     }
-    w.finish(&name, None)
+    writer.finish(&name, None)
 }
 
 /// The sweep's figures: the probability of reaching the end against launch time, and the
@@ -733,6 +795,10 @@ mod tests {
             .unwrap()
     }
 
+    fn bad_vehicles(r: &SweepRequest) -> &'static str {
+        r.setup_vehicles(&[]).err().expect("refused").argument
+    }
+
     /// The request is checked against the scenario, each refusal naming its argument.
     #[test]
     fn requests_are_checked_naming_the_argument() {
@@ -745,7 +811,7 @@ mod tests {
         }
         .setup(&sc)
         .unwrap();
-        assert_eq!(ok.members.len(), 2);
+        assert_eq!((ok.members.len(), ok.members[0].len()), (1, 2));
         assert_eq!(ok.combinations.len(), 3 * 2 * 2);
         assert_eq!(ok.axes.members, vec![1]);
         let bad = |r: SweepRequest| r.setup(&sc).err().expect("refused").argument;
@@ -790,6 +856,13 @@ mod tests {
         }
         // Without an [ensemble], the scenario is the one member.
         let one = SweepRequest::default().setup(&scenario("")).unwrap();
-        assert_eq!((one.members.len(), one.combinations.len()), (1, 1));
+        assert_eq!((one.members[0].len(), one.combinations.len()), (1, 1));
+        // Two vehicles (here the same scenario twice): twice the combinations, vehicle first.
+        let two = SweepRequest::default()
+            .setup_vehicles(&[sc.clone(), sc.clone()])
+            .unwrap();
+        assert_eq!(two.combinations.len(), 4);
+        assert_eq!(two.combinations[2].vehicle, 1);
+        assert_eq!(bad_vehicles(&SweepRequest::default()), "vehicles");
     }
 }

@@ -32,6 +32,10 @@ struct Scenario {
     inner: auv_io::Scenario,
     /// The name errors give (the file, or `<dict>`).
     src: String,
+    /// Its TOML text, directory and in-memory data (to read it again with another vehicle).
+    text: String,
+    dir: String,
+    memory: MemoryFiles,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -63,12 +67,41 @@ fn parse_scenario(
         .map(|(k, v)| (k, Arc::<[u8]>::from(v)))
         .collect();
     let inner = py
-        .detach(|| {
-            auv_io::scenario::parse_scenario_with(&src, &text, dir.as_ref(), &memory)?
-                .resolve(auv_io::calibration_cache::calibrate_vehicle)
-        })
+        .detach(|| read(&src, &text, &dir, &memory))
         .map_err(value_error)?;
-    Ok(Scenario { inner, src })
+    Ok(Scenario {
+        inner,
+        src,
+        text,
+        dir,
+        memory,
+    })
+}
+
+fn read(
+    src: &str,
+    text: &str,
+    dir: &str,
+    memory: &MemoryFiles,
+) -> Result<auv_io::Scenario, auv_io::InputError> {
+    auv_io::scenario::parse_scenario_with(src, text, dir.as_ref(), memory)?
+        .resolve(auv_io::calibration_cache::calibrate_vehicle)
+}
+
+/// The scenario once per vehicle of `vehicles` (presets or vehicle files, each in place of
+/// its `[vehicle]`), or itself alone.
+fn per_vehicle(sc: &Scenario, vehicles: Option<&[String]>) -> PyResult<Vec<auv_io::Scenario>> {
+    match vehicles {
+        None => Ok(vec![sc.inner.clone()]),
+        Some(list) => list
+            .iter()
+            .map(|v| {
+                let text = auv_io::scenario::with_vehicle(&sc.src, &sc.text, v)?;
+                read(&sc.src, &text, &sc.dir, &sc.memory)
+            })
+            .collect::<Result<_, _>>()
+            .map_err(value_error),
+    }
 }
 
 /// A Python value as a TOML value; `key` is its dotted key, for errors.
@@ -388,22 +421,28 @@ fn sweep_request(
 
 /// The number of combinations of a sweep (checking the request).
 #[pyfunction]
-#[pyo3(signature = (sc, launch_window, members, hotel_w, directions))]
+#[pyo3(signature = (sc, launch_window, members, hotel_w, directions, vehicles))]
 fn sweep_count(
+    py: Python<'_>,
     sc: &Scenario,
     launch_window: Option<[f64; 3]>,
     members: Option<Vec<usize>>,
     hotel_w: Option<Vec<f64>>,
     directions: bool,
+    vehicles: Option<Vec<String>>,
 ) -> PyResult<usize> {
     let r = sweep_request(launch_window, members, hotel_w, directions);
-    Ok(r.setup(&sc.inner).map_err(value_error)?.combinations.len())
+    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
+    Ok(r.setup_vehicles(&scenarios)
+        .map_err(value_error)?
+        .combinations
+        .len())
 }
 
 /// The `sweep.csv` lines (no header) of combinations `start..stop` of a sweep, planned on
 /// `jobs` threads (every core when `None`): the same bytes whatever the split or the threads.
 #[pyfunction]
-#[pyo3(signature = (sc, launch_window, members, hotel_w, directions, start, stop, jobs))]
+#[pyo3(signature = (sc, launch_window, members, hotel_w, directions, vehicles, start, stop, jobs))]
 #[allow(clippy::too_many_arguments)]
 fn sweep_rows(
     py: Python<'_>,
@@ -412,19 +451,21 @@ fn sweep_rows(
     members: Option<Vec<usize>>,
     hotel_w: Option<Vec<f64>>,
     directions: bool,
+    vehicles: Option<Vec<String>>,
     start: usize,
     stop: usize,
     jobs: Option<usize>,
 ) -> PyResult<String> {
     let r = sweep_request(launch_window, members, hotel_w, directions);
-    let setup = r.setup(&sc.inner).map_err(value_error)?;
+    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
+    let setup = r.setup_vehicles(&scenarios).map_err(value_error)?;
     let n = setup.combinations.len();
     if start > stop || stop > n {
         return Err(PyValueError::new_err(format!(
             "combinations {start}..{stop} of a sweep of {n}"
         )));
     }
-    let s = &sc.inner;
+    let s = &scenarios[0];
     py.detach(|| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs.unwrap_or(0))
@@ -439,7 +480,7 @@ fn sweep_rows(
                 &Settings::default(),
             )
         });
-        Ok(auv_io::sweep_out::rows_csv(&rows, &setup.vehicle))
+        Ok(auv_io::sweep_out::rows_csv(&rows, &setup.vehicles))
     })
 }
 

@@ -120,3 +120,31 @@ def test_robust_plan_equals_cli(cli):
         assert (p.robust is None) == (flag == "off")
     with pytest.raises(ValueError, match="robust: `best`"):
         ae.plan(ae.Scenario.from_toml(path), robust="best")
+
+
+def test_sweep_over_vehicles_equals_cli(cli, tmp_path):
+    f = tmp_path / "two.toml"
+    f.write_text(
+        'name = "two vehicles"\n[power]\nhotel_w = 20.0\n[battery]\ninitial_energy_j = 5.0e5\n'
+        "[path]\nwaypoints_ned_m = [[0.0, 0.0, 5.0], [2000.0, 0.0, 5.0]]\n"
+        '[current]\nkind = "uniform"\nvelocity_ned_mps = [-0.2, 0.0, 0.0]\n'
+    )
+    out = tmp_path / "out"
+    run_cli(cli, "sweep", f, "--vehicles", "bluerov2-heavy,remus100", "--hotel-w", "10,30", "--out", out)
+    expected = pd.read_csv(out / "sweep.csv")
+    # A scenario is whole (here with the ROV); `vehicles` flies it with each vehicle in turn.
+    sc = ae.Scenario.from_dict(
+        {
+            "name": "two vehicles",
+            "vehicle": {"preset": "bluerov2-heavy"},
+            "power": {"hotel_w": 20.0},
+            "battery": {"initial_energy_j": 5.0e5},
+            "path": {"waypoints_ned_m": [[0.0, 0.0, 5.0], [2000.0, 0.0, 5.0]]},
+            "current": {"kind": "uniform", "velocity_ned_mps": [-0.2, 0.0, 0.0]},
+        }
+    )
+    got = ae.sweep(sc, vehicles=["bluerov2-heavy", "remus100"], hotel_w=[10, 30])
+    pd.testing.assert_frame_equal(got, expected)
+    summary = ae.sweep_summary(got, name="two vehicles")
+    pd.testing.assert_frame_equal(summary.table, pd.read_csv(out / "summary.csv"))
+    assert summary.to_dict() == json.loads((out / "summary.json").read_text())

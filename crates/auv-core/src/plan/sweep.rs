@@ -50,6 +50,8 @@ pub struct Axes {
     pub directions: Vec<Direction>,
     /// Hotel loads (W); `None` keeps the scenario's.
     pub hotel_w: Vec<Option<f64>>,
+    /// Number of vehicles (at least 1; indices into the missions given to [`run`]).
+    pub vehicles: usize,
 }
 
 /// One combination, numbered.
@@ -57,6 +59,8 @@ pub struct Axes {
 pub struct Combination {
     /// Its number in the full sweep (0-based).
     pub index: usize,
+    /// Vehicle index.
+    pub vehicle: usize,
     /// Launch time (s).
     pub launch_s: f64,
     /// Member index.
@@ -70,19 +74,26 @@ pub struct Combination {
 /// Every combination of `axes`, numbered in the sweep's fixed order.
 pub fn combinations(axes: &Axes) -> Vec<Combination> {
     let mut out = Vec::with_capacity(
-        axes.launch_s.len() * axes.members.len() * axes.directions.len() * axes.hotel_w.len(),
+        axes.vehicles.max(1)
+            * axes.launch_s.len()
+            * axes.members.len()
+            * axes.directions.len()
+            * axes.hotel_w.len(),
     );
-    for &launch_s in &axes.launch_s {
-        for &member in &axes.members {
-            for &direction in &axes.directions {
-                for &hotel_w in &axes.hotel_w {
-                    out.push(Combination {
-                        index: out.len(),
-                        launch_s,
-                        member,
-                        direction,
-                        hotel_w,
-                    });
+    for vehicle in 0..axes.vehicles.max(1) {
+        for &launch_s in &axes.launch_s {
+            for &member in &axes.members {
+                for &direction in &axes.directions {
+                    for &hotel_w in &axes.hotel_w {
+                        out.push(Combination {
+                            index: out.len(),
+                            vehicle,
+                            launch_s,
+                            member,
+                            direction,
+                            hotel_w,
+                        });
+                    }
                 }
             }
         }
@@ -147,9 +158,9 @@ impl PowerModel for WithHotel {
     }
 }
 
-/// The mission of combination `c`, from the members' missions.
-pub fn mission_of(members: &[Mission], c: &Combination) -> Mission {
-    let mut m = members[c.member].clone();
+/// The mission of combination `c`, from each vehicle's members' missions.
+pub fn mission_of(members: &[Vec<Mission>], c: &Combination) -> Mission {
+    let mut m = members[c.vehicle][c.member].clone();
     m.current.launch_time_s += c.launch_s;
     if let Some(h) = c.hotel_w {
         m.power = Arc::new(WithHotel {
@@ -190,10 +201,11 @@ pub struct Row {
 }
 
 /// Plans every combination in `combos` (on the current rayon pool: every core, or the pool
-/// the caller installs), `members` holding each member's mission. The rows come back in the
+/// the caller installs), `members[v][k]` holding vehicle `v`'s mission in member `k`'s
+/// current. The rows come back in the
 /// combinations' order, whatever the number of threads.
 pub fn run(
-    members: &[Mission],
+    members: &[Vec<Mission>],
     combos: &[Combination],
     planner: &dyn Planner,
     objective: Objective,
@@ -241,6 +253,8 @@ pub fn run(
 /// Over the members, for one launch time, direction and hotel load.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
+    /// Vehicle index.
+    pub vehicle: usize,
     /// Launch time (s).
     pub launch_s: f64,
     /// Direction.
@@ -275,19 +289,21 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The summaries of `rows`, one per launch time, direction and hotel load, in the rows' order.
 pub fn summarize(rows: &[Row]) -> Vec<Summary> {
-    let mut keys: Vec<(f64, Direction, f64)> = Vec::new();
+    let mut keys: Vec<(usize, f64, Direction, f64)> = Vec::new();
     for r in rows {
-        let k = (r.combination.launch_s, r.combination.direction, r.hotel_w);
+        let c = &r.combination;
+        let k = (c.vehicle, c.launch_s, c.direction, r.hotel_w);
         if !keys.contains(&k) {
             keys.push(k);
         }
     }
     keys.into_iter()
-        .map(|(launch_s, direction, hotel_w)| {
+        .map(|(vehicle, launch_s, direction, hotel_w)| {
             let of: Vec<&Row> = rows
                 .iter()
                 .filter(|r| {
-                    r.combination.launch_s == launch_s
+                    r.combination.vehicle == vehicle
+                        && r.combination.launch_s == launch_s
                         && r.combination.direction == direction
                         && r.hotel_w == hotel_w
                 })
@@ -299,6 +315,7 @@ pub fn summarize(rows: &[Row]) -> Vec<Summary> {
                 [quantile(&v, 0.1), quantile(&v, 0.5), quantile(&v, 0.9)]
             };
             Summary {
+                vehicle,
                 launch_s,
                 direction,
                 hotel_w,
@@ -313,22 +330,22 @@ pub fn summarize(rows: &[Row]) -> Vec<Summary> {
         .collect()
 }
 
-/// The best launch among `summaries` for each direction and hotel load: the highest
+/// The best launch among `summaries` for each vehicle, direction and hotel load: the highest
 /// probability of reaching the end, then the longest median range, then the most median
 /// energy left, then the earliest.
 pub fn best_launches(summaries: &[Summary]) -> Vec<&Summary> {
-    let mut groups: Vec<(Direction, f64)> = Vec::new();
+    let mut groups: Vec<(usize, Direction, f64)> = Vec::new();
     for s in summaries {
-        if !groups.contains(&(s.direction, s.hotel_w)) {
-            groups.push((s.direction, s.hotel_w));
+        if !groups.contains(&(s.vehicle, s.direction, s.hotel_w)) {
+            groups.push((s.vehicle, s.direction, s.hotel_w));
         }
     }
     groups
         .into_iter()
-        .filter_map(|(d, h)| {
+        .filter_map(|(v, d, h)| {
             summaries
                 .iter()
-                .filter(|s| s.direction == d && s.hotel_w == h)
+                .filter(|s| s.vehicle == v && s.direction == d && s.hotel_w == h)
                 .fold(None::<&Summary>, |best, s| match best {
                     None => Some(s),
                     Some(b) => {
@@ -361,15 +378,34 @@ mod tests {
             members: vec![0, 1, 2, 3],
             directions: vec![Direction::Forward, Direction::Reverse],
             hotel_w: vec![None, Some(30.0)],
+            vehicles: 2,
         };
         let all = combinations(&axes);
-        assert_eq!(all.len(), 48);
+        assert_eq!(all.len(), 96);
         assert!(all.iter().enumerate().all(|(i, c)| c.index == i));
+        // The vehicle outermost: each vehicle's combinations in the one-vehicle order.
+        assert!(all[..48].iter().all(|c| c.vehicle == 0));
+        assert!(all[48..].iter().all(|c| c.vehicle == 1));
+        let one = combinations(&Axes {
+            vehicles: 1,
+            ..axes.clone()
+        });
+        assert!(one.iter().zip(&all[48..]).all(|(a, b)| (
+            a.launch_s,
+            a.member,
+            a.direction,
+            a.hotel_w
+        ) == (
+            b.launch_s,
+            b.member,
+            b.direction,
+            b.hotel_w
+        )));
         let mut seen: Vec<usize> = (1..=5)
             .flat_map(|k| shard(all.clone(), k, 5).into_iter().map(|c| c.index))
             .collect();
         seen.sort();
-        assert_eq!(seen, (0..48).collect::<Vec<_>>());
+        assert_eq!(seen, (0..96).collect::<Vec<_>>());
     }
 
     /// Blocks hold whole launch times, at least `min_len` combinations but the last, and
@@ -381,6 +417,7 @@ mod tests {
             members: vec![0, 1, 2],
             directions: vec![Direction::Forward],
             hotel_w: vec![None, Some(30.0)],
+            vehicles: 1,
         };
         let all = combinations(&axes);
         for min_len in [0, 1, 5, 6, 7, 24, 100] {

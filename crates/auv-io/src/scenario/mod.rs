@@ -334,6 +334,34 @@ pub fn parse_scenario(src: &str, text: &str, dir: &FsPath) -> Result<ScenarioFil
     parse_scenario_with(src, text, dir, &MemoryFiles::new())
 }
 
+/// The scenario text `text` (named `src`) with its `[vehicle]` replaced by `vehicle`: a
+/// preset's name (`remus100`), else a vehicle file (relative to the working directory). For
+/// a sweep over vehicles, the power curve must come from each vehicle: a scenario whose
+/// `[power]` gives its own curve (`propulsion_coefficient` or `table`) is refused, as every
+/// vehicle would fly that one curve.
+pub fn with_vehicle(src: &str, text: &str, vehicle: &str) -> Result<String, InputError> {
+    let mut t: toml::Table = parse_toml(src, text)?;
+    if let Some(toml::Value::Table(p)) = t.get("power") {
+        if p.contains_key("propulsion_coefficient") || p.contains_key("table") {
+            return Err(InputError::key(
+                src,
+                "power",
+                "a sweep over vehicles takes each vehicle's power curve from its calibration: leave out propulsion_coefficient and table (every vehicle would fly this one curve)",
+            ));
+        }
+    }
+    let mut v = toml::Table::new();
+    if crate::PRESETS.iter().any(|(name, _)| *name == vehicle) {
+        v.insert("preset".into(), toml::Value::String(vehicle.to_string()));
+    } else {
+        let p = std::path::absolute(vehicle)
+            .map_err(|e| InputError::key(src, "vehicle.file", format!("{vehicle}: {e}")))?;
+        v.insert("file".into(), toml::Value::String(p.display().to_string()));
+    }
+    t.insert("vehicle".into(), toml::Value::Table(v));
+    toml::to_string(&t).map_err(|e| InputError::file(src, e.to_string()))
+}
+
 /// Current data held in memory, by the name a scenario's `file` key gives it (a NetCDF
 /// image each: see [`crate::current_file::Source::Memory`]).
 pub type MemoryFiles = std::collections::BTreeMap<String, Arc<[u8]>>;

@@ -36,6 +36,7 @@ def sweep_count(
     members: Optional[List[int]],
     hotel_w: Optional[List[float]],
     directions: bool,
+    vehicles: Optional[List[str]],
 ) -> int: ...
 def sweep_rows(
     sc: Scenario,
@@ -43,6 +44,7 @@ def sweep_rows(
     members: Optional[List[int]],
     hotel_w: Optional[List[float]],
     directions: bool,
+    vehicles: Optional[List[str]],
     start: int,
     stop: int,
     jobs: Optional[int],

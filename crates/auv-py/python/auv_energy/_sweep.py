@@ -12,7 +12,9 @@ from . import _core
 from ._results import _check_scenario, _window
 from ._scenario import Scenario
 
-_Request = Tuple[Optional[List[float]], Optional[List[int]], Optional[List[float]], bool]
+_Request = Tuple[
+    Optional[List[float]], Optional[List[int]], Optional[List[float]], bool, Optional[List[str]]
+]
 
 
 def _request(
@@ -20,6 +22,7 @@ def _request(
     members: Union[str, Sequence[int], None],
     hotel_w: Optional[Sequence[float]],
     directions: bool,
+    vehicles: Optional[Sequence[str]] = None,
 ) -> _Request:
     if members is None or (isinstance(members, str) and members.strip() == "all"):
         ms = None
@@ -32,7 +35,10 @@ def _request(
                 raise ValueError(f"members: `{m}` is not a member number")
             ms.append(int(m))
     hs = None if hotel_w is None else [float(h) for h in hotel_w]
-    return (_window(launch_window), ms, hs, bool(directions))
+    if isinstance(vehicles, str):
+        raise ValueError(f"vehicles: expected a list of presets or vehicle files, got {vehicles!r}")
+    vs = None if vehicles is None else [str(v) for v in vehicles]
+    return (_window(launch_window), ms, hs, bool(directions), vs)
 
 
 def _rows(scenario: Scenario, req: _Request, start: int, stop: int, jobs: Optional[int]) -> str:
@@ -56,6 +62,7 @@ def sweep(
     members: Union[str, Sequence[int], None] = "all",
     hotel_w: Optional[Sequence[float]] = None,
     directions: bool = False,
+    vehicles: Optional[Sequence[str]] = None,
     jobs: Optional[int] = None,
     client: Any = None,
     batch_size: Optional[int] = None,
@@ -67,7 +74,8 @@ def sweep(
     ``stop_reason``, ``error``).
 
     ``launch_window = (from_s, to_s, step_s)``, ``members`` (``"all"`` or member numbers),
-    ``hotel_w`` (W) and ``directions`` are the CLI's flags. Without ``client`` it plans on
+    ``hotel_w`` (W), ``directions`` and ``vehicles`` (presets or vehicle files, each in place
+    of the scenario's ``[vehicle]``, its power curve calibrated) are the CLI's flags. Without ``client`` it plans on
     ``jobs`` threads (every core by default). With a ``dask.distributed.Client`` the
     combinations go to the cluster in batches of ``batch_size`` (default: four batches per
     worker thread), each batch a task that plans in Rust on one thread; the scenario is sent to
@@ -86,7 +94,7 @@ def sweep(
     (6, [10, 40, 10, 40, 10, 40])
     """
     sc = _check_scenario(scenario)
-    req = _request(launch_window, members, hotel_w, directions)
+    req = _request(launch_window, members, hotel_w, directions, vehicles)
     n = _core.sweep_count(sc._core, *req)
     if client is None:
         return _frame(_rows(sc, req, 0, n, jobs))
