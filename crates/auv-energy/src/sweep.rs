@@ -56,33 +56,28 @@ pub struct SweepMergeArgs {
     out: PathBuf,
 }
 
+/// The comma-separated values of `flag`, each `what`.
+fn list_of<T: std::str::FromStr>(list: &str, flag: &str, what: &str) -> Result<Vec<T>, BadInput> {
+    list.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<T>()
+                .map_err(|_| BadInput(format!("{flag}: `{s}` is not {what}")))
+        })
+        .collect()
+}
+
 /// Runs `sweep`.
 pub fn run(a: SweepArgs) -> Result<()> {
     let flag =
         |e: SweepInputError| BadInput(format!("--{}: {}", e.argument.replace('_', "-"), e.reason));
     let members = match a.members.as_deref().map(str::trim) {
         None | Some("all") => None,
-        Some(list) => Some(
-            list.split(',')
-                .map(|s| {
-                    s.trim()
-                        .parse::<usize>()
-                        .map_err(|_| BadInput(format!("--members: `{s}` is not a member number")))
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
+        Some(list) => Some(list_of::<usize>(list, "--members", "a member number")?),
     };
     let hotel_w = match &a.hotel_w {
         None => None,
-        Some(list) => Some(
-            list.split(',')
-                .map(|s| {
-                    s.trim()
-                        .parse::<f64>()
-                        .map_err(|_| BadInput(format!("--hotel-w: `{s}` is not a number")))
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
+        Some(list) => Some(list_of::<f64>(list, "--hotel-w", "a number")?),
     };
     let request = SweepRequest {
         launch_window: a.launch_window,

@@ -405,60 +405,53 @@ fn sweep_columns() -> &'static str {
     COLUMNS
 }
 
-fn sweep_request(
-    launch_window: Option<[f64; 3]>,
-    members: Option<Vec<usize>>,
-    hotel_w: Option<Vec<f64>>,
-    directions: bool,
-) -> SweepRequest {
-    SweepRequest {
+/// A sweep as the Python layer asks for it: launch window, members, hotel loads, both
+/// directions, vehicles (the CLI's flags).
+type SweepArgs = (
+    Option<[f64; 3]>,
+    Option<Vec<usize>>,
+    Option<Vec<f64>>,
+    bool,
+    Option<Vec<String>>,
+);
+
+/// The scenarios (one per vehicle) and the checked sweep of `args`.
+fn sweep_setup(
+    py: Python<'_>,
+    sc: &Scenario,
+    args: SweepArgs,
+) -> PyResult<(Vec<auv_io::Scenario>, auv_io::sweep_out::SweepSetup)> {
+    let (launch_window, members, hotel_w, directions, vehicles) = args;
+    let request = SweepRequest {
         launch_window,
         members,
         hotel_w,
         directions,
-    }
+    };
+    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
+    let setup = request.setup_vehicles(&scenarios).map_err(value_error)?;
+    Ok((scenarios, setup))
 }
 
 /// The number of combinations of a sweep (checking the request).
 #[pyfunction]
-#[pyo3(signature = (sc, launch_window, members, hotel_w, directions, vehicles))]
-fn sweep_count(
-    py: Python<'_>,
-    sc: &Scenario,
-    launch_window: Option<[f64; 3]>,
-    members: Option<Vec<usize>>,
-    hotel_w: Option<Vec<f64>>,
-    directions: bool,
-    vehicles: Option<Vec<String>>,
-) -> PyResult<usize> {
-    let r = sweep_request(launch_window, members, hotel_w, directions);
-    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
-    Ok(r.setup_vehicles(&scenarios)
-        .map_err(value_error)?
-        .combinations
-        .len())
+fn sweep_count(py: Python<'_>, sc: &Scenario, args: SweepArgs) -> PyResult<usize> {
+    Ok(sweep_setup(py, sc, args)?.1.combinations.len())
 }
 
 /// The `sweep.csv` lines (no header) of combinations `start..stop` of a sweep, planned on
 /// `jobs` threads (every core when `None`): the same bytes whatever the split or the threads.
 #[pyfunction]
-#[pyo3(signature = (sc, launch_window, members, hotel_w, directions, vehicles, start, stop, jobs))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (sc, args, start, stop, jobs))]
 fn sweep_rows(
     py: Python<'_>,
     sc: &Scenario,
-    launch_window: Option<[f64; 3]>,
-    members: Option<Vec<usize>>,
-    hotel_w: Option<Vec<f64>>,
-    directions: bool,
-    vehicles: Option<Vec<String>>,
+    args: SweepArgs,
     start: usize,
     stop: usize,
     jobs: Option<usize>,
 ) -> PyResult<String> {
-    let r = sweep_request(launch_window, members, hotel_w, directions);
-    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
-    let setup = r.setup_vehicles(&scenarios).map_err(value_error)?;
+    let (scenarios, setup) = sweep_setup(py, sc, args)?;
     let n = setup.combinations.len();
     if start > stop || stop > n {
         return Err(PyValueError::new_err(format!(

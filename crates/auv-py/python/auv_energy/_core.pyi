@@ -30,23 +30,10 @@ def choose_json(
     sc: Scenario, directions: bool, starts: bool, launch_window: Optional[List[float]]
 ) -> str: ...
 def sweep_columns() -> str: ...
-def sweep_count(
-    sc: Scenario,
-    launch_window: Optional[List[float]],
-    members: Optional[List[int]],
-    hotel_w: Optional[List[float]],
-    directions: bool,
-    vehicles: Optional[List[str]],
-) -> int: ...
-def sweep_rows(
-    sc: Scenario,
-    launch_window: Optional[List[float]],
-    members: Optional[List[int]],
-    hotel_w: Optional[List[float]],
-    directions: bool,
-    vehicles: Optional[List[str]],
-    start: int,
-    stop: int,
-    jobs: Optional[int],
-) -> str: ...
+_SweepArgs = Tuple[
+    Optional[List[float]], Optional[List[int]], Optional[List[float]], bool, Optional[List[str]]
+]
+
+def sweep_count(sc: Scenario, args: _SweepArgs) -> int: ...
+def sweep_rows(sc: Scenario, args: _SweepArgs, start: int, stop: int, jobs: Optional[int]) -> str: ...
 def sweep_summary(rows_csv: str, name: str) -> Tuple[str, str]: ...

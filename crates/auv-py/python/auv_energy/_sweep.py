@@ -43,7 +43,7 @@ def _request(
 
 def _rows(scenario: Scenario, req: _Request, start: int, stop: int, jobs: Optional[int]) -> str:
     """One batch, planned in Rust (a Dask task)."""
-    return _core.sweep_rows(scenario._core, *req, start, stop, jobs)
+    return _core.sweep_rows(scenario._core, req, start, stop, jobs)
 
 
 def _frame(text: str) -> Any:
@@ -95,7 +95,7 @@ def sweep(
     """
     sc = _check_scenario(scenario)
     req = _request(launch_window, members, hotel_w, directions, vehicles)
-    n = _core.sweep_count(sc._core, *req)
+    n = _core.sweep_count(sc._core, req)
     if client is None:
         return _frame(_rows(sc, req, 0, n, jobs))
     workers = client.nthreads()
