@@ -10,6 +10,7 @@
 use crate::Vector3;
 use std::f64::consts::PI;
 
+pub mod analytic;
 pub mod curvilinear;
 pub mod grid;
 pub mod perturbed;

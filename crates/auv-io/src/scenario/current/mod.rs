@@ -12,7 +12,9 @@
 //! (`current.stretches[1].to_m`) would be lost.
 
 pub mod alternating;
+pub mod double_gyre;
 pub mod grid;
+pub mod linear;
 pub mod stretches;
 pub mod tidal;
 pub mod uniform;
@@ -87,6 +89,8 @@ pub const REGISTRY: &[Registration] = &[
     register::<stretches::Stretches>(),
     register::<tidal::Tidal>(),
     register::<grid::Grid>(),
+    register::<linear::Linear>(),
+    register::<double_gyre::DoubleGyre>(),
 ];
 
 /// The shortest period a current may change with (s): reversals and tidal constituents take

@@ -1,0 +1,61 @@
+//! `kind = "linear"`: a current linear in position, `v = velocity_ned_mps + G x` with `x` the
+//! NED position on the path's frame (m) and `gradient_per_s = [[..], [..], [..]]`, row `i`
+//! holding `d v_i / d x_j` (1/s; each at most 0.01 in magnitude: 1 m/s per 100 m).
+//! See `auv_core::current::analytic::Linear`.
+
+use super::{Context, CurrentSource};
+use crate::scenario::vec3;
+use crate::toml_util::finite;
+use crate::InputError;
+use auv_core::current::analytic;
+use auv_core::plan::along::CurrentKind;
+use serde::Deserialize;
+use std::sync::Arc;
+
+/// The largest velocity gradient accepted (1/s).
+pub const MAX_GRADIENT_PER_S: f64 = 0.01;
+
+/// The keys of a linear current.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Linear {
+    velocity_ned_mps: Vec<f64>,
+    gradient_per_s: Vec<Vec<f64>>,
+}
+
+impl CurrentSource for Linear {
+    const KIND: &'static str = "linear";
+    fn build(self, ctx: &Context) -> Result<CurrentKind, InputError> {
+        let src = ctx.src;
+        let v0 = vec3(src, &ctx.key("velocity_ned_mps"), &self.velocity_ned_mps)?;
+        let key = ctx.key("gradient_per_s");
+        if self.gradient_per_s.len() != 3 || self.gradient_per_s.iter().any(|r| r.len() != 3) {
+            return Err(InputError::key(
+                src,
+                &key,
+                "expected 3 rows of 3 numbers: [[dvn/dn, dvn/de, dvn/dd], [dve/dn, ...], [dvd/dn, ...]]",
+            ));
+        }
+        let mut g = nalgebra::Matrix3::zeros();
+        for (i, row) in self.gradient_per_s.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                let k = format!("{key}[{i}][{j}]");
+                let v = finite(src, &k, *v)?;
+                if v.abs() > MAX_GRADIENT_PER_S {
+                    return Err(InputError::key(
+                        src,
+                        &k,
+                        format!(
+                            "{v} 1/s: a current does not change faster than {MAX_GRADIENT_PER_S} 1/s (1 m/s per 100 m)"
+                        ),
+                    ));
+                }
+                g[(i, j)] = v;
+            }
+        }
+        Ok(CurrentKind::Field(Arc::new(analytic::Linear {
+            velocity_ned_mps: v0,
+            gradient_per_s: g,
+        })))
+    }
+}
