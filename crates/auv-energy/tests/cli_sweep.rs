@@ -27,6 +27,10 @@ fn read(dir: &std::path::Path, f: &str) -> String {
     std::fs::read_to_string(dir.join(f)).unwrap()
 }
 
+fn bytes(dir: &std::path::Path, f: &str) -> Vec<u8> {
+    std::fs::read(dir.join(f)).unwrap()
+}
+
 #[test]
 fn the_probability_is_the_fraction_of_members_whose_own_plan_reaches_the_end() {
     let dir = temp_dir("sweep-probability");
@@ -145,9 +149,9 @@ fn shards_merged_and_any_number_of_threads_give_the_same_bytes() {
     a.extend(["--out", merged.to_str().unwrap()]);
     let r = run(&a);
     assert!(r.status.success(), "{}", stderr(&r));
-    for f in ["sweep.csv", "summary.csv", "summary.json"] {
-        assert_eq!(read(&one, f), read(&two, f), "{f}: 1 and 2 threads");
-        assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards");
+    for f in ["sweep.csv", "sweep.parquet", "summary.csv", "summary.json"] {
+        assert!(bytes(&one, f) == bytes(&two, f), "{f}: 1 and 2 threads");
+        assert!(bytes(&one, f) == bytes(&merged, f), "{f}: merged shards");
     }
     assert_eq!(read(&one, "sweep.csv").lines().count(), 1 + 3 * 6 * 2 * 2);
     assert!(!merged.join("shard.json").exists());
@@ -352,8 +356,8 @@ fn vehicles_are_an_axis() {
         merged.to_str().unwrap(),
     ]);
     assert!(r.status.success(), "{}", stderr(&r));
-    for f in ["sweep.csv", "summary.csv", "summary.json"] {
-        assert_eq!(read(&one, f), read(&merged, f), "{f}");
+    for f in ["sweep.csv", "sweep.parquet", "summary.csv", "summary.json"] {
+        assert!(bytes(&one, f) == bytes(&merged, f), "{f}");
     }
     // A given power curve: refused naming [power].
     std::fs::write(

@@ -19,6 +19,7 @@ pub mod power_table;
 pub mod scenario;
 pub mod simulate_out;
 pub mod sweep_out;
+pub mod sweep_parquet;
 pub mod toml_util;
 pub mod trajectory;
 pub mod vehicle_file;

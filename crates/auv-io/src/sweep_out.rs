@@ -1,5 +1,5 @@
 //! What `sweep` writes, and `sweep-merge` reads back: `sweep.csv` (a row per combination, in
-//! the combinations' order), `summary.csv` (per launch time, direction and hotel load, over the
+//! the combinations' order; the same rows in `sweep.parquet`, [`crate::sweep_parquet`]), `summary.csv` (per launch time, direction and hotel load, over the
 //! members) and `summary.json` (the counts and the best launches). A shard also writes
 //! `shard.json` (which shard of how many, of how many combinations), which the merge checks
 //! and does not copy: merged shards are byte for byte what one process writes.
@@ -329,6 +329,7 @@ pub struct SweepWriter {
     dir: std::path::PathBuf,
     vehicles: Vec<String>,
     rows: crate::output::AtomicFile,
+    parquet: crate::sweep_parquet::ParquetRows,
     summary: crate::output::AtomicFile,
     summaries: Vec<Summary>,
     count: usize,
@@ -355,6 +356,7 @@ impl SweepWriter {
             dir: dir.to_path_buf(),
             vehicles: vehicles.to_vec(),
             rows: open("sweep.csv", COLUMNS)?,
+            parquet: crate::sweep_parquet::ParquetRows::create(&dir.join("sweep.parquet"))?,
             summary: open("summary.csv", SUMMARY_COLUMNS)?,
             summaries: Vec::new(),
             count: 0,
@@ -372,6 +374,7 @@ impl SweepWriter {
         };
         let text = rows_csv(rows, &self.vehicles);
         std::io::Write::write_all(&mut self.rows, text.as_bytes()).map_err(io)?;
+        self.parquet.push(rows, &self.vehicles)?;
         let block = summarize(rows);
         let mut text = String::new();
         for s in &block {
@@ -394,6 +397,7 @@ impl SweepWriter {
         let d = self.dir.display().to_string();
         let io = |e: std::io::Error| InputError::file(&d, format!("cannot write: {e}"));
         self.rows.commit().map_err(io)?;
+        self.parquet.finish()?;
         self.summary.commit().map_err(io)?;
         let put = |f: &str, text: String| {
             let p = self.dir.join(f);

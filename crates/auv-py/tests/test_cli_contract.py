@@ -148,3 +148,18 @@ def test_sweep_over_vehicles_equals_cli(cli, tmp_path):
     summary = ae.sweep_summary(got, name="two vehicles")
     pd.testing.assert_frame_equal(summary.table, pd.read_csv(out / "summary.csv"))
     assert summary.to_dict() == json.loads((out / "summary.json").read_text())
+
+
+def test_sweep_parquet_is_the_csv(cli, tmp_path):
+    """`sweep.parquet`, read by Apache Arrow (pyarrow), holds the CSV's rows exactly."""
+    pytest.importorskip("pyarrow")
+    path = REPO / "examples" / "ensemble-tidal.toml"
+    run_cli(cli, "sweep", path, "--members", "0,5", "--hotel-w", "15,30", "--out", tmp_path)
+    pq = pd.read_parquet(tmp_path / "sweep.parquet")
+    csv = pd.read_csv(tmp_path / "sweep.csv", keep_default_na=False, na_values={"range_m": [""]})
+    assert list(pq.columns) == list(csv.columns) and len(pq) == len(csv) == 4
+    for c in csv.columns:
+        if pd.api.types.is_numeric_dtype(pq[c]) and not pd.api.types.is_bool_dtype(pq[c]):
+            np.testing.assert_array_equal(pq[c].to_numpy(float), csv[c].to_numpy(float), err_msg=c)
+        else:
+            assert pq[c].fillna("").astype(str).str.lower().tolist() == csv[c].astype(str).str.lower().tolist(), c
