@@ -134,9 +134,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs.map_or(0, usize::from))
         .build()?;
-    // Planned and written in blocks of whole launch times (at least BATCH combinations, so
-    // that every core has work): the rows are not all kept, whatever the sweep's size.
-    const BATCH: usize = 256;
+    // Planned and written in blocks of whole launch times (at least BATCH combinations: few
+    // enough blocks that the cores seldom wait for a block's slowest plan, each a few MB of
+    // rows at most): the rows are not all kept, whatever the sweep's size.
+    const BATCH: usize = 4096;
     let mut writer = SweepWriter::create(&a.out, &setup.vehicles)?;
     let (mut planned, mut failed) = (0usize, 0usize);
     for block in blocks(&combos, BATCH) {
