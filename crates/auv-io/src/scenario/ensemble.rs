@@ -94,28 +94,12 @@ pub(crate) fn parse_ensemble(
                     .to_string(),
                 _ => String::new(),
             };
-            let f = super::resolve(ctx.dir, &file);
-            let n = match ctx.memory.get(&file) {
-                Some(bytes) => {
-                    crate::current_file::member_count(crate::current_file::Source::Memory {
-                        name: &file,
-                        bytes,
-                    })?
-                }
-                None => crate::current_file::member_count(f.as_path())?,
-            }
-            .ok_or_else(|| {
+            let part = super::current::grid::Part::named(ctx, &file);
+            let n = crate::current_file::member_count(part.source())?.ok_or_else(|| {
                 InputError::key(
                     src,
                     "ensemble.members",
-                    format!(
-                        "{} has no member dimension",
-                        if ctx.memory.contains_key(&file) {
-                            file.clone()
-                        } else {
-                            f.display().to_string()
-                        }
-                    ),
+                    format!("{} has no member dimension", part.display()),
                 )
             })?;
             let current = Context {

@@ -61,20 +61,29 @@ fn matches(pattern: &[char], name: &[char]) -> bool {
 }
 
 /// One part of a forecast: a file, or data held in memory under a name.
-enum Part<'a> {
+pub(crate) enum Part<'a> {
     File(std::path::PathBuf),
     Memory(&'a str, &'a [u8]),
 }
 
-impl Part<'_> {
-    fn source(&self) -> crate::current_file::Source<'_> {
+impl<'a> Part<'a> {
+    /// The data `name` stands for: held in memory under that name, else the file it names
+    /// (relative to the scenario's directory; no pattern).
+    pub(crate) fn named(ctx: &Context<'a>, name: &'a str) -> Self {
+        match ctx.memory.get(name) {
+            Some(bytes) => Part::Memory(name, bytes),
+            None => Part::File(resolve(ctx.dir, name)),
+        }
+    }
+
+    pub(crate) fn source(&self) -> crate::current_file::Source<'_> {
         match self {
             Self::File(p) => crate::current_file::Source::File(p),
             Self::Memory(name, bytes) => crate::current_file::Source::Memory { name, bytes },
         }
     }
 
-    fn display(&self) -> String {
+    pub(crate) fn display(&self) -> String {
         self.source().name()
     }
 }
@@ -87,7 +96,6 @@ fn expand<'a>(
     ctx: &Context<'a>,
     files: &'a Files,
 ) -> Result<Vec<Part<'a>>, InputError> {
-    let dir = ctx.dir;
     let names: Vec<&String> = match files {
         Files::One(f) => vec![f],
         Files::Many(list) => list.iter().collect(),
@@ -97,11 +105,13 @@ fn expand<'a>(
     }
     let mut out = Vec::new();
     for n in names {
-        if let Some(bytes) = ctx.memory.get(n.as_str()) {
-            out.push(Part::Memory(n, bytes));
-            continue;
-        }
-        let path = resolve(dir, n);
+        let path = match Part::named(ctx, n) {
+            Part::File(path) => path,
+            memory => {
+                out.push(memory);
+                continue;
+            }
+        };
         let file_name = path
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
