@@ -502,19 +502,9 @@ impl ChooseRequest {
                 }
             }
         }
-        if let Some([from, to, step]) = self.launch_window {
-            if !(step > 0.0 && to >= from) {
-                return Err(ChooseError::Request(
-                    "launch_window",
-                    format!("need FROM <= TO and STEP > 0, got {from},{to},{step}"),
-                ));
-            }
-            if (to - from) / step > crate::sweep_out::MAX_LAUNCH_TIMES {
-                return Err(ChooseError::Request(
-                    "launch_window",
-                    "more than 10000 launch times".into(),
-                ));
-            }
+        if let Some(w @ [from, to, step]) = self.launch_window {
+            crate::sweep_out::launch_steps(w)
+                .map_err(|why| ChooseError::Request("launch_window", why))?;
             groups.push(("launch_time", launch_times(m, from, to, step)));
         }
         let settings = auv_core::plan::optimal::Settings::default();

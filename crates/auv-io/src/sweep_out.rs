@@ -91,6 +91,20 @@ pub const MAX_COMBINATIONS: usize = 1_000_000;
 /// The most launch times a window may give.
 pub const MAX_LAUNCH_TIMES: f64 = 10_000.0;
 
+/// Checks a launch window `[from, to, step]` (s; `sweep`'s and `choose`'s): finite,
+/// `from <= to`, `step > 0`, at most [`MAX_LAUNCH_TIMES`] steps; the number of whole steps.
+pub fn launch_steps([from, to, step]: [f64; 3]) -> Result<usize, String> {
+    if !(from.is_finite() && to.is_finite() && step > 0.0 && to >= from) {
+        return Err(format!(
+            "need FROM <= TO and STEP > 0, got {from},{to},{step}"
+        ));
+    }
+    if (to - from) / step > MAX_LAUNCH_TIMES {
+        return Err(format!("more than {MAX_LAUNCH_TIMES} launch times"));
+    }
+    Ok(((to - from) / step + 1e-9).floor() as usize)
+}
+
 impl SweepRequest {
     /// Checks the request against the scenario: member numbers within its members, a window
     /// `from <= to` with `step > 0` of at most [`MAX_LAUNCH_TIMES`] launches, hotel loads
@@ -138,21 +152,9 @@ impl SweepRequest {
         };
         let launch_s = match self.launch_window {
             None => vec![0.0],
-            Some([from, to, step]) => {
-                if !(from.is_finite() && to.is_finite() && step > 0.0 && to >= from) {
-                    return Err(bad(
-                        "launch_window",
-                        format!("need FROM <= TO and STEP > 0, got {from},{to},{step}"),
-                    ));
-                }
-                let n = ((to - from) / step + 1e-9).floor();
-                if n > MAX_LAUNCH_TIMES {
-                    return Err(bad(
-                        "launch_window",
-                        format!("more than {MAX_LAUNCH_TIMES} launch times"),
-                    ));
-                }
-                (0..=n as usize).map(|k| from + k as f64 * step).collect()
+            Some(w @ [from, _, step]) => {
+                let n = launch_steps(w).map_err(|why| bad("launch_window", why))?;
+                (0..=n).map(|k| from + k as f64 * step).collect()
             }
         };
         let hotel_w = match &self.hotel_w {
@@ -238,6 +240,63 @@ impl VehicleNames {
                 self.0.len() - 1
             }
         }
+    }
+}
+
+/// The summaries of a sweep's blocks of rows as they come, and its counts: what
+/// `summary.csv` and `summary.json` are made of, for [`SweepWriter`] and [`summaries_of`].
+#[derive(Default)]
+struct Book {
+    summaries: Vec<Summary>,
+    count: usize,
+    failed: usize,
+}
+
+impl Book {
+    /// Adds a block (whole groups); its summaries' `summary.csv` lines.
+    fn add(&mut self, rows: &[Row], vehicles: &[String]) -> String {
+        let block = summarize(rows);
+        let mut text = String::new();
+        for s in &block {
+            summary_line(&mut text, s, vehicles);
+        }
+        self.count += rows.len();
+        self.failed += rows.iter().filter(|r| r.error.is_some()).count();
+        self.summaries.extend(block);
+        text
+    }
+
+    /// `summary.json`.
+    fn json(&self, name: &str, vehicles: &[String]) -> String {
+        summary_json(name, self.count, self.failed, &self.summaries, vehicles)
+    }
+}
+
+/// Rows read back in order, their vehicles numbered by name, cut into blocks of whole
+/// vehicle and launch time groups, as `sweep` writes them.
+#[derive(Default)]
+struct ReadBlocks {
+    names: VehicleNames,
+    block: Vec<Row>,
+}
+
+impl ReadBlocks {
+    /// Takes the next row and its vehicle's name; returns the block it closes, if any.
+    fn push(&mut self, mut row: Row, vehicle: &str) -> Option<Vec<Row>> {
+        row.combination.vehicle = self.names.index(vehicle);
+        let key = |r: &Row| (r.combination.vehicle, r.combination.launch_s);
+        let closed = self
+            .block
+            .last()
+            .is_some_and(|b| key(b) != key(&row))
+            .then(|| std::mem::take(&mut self.block));
+        self.block.push(row);
+        closed
+    }
+
+    /// The last block, if any.
+    fn finish(&mut self) -> Option<Vec<Row>> {
+        (!self.block.is_empty()).then(|| std::mem::take(&mut self.block))
     }
 }
 
@@ -331,9 +390,7 @@ pub struct SweepWriter {
     rows: crate::output::AtomicFile,
     parquet: crate::sweep_parquet::ParquetRows,
     summary: crate::output::AtomicFile,
-    summaries: Vec<Summary>,
-    count: usize,
-    failed: usize,
+    book: Book,
 }
 
 impl SweepWriter {
@@ -358,9 +415,7 @@ impl SweepWriter {
             rows: open("sweep.csv", COLUMNS)?,
             parquet: crate::sweep_parquet::ParquetRows::create(&dir.join("sweep.parquet"))?,
             summary: open("summary.csv", SUMMARY_COLUMNS)?,
-            summaries: Vec::new(),
-            count: 0,
-            failed: 0,
+            book: Book::default(),
         })
     }
 
@@ -375,21 +430,14 @@ impl SweepWriter {
         let text = rows_csv(rows, &self.vehicles);
         std::io::Write::write_all(&mut self.rows, text.as_bytes()).map_err(io)?;
         self.parquet.push(rows, &self.vehicles)?;
-        let block = summarize(rows);
-        let mut text = String::new();
-        for s in &block {
-            summary_line(&mut text, s, &self.vehicles);
-        }
+        let text = self.book.add(rows, &self.vehicles);
         std::io::Write::write_all(&mut self.summary, text.as_bytes()).map_err(io)?;
-        self.count += rows.len();
-        self.failed += rows.iter().filter(|r| r.error.is_some()).count();
-        self.summaries.extend(block);
         Ok(())
     }
 
     /// The summaries so far.
     pub fn summaries(&self) -> &[Summary] {
-        &self.summaries
+        &self.book.summaries
     }
 
     /// Finishes the files (`summary.json`, and `shard.json` for a shard).
@@ -405,16 +453,7 @@ impl SweepWriter {
                 InputError::file(&p.display().to_string(), format!("cannot write: {e}"))
             })
         };
-        put(
-            "summary.json",
-            summary_json(
-                name,
-                self.count,
-                self.failed,
-                &self.summaries,
-                &self.vehicles,
-            ),
-        )?;
+        put("summary.json", self.book.json(name, &self.vehicles))?;
         if let Some(s) = shard {
             put(
                 "shard.json",
@@ -549,30 +588,17 @@ pub fn summaries_of(
     sweep_name: &str,
 ) -> Result<(String, String), InputError> {
     let mut reader = RowReader::from_reader(name, text.as_bytes())?;
-    let (mut summaries, mut group, mut count, mut failed) = (Vec::new(), Vec::new(), 0, 0);
-    let mut names = VehicleNames::default();
-    while let Some((mut row, vehicle)) = reader.next()? {
-        row.combination.vehicle = names.index(&vehicle);
-        count += 1;
-        failed += usize::from(row.error.is_some());
-        if group.last().is_some_and(|r: &Row| {
-            (r.combination.vehicle, r.combination.launch_s)
-                != (row.combination.vehicle, row.combination.launch_s)
-        }) {
-            summaries.extend(summarize(&group));
-            group.clear();
-        }
-        group.push(row);
-    }
-    summaries.extend(summarize(&group));
+    let (mut blocks, mut book) = (ReadBlocks::default(), Book::default());
     let mut csv_text = format!("{SUMMARY_COLUMNS}\n");
-    for s in &summaries {
-        summary_line(&mut csv_text, s, &names.0);
+    while let Some((row, vehicle)) = reader.next()? {
+        if let Some(b) = blocks.push(row, &vehicle) {
+            csv_text += &book.add(&b, &blocks.names.0);
+        }
     }
-    Ok((
-        csv_text,
-        summary_json(sweep_name, count, failed, &summaries, &names.0),
-    ))
+    if let Some(b) = blocks.finish() {
+        csv_text += &book.add(&b, &blocks.names.0);
+    }
+    Ok((csv_text, book.json(sweep_name, &blocks.names.0)))
 }
 
 /// Joins shard directories into what one process would have written to `out`, reading the
@@ -645,9 +671,8 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
     for d in by_k.iter().flatten() {
         readers.push(RowReader::open(&d.join("sweep.csv"))?);
     }
-    let mut names = VehicleNames::default();
+    let mut blocks = ReadBlocks::default();
     let mut writer = SweepWriter::create(out, &[])?;
-    let mut block: Vec<Row> = Vec::new();
     let short = |i: usize| {
         InputError::file(
             "sweep-merge",
@@ -659,28 +684,23 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         )
     };
     for i in 0..p.total {
-        let (mut row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
+        let (row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
         if row.combination.index != i {
             return Err(short(i));
         }
-        row.combination.vehicle = names.index(&vehicle);
-        writer.vehicles.clone_from(&names.0);
-        if block.last().is_some_and(|b| {
-            (b.combination.vehicle, b.combination.launch_s)
-                != (row.combination.vehicle, row.combination.launch_s)
-        }) {
-            writer.push(&block)?;
-            block.clear();
+        if let Some(b) = blocks.push(row, &vehicle) {
+            writer.vehicles.clone_from(&blocks.names.0);
+            writer.push(&b)?;
         }
-        block.push(row);
     }
     for r in &mut readers {
         if r.next()?.is_some() {
             return Err(short(p.total));
         }
     }
-    if !block.is_empty() {
-        writer.push(&block)?;
+    if let Some(b) = blocks.finish() {
+        writer.vehicles.clone_from(&blocks.names.0);
+        writer.push(&b)?;
     }
     writer.finish(&name, None)
 }
