@@ -38,9 +38,7 @@ pub fn run(a: ChooseArgs) -> Result<()> {
         .compare(&sc, &a.scenario.display().to_string())
         .map_err(|e| match e {
             ChooseError::Plan(p) => crate::plan_error(&a.scenario, p),
-            ChooseError::Request(arg, why) => {
-                BadInput(format!("--{}: {why}", arg.replace('_', "-"))).into()
-            }
+            ChooseError::Request(arg, why) => BadInput::flag(arg, why).into(),
         })?;
     if a.json {
         return emit(&choose_json(&sc, &results));

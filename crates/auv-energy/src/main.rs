@@ -61,6 +61,14 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+impl BadInput {
+    /// A request the library refused, naming its argument as the library does
+    /// (`launch_window`): here the flag (`--launch-window`).
+    pub fn flag(argument: &str, reason: impl std::fmt::Display) -> Self {
+        Self(format!("--{}: {reason}", argument.replace('_', "-")))
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {

@@ -69,8 +69,7 @@ fn list_of<T: std::str::FromStr>(list: &str, flag: &str, what: &str) -> Result<V
 
 /// Runs `sweep`.
 pub fn run(a: SweepArgs) -> Result<()> {
-    let flag =
-        |e: SweepInputError| BadInput(format!("--{}: {}", e.argument.replace('_', "-"), e.reason));
+    let flag = |e: SweepInputError| BadInput::flag(e.argument, e.reason);
     let members = match a.members.as_deref().map(str::trim) {
         None | Some("all") => None,
         Some(list) => Some(list_of::<usize>(list, "--members", "a member number")?),
@@ -97,11 +96,13 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 if v.is_empty() {
                     return Err(BadInput(format!("--vehicles: an empty name in `{list}`")).into());
                 }
-                let text = auv_io::scenario::with_vehicle(&src, &text, v)?;
-                out.push(
-                    auv_io::parse_scenario(&src, &text, dir)?
-                        .resolve(auv_io::calibration_cache::calibrate_vehicle)?,
-                );
+                out.push(auv_io::scenario::scenario_with_vehicle(
+                    &src,
+                    &text,
+                    dir,
+                    &Default::default(),
+                    v,
+                )?);
             }
             out
         }

@@ -96,8 +96,13 @@ fn per_vehicle(sc: &Scenario, vehicles: Option<&[String]>) -> PyResult<Vec<auv_i
         Some(list) => list
             .iter()
             .map(|v| {
-                let text = auv_io::scenario::with_vehicle(&sc.src, &sc.text, v)?;
-                read(&sc.src, &text, &sc.dir, &sc.memory)
+                auv_io::scenario::scenario_with_vehicle(
+                    &sc.src,
+                    &sc.text,
+                    sc.dir.as_ref(),
+                    &sc.memory,
+                    v,
+                )
             })
             .collect::<Result<_, _>>()
             .map_err(value_error),

@@ -228,15 +228,19 @@ impl RobustReport {
     }
 }
 
+fn member_outcome(o: &super::Outcome) -> MemberOutcome {
+    MemberOutcome {
+        range_m: o.range_m,
+        energy_used_j: o.energy_used_j,
+        endurance_s: o.endurance_s,
+        reached_end: o.reached_end && o.stop_reason == StopReason::EndOfPath,
+        stop_reason: o.stop_reason.as_str(),
+    }
+}
+
 fn outcome_of(r: Result<super::Outcome, PlanError>) -> Result<MemberOutcome, PlanError> {
     match r {
-        Ok(o) => Ok(MemberOutcome {
-            range_m: o.range_m,
-            energy_used_j: o.energy_used_j,
-            endurance_s: o.endurance_s,
-            reached_end: o.reached_end && o.stop_reason == StopReason::EndOfPath,
-            stop_reason: o.stop_reason.as_str(),
-        }),
+        Ok(o) => Ok(member_outcome(&o)),
         // A schedule that leaves the data (or lands) in one member's current fails there.
         Err(PlanError::Current(_)) => Ok(MemberOutcome {
             range_m: 0.0,
@@ -323,10 +327,8 @@ pub fn robust(
             chosen = i;
         }
     }
-    let member_optima: Vec<MemberOutcome> = optima
-        .iter()
-        .map(|r| outcome_of(Ok(r.outcome.clone())))
-        .collect::<Result<_, _>>()?;
+    let member_optima: Vec<MemberOutcome> =
+        optima.iter().map(|r| member_outcome(&r.outcome)).collect();
     let perfect_information = Distribution::of(&member_optima, statistic);
     Ok(RobustReport {
         statistic,

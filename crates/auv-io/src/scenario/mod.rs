@@ -362,6 +362,20 @@ pub fn with_vehicle(src: &str, text: &str, vehicle: &str) -> Result<String, Inpu
     toml::to_string(&t).map_err(|e| InputError::file(src, e.to_string()))
 }
 
+/// The scenario `text` (named `src`, relative names against `dir`, in-memory currents in
+/// `memory`) flown by `vehicle` ([`with_vehicle`]), read and completed with its calibration
+/// (cached on disk): one vehicle of a sweep over vehicles.
+pub fn scenario_with_vehicle(
+    src: &str,
+    text: &str,
+    dir: &FsPath,
+    memory: &MemoryFiles,
+    vehicle: &str,
+) -> Result<Scenario, InputError> {
+    parse_scenario_with(src, &with_vehicle(src, text, vehicle)?, dir, memory)?
+        .resolve(crate::calibration_cache::calibrate_vehicle)
+}
+
 /// Current data held in memory, by the name a scenario's `file` key gives it (a NetCDF
 /// image each: see [`crate::current_file::Source::Memory`]).
 pub type MemoryFiles = std::collections::BTreeMap<String, Arc<[u8]>>;
