@@ -35,6 +35,7 @@ pub mod planner;
 pub mod power;
 pub mod propagate;
 pub mod robust;
+pub mod route;
 pub mod sweep;
 
 use along::PathCurrent;

@@ -45,8 +45,10 @@ pub struct Settings {
     /// Also search constant speeds (so the result is never worse than any); off for the
     /// outer loop's real-time re-plans.
     pub baselines: bool,
-    /// Also evaluate the paper's rule (so the result is never worse than it). Off only to
-    /// test the extremal search on its own.
+    /// Also evaluate the paper's rule (so the result is never worse than it). Off to test the
+    /// extremal search on its own, and for a route's schedule (`super::route`: the myopic
+    /// rule ignores deadlines, and its sailing past the end of a forecast would fail a plan
+    /// whose route was kept inside the data).
     pub paper_baseline: bool,
     /// Edges between numbers of transients bisected per family, for currents constant between
     /// events (see `maximize`); 0 for the outer loop's real-time re-plans.
