@@ -16,6 +16,7 @@ pub mod output;
 pub mod plan_report;
 pub mod plots;
 pub mod power_table;
+pub mod route_report;
 pub mod scenario;
 pub mod simulate_out;
 pub mod sweep_out;

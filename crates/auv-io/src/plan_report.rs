@@ -39,24 +39,24 @@ impl From<&Segment> for SegmentJson {
 /// The `plan --json` object.
 #[derive(Serialize)]
 pub struct PlanJson {
-    name: String,
-    mode: &'static str,
-    objective: &'static str,
-    deadline_s: Option<f64>,
-    deadline_met: Option<bool>,
-    range_m: f64,
-    endurance_s: f64,
-    energy_used_j: f64,
-    reached_end: bool,
-    stop_reason: &'static str,
-    path_length_m: f64,
-    transients: usize,
-    range_error_m: f64,
-    energy_error_j: f64,
-    segments: Vec<SegmentJson>,
+    pub(crate) name: String,
+    pub(crate) mode: &'static str,
+    pub(crate) objective: &'static str,
+    pub(crate) deadline_s: Option<f64>,
+    pub(crate) deadline_met: Option<bool>,
+    pub(crate) range_m: f64,
+    pub(crate) endurance_s: f64,
+    pub(crate) energy_used_j: f64,
+    pub(crate) reached_end: bool,
+    pub(crate) stop_reason: &'static str,
+    pub(crate) path_length_m: f64,
+    pub(crate) transients: usize,
+    pub(crate) range_error_m: f64,
+    pub(crate) energy_error_j: f64,
+    pub(crate) segments: Vec<SegmentJson>,
     /// On a scenario with an `[ensemble]`: the robust schedule (see [`RobustJson`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    robust: Option<RobustJson>,
+    pub(crate) robust: Option<RobustJson>,
 }
 
 /// The contract's name of an objective.

@@ -445,3 +445,170 @@ fn draw_heatmap<DB: DrawingBackend>(
     root.present().map_err(e)?;
     Ok(())
 }
+
+/// A map in the plane at equal scale: shaded cells (land, places without data), arrows (the
+/// current), lines (routes) and labelled markers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Map {
+    /// File stem.
+    pub name: String,
+    /// Title above the map.
+    pub title: String,
+    /// X axis label with unit.
+    pub x_label: String,
+    /// Y axis label with unit.
+    pub y_label: String,
+    /// The extent drawn: `((x0, x1), (y0, y1))`.
+    pub extent: ((f64, f64), (f64, f64)),
+    /// Shaded cells `[x0, y0, x1, y1]` (land, no data).
+    pub shaded: Vec<[f64; 4]>,
+    /// Areas drawn hatched in red (avoided polygons).
+    pub areas: Vec<Vec<(f64, f64)>>,
+    /// Arrows: from `(x, y)` by `(dx, dy)`, in axis units.
+    pub arrows: Vec<[f64; 4]>,
+    /// What an arrow's length means (shown under the title), e.g. `arrows: 0.5 m/s = 1 cell`.
+    pub arrow_note: String,
+    /// The lines, drawn in order (the first on top is the last).
+    pub lines: Vec<Series>,
+    /// Labelled points.
+    pub markers: Vec<(String, (f64, f64))>,
+}
+
+impl Figure for Map {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw_map(root, self)
+    }
+}
+
+fn draw_map<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    m: &Map,
+) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    // Equal scale: widen the shorter side of the extent to the drawing's aspect.
+    let ((mut x0, mut x1), (mut y0, mut y1)) = m.extent;
+    let (w, h) = ((x1 - x0).max(1e-9), (y1 - y0).max(1e-9));
+    let aspect = 1.45;
+    if w / h < aspect {
+        let grow = 0.5 * (h * aspect - w);
+        x0 -= grow;
+        x1 += grow;
+    } else {
+        let grow = 0.5 * (w / aspect - h);
+        y0 -= grow;
+        y1 += grow;
+    }
+    let caption = if m.arrow_note.is_empty() {
+        m.title.clone()
+    } else {
+        format!("{} ({})", m.title, m.arrow_note)
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(&m.x_label)
+        .y_desc(&m.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(e)?;
+    let land = RGBColor(190, 180, 160);
+    chart
+        .draw_series(
+            m.shaded
+                .iter()
+                .map(|c| Rectangle::new([(c[0], c[1]), (c[2], c[3])], land.filled())),
+        )
+        .map_err(e)?;
+    let red = RGBColor(214, 39, 40);
+    for poly in &m.areas {
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                poly.clone(),
+                red.mix(0.25).filled(),
+            )))
+            .map_err(e)?;
+        let mut closed = poly.clone();
+        closed.extend(poly.first().copied());
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                closed,
+                red.stroke_width(2),
+            )))
+            .map_err(e)?;
+    }
+    let grey = RGBColor(110, 110, 110);
+    for a in &m.arrows {
+        let (x, y, dx, dy) = (a[0], a[1], a[2], a[3]);
+        let (tx, ty) = (x + dx, y + dy);
+        let (hx, hy) = (-0.3 * dx, -0.3 * dy);
+        let (px, py) = (-0.5 * hy, 0.5 * hx);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x, y), (tx, ty)],
+                grey.stroke_width(1),
+            )))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![
+                    (tx + hx + px, ty + hy + py),
+                    (tx, ty),
+                    (tx + hx - px, ty + hy - py),
+                ],
+                grey.stroke_width(1),
+            )))
+            .map_err(e)?;
+    }
+    for (i, s) in m.lines.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(3),
+            ))
+            .map_err(e)?
+            .label(&s.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
+            });
+    }
+    for (label, p) in &m.markers {
+        chart
+            .draw_series(std::iter::once(Circle::new(*p, 5, BLACK.filled())))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (p.0, p.1),
+                ("sans-serif", 14).into_font(),
+            )))
+            .map_err(e)?;
+    }
+    if !m.lines.is_empty() {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 12))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}

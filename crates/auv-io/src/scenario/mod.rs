@@ -37,6 +37,7 @@ pub mod estimator;
 pub mod path;
 pub mod planner;
 pub mod power;
+pub mod route;
 pub mod simulation;
 
 use crate::toml_util::{finite, fixed, parse_toml};
@@ -65,7 +66,8 @@ struct RawScenario {
     vehicle: Option<RawVehicleRef>,
     power: Option<power::RawPower>,
     battery: RawBattery,
-    path: path::RawPath,
+    path: Option<path::RawPath>,
+    route: Option<route::RawRoute>,
     current: Option<toml::Table>,
     planner: Option<toml::Table>,
     simulation: Option<simulation::RawSimulation>,
@@ -124,6 +126,9 @@ pub struct Scenario {
     /// `[ensemble] robust`: what `plan` picks a robust schedule by (`None`: no ensemble, or
     /// `"off"`).
     pub robust: Option<auv_core::plan::robust::Statistic>,
+    /// `[route]` in place of `[path]` (read only by [`parse_route_scenario`]): the ends of a
+    /// route to plan; the mission's path is then the straight line between them.
+    pub route: Option<route::RouteSpec>,
 }
 
 impl Scenario {
@@ -200,6 +205,7 @@ pub struct ScenarioFile {
     base_path: Path,
     ensemble: Vec<ensemble::Member>,
     robust: Option<auv_core::plan::robust::Statistic>,
+    route: Option<route::RouteSpec>,
 }
 
 impl ScenarioFile {
@@ -281,6 +287,7 @@ impl ScenarioFile {
             base_path: self.base_path,
             ensemble: self.ensemble,
             robust: self.robust,
+            route: self.route,
         })
     }
 
@@ -389,7 +396,63 @@ pub fn parse_scenario_with(
     dir: &FsPath,
     memory: &MemoryFiles,
 ) -> Result<ScenarioFile, InputError> {
+    parse(src, text, dir, memory, false)
+}
+
+/// A scenario with a `[route]` in place of its `[path]`, for `auv-energy route` (a `[path]`
+/// is accepted too: the route between its ends is then not asked for, and
+/// [`Scenario::route`] is `None`).
+pub fn parse_route_scenario(
+    src: &str,
+    text: &str,
+    dir: &FsPath,
+    memory: &MemoryFiles,
+) -> Result<ScenarioFile, InputError> {
+    parse(src, text, dir, memory, true)
+}
+
+/// [`load_scenario`] for `auv-energy route`: the file may have a `[route]`.
+pub fn load_route_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
+    let src = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(&src, format!("cannot read: {e}")))?;
+    let dir = path.parent().unwrap_or(FsPath::new("."));
+    parse_route_scenario(&src, &text, dir, &MemoryFiles::new())
+}
+
+fn parse(
+    src: &str,
+    text: &str,
+    dir: &FsPath,
+    memory: &MemoryFiles,
+    allow_route: bool,
+) -> Result<ScenarioFile, InputError> {
     let raw: RawScenario = parse_toml(src, text)?;
+    let route = match (&raw.path, &raw.route) {
+        (Some(_), Some(_)) => {
+            return Err(InputError::key(
+                src,
+                "route",
+                "give [path] (a fixed path) or [route] (its ends, for `auv-energy route`), not both",
+            ))
+        }
+        (None, None) => {
+            return Err(InputError::key(
+                src,
+                "path",
+                "missing: the mission's [path] (or, for `auv-energy route`, a [route] with its ends)",
+            ))
+        }
+        (None, Some(_)) if !allow_route => {
+            return Err(InputError::key(
+                src,
+                "route",
+                "this scenario has a [route] and no [path]: plan the route with `auv-energy route FILE --write-scenario OUT.toml`, then use OUT.toml",
+            ))
+        }
+        (None, Some(r)) => Some(route::parse_route(src, r)?),
+        (Some(_), None) => None,
+    };
     let vehicle = match &raw.vehicle {
         None => None,
         Some(v) => Some(match (&v.preset, &v.file) {
@@ -428,20 +491,33 @@ pub fn parse_scenario_with(
         ));
     }
     let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
-    let base_path = path::parse_path(src, &raw.path)?;
-    let out_and_back = raw.path.return_to_start.unwrap_or(false);
+    let (base_path, out_and_back, plane) = match (&raw.path, &route) {
+        (Some(p), _) => (
+            path::parse_path(src, p)?,
+            p.return_to_start.unwrap_or(false),
+            path::parse_plane(src, p)?,
+        ),
+        (None, Some(r)) => (
+            r.straight_path()
+                .map_err(|e| InputError::key(src, "route", e.reason))?,
+            false,
+            r.plane,
+        ),
+        (None, None) => unreachable!("refused above"),
+    };
+    let area = route.as_ref().and_then(|r| r.area_geo());
     let full_path = if out_and_back {
         base_path.out_and_back()
     } else {
         base_path.clone()
     };
-    let plane = path::parse_plane(src, &raw.path)?;
     let ctx = |table: &'static str| current::Context {
         src,
         table,
         dir,
         plane,
         path: &full_path,
+        area: area.as_deref(),
         memory,
     };
     let (kind, transient_j) = match raw.current.clone() {
@@ -498,6 +574,7 @@ pub fn parse_scenario_with(
         base_path,
         ensemble,
         robust,
+        route,
     })
 }
 

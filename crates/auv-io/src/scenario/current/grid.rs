@@ -179,13 +179,14 @@ impl CurrentSource for Grid {
         })?;
         // The mission's area with a margin, and 60 days from the start.
         // (Along geodesic legs, which bow away from the straight line between their ends.)
-        let trace = ctx.path.geo_trace(32).unwrap_or_else(|| {
+        let mut trace = ctx.path.geo_trace(32).unwrap_or_else(|| {
             ctx.path
                 .points()
                 .iter()
                 .map(|p| plane.to_geo(p.x, p.y))
                 .collect()
         });
+        trace.extend(ctx.area.into_iter().flatten().copied());
         let window = crate::current_file::Window::around(trace, (-3600.0, 60.0 * 86400.0));
         let files = expand(src, &ctx.key("file"), ctx, &self.file)?;
         let grid_file = self.grid_file.as_ref().map(|g| resolve(ctx.dir, g));

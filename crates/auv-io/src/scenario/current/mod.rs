@@ -42,6 +42,9 @@ pub struct Context<'a> {
     pub plane: Option<LocalTangentPlane>,
     /// The path (with `return_to_start` applied).
     pub path: &'a Path,
+    /// More of the world than the path the current must cover: a route's search box
+    /// (latitude, longitude of its corners).
+    pub area: Option<&'a [(f64, f64)]>,
     /// Current data held in memory, by name (see [`crate::scenario::parse_scenario_with`]).
     pub memory: &'a crate::scenario::MemoryFiles,
 }
