@@ -12,6 +12,7 @@ mod current_info;
 mod open_loop;
 mod plan;
 mod report;
+mod route;
 mod simulate;
 mod sweep;
 
@@ -32,6 +33,8 @@ enum Command {
     OpenLoop(Box<open_loop::OpenLoopArgs>),
     /// Plan the speed schedule of a scenario (constant, the paper's rule, or optimal).
     Plan(plan::PlanArgs),
+    /// Plan the route and speed between two points (a scenario's [route]): least energy, least time or farthest.
+    Route(route::RouteArgs),
     /// Compare mission choices: direction, start point, launch time.
     Choose(choose::ChooseArgs),
     /// The paper's case study (Section 4.1): nine cases, its rule against the optimal planner.
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::OpenLoop(a) => open_loop::run(*a),
         Command::Plan(a) => plan::run(a),
+        Command::Route(a) => route::run(a),
         Command::Choose(a) => choose::run(a),
         Command::CaseStudy(a) => case_study::run(a),
         Command::Simulate(a) => simulate::run(a),

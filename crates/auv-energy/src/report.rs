@@ -1,8 +1,8 @@
-//! `--plot DIR` and `--report FILE.html`, shared by `plan`, `simulate` and `case-study`.
+//! `--plot DIR` and `--report FILE.html`, shared by `plan`, `route`, `simulate` and `case-study`.
 
 use crate::BadInput;
 use anyhow::Result;
-use auv_io::plots::{html_report, svg, write, Chart};
+use auv_io::plots::{html_report, svg, write, Chart, Map};
 use std::path::{Path, PathBuf};
 
 /// Where figures and the report go.
@@ -30,16 +30,32 @@ impl Outputs {
         pre: Option<&str>,
         charts: &[Chart],
     ) -> Result<()> {
+        self.emit_with_maps(title, rows, pre, &[], charts)
+    }
+
+    /// [`Self::emit`] with maps drawn first.
+    pub fn emit_with_maps(
+        &self,
+        title: &str,
+        rows: &[(String, String)],
+        pre: Option<&str>,
+        maps: &[Map],
+        charts: &[Chart],
+    ) -> Result<()> {
         if let Some(dir) = &self.plot {
             make_dir(dir, "--plot")?;
+            for m in maps {
+                write(m, dir)?;
+            }
             for c in charts {
                 write(c, dir)?;
             }
         }
         if let Some(file) = &self.report {
-            let figs = charts
+            let figs = maps
                 .iter()
-                .map(|c| Ok((c.title.clone(), svg(c)?)))
+                .map(|m| Ok((m.title.clone(), svg(m)?)))
+                .chain(charts.iter().map(|c| Ok((c.title.clone(), svg(c)?))))
                 .collect::<Result<Vec<_>, auv_io::plots::PlotError>>()?;
             if let Some(parent) = file.parent().filter(|p| !p.as_os_str().is_empty()) {
                 make_dir(parent, "--report")?;
