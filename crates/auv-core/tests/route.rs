@@ -436,3 +436,46 @@ proptest::proptest! {
         }
     }
 }
+
+/// The least-energy route uses no more energy than the time-optimal routes (at several water
+/// speeds) flown with the optimal speed schedule along them.
+#[test]
+fn the_energy_route_beats_time_optimal_routes_flown_at_the_best_speed() {
+    for (kind, from, to) in [
+        (shear(1e-4), [0.0, 0.0], [0.0, 10_000.0]),
+        (gyre(), [2000.0, 2000.0], [8000.0, 18_000.0]),
+    ] {
+        let mut p = problem(
+            mission(kind, 1e9),
+            to,
+            RouteObjective::MinEnergy { deadline_s: None },
+        );
+        p.from_ned_m = from;
+        let mine = route(&p, &RouteSettings::default())
+            .unwrap()
+            .plan
+            .outcome
+            .energy_used_j;
+        for u in [0.6, 1.0, 1.5] {
+            let q = RouteProblem {
+                objective: RouteObjective::MinTime { water_speed_mps: u },
+                ..p.clone()
+            };
+            let Ok(t) = route(&q, &RouteSettings::default()) else {
+                continue;
+            };
+            let flown = Optimal
+                .plan(
+                    &t.mission,
+                    Objective::MinEnergy { deadline_s: None },
+                    &Settings::default(),
+                )
+                .unwrap();
+            assert!(
+                mine <= flown.outcome.energy_used_j * (1.0 + 1e-6),
+                "min_energy {mine} J, min_time route at {u} m/s flown optimally {} J",
+                flown.outcome.energy_used_j
+            );
+        }
+    }
+}
