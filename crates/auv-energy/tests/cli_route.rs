@@ -186,6 +186,14 @@ fn in_a_uniform_current_the_route_is_the_straight_line() {
     assert!(stdout(&r).contains("the straight line (no better route found)"));
 }
 
+/// Runs `route` on `text` written to `dir/name`: exit 2, stderr naming `needle`.
+fn refused(dir: &std::path::Path, name: &str, text: &str, needle: &str) {
+    let s = write(dir, name, text);
+    let r = run(&["route", &s]);
+    assert_eq!(r.status.code(), Some(2), "{text}: {}", stderr(&r));
+    assert!(stderr(&r).contains(needle), "{text}: {}", stderr(&r));
+}
+
 #[test]
 fn commands_and_keys_are_checked() {
     let dir = temp_dir("route-bad");
@@ -196,14 +204,12 @@ fn commands_and_keys_are_checked() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("auv-energy route"), "{}", stderr(&r));
     // `route` refuses a scenario with only a path.
-    let p = write(
+    refused(
         &dir,
         "p.toml",
         &format!("{BASE}[path]\nstraight_m = 1000.0\n"),
+        "[route]",
     );
-    let r = run(&["route", &p]);
-    assert_eq!(r.status.code(), Some(2));
-    assert!(stderr(&r).contains("[route]"), "{}", stderr(&r));
     for (bad, key) in [
         ("[route]\nfrom_ned_m = [0.0, 0.0]\nto_ned_m = [0.0, 0.5]\n", "route.to_ned_m"),
         ("[route]\nfrom_geo = [95.0, 0.0]\nto_geo = [36.0, -122.0]\n", "route.from_geo"),
@@ -221,35 +227,26 @@ fn commands_and_keys_are_checked() {
         (&format!("{ok}region_geo = [[35.0, -123.0], [37.0, -121.0]]\n"), "route.region_geo[0]"),
         (&format!("{ok}unknown = 1\n"), "route.unknown"),
     ] {
-        let s = write(&dir, "bad.toml", &format!("{BASE}{bad}"));
-        let r = run(&["route", &s]);
-        assert_eq!(r.status.code(), Some(2), "{bad}: {}", stderr(&r));
-        assert!(stderr(&r).contains(key), "{bad}: {}", stderr(&r));
+        refused(&dir, "bad.toml", &format!("{BASE}{bad}"), key);
     }
-    // A min_time speed beyond the vehicle's.
-    let s = write(
+    // A min_time speed beyond the vehicle's; [path] and [route] together; a current along a
+    // path, which cannot be routed through.
+    refused(
         &dir,
         "fast.toml",
         &format!("{BASE}{ok}objective = \"min_time\"\nwater_speed_mps = 3.0\n"),
+        "fastest",
     );
-    let r = run(&["route", &s]);
-    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
-    assert!(stderr(&r).contains("fastest"), "{}", stderr(&r));
-    // `[path]` and `[route]` together.
-    let s = write(
+    refused(
         &dir,
         "both.toml",
         &format!("{BASE}{ok}[path]\nstraight_m = 1000.0\n"),
+        "not both",
     );
-    let r = run(&["route", &s]);
-    assert_eq!(r.status.code(), Some(2));
-    assert!(stderr(&r).contains("not both"), "{}", stderr(&r));
-    // A current along a path cannot be routed through.
-    let s = write(
+    refused(
         &dir,
         "stretch.toml",
         &format!("{BASE}{ok}[current]\nkind = \"stretches\"\nstretches = [{{ from_m = 0.0, to_m = 100.0, velocity_ned_mps = [0.1, 0.0, 0.0] }}]\n"),
+        "stretches",
     );
-    let r = run(&["route", &s]);
-    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
 }

@@ -36,27 +36,54 @@ impl From<&Segment> for SegmentJson {
     }
 }
 
+/// What a plan achieved, as every report of one gives it (`summary.json`'s `planned`, the
+/// route's schedule and its straight line).
+#[derive(Serialize)]
+pub struct OutcomeJson {
+    mode: &'static str,
+    range_m: f64,
+    endurance_s: f64,
+    energy_used_j: f64,
+    reached_end: bool,
+    stop_reason: &'static str,
+}
+
+impl OutcomeJson {
+    /// The outcome of `r`.
+    pub fn new(r: &PlanReport) -> Self {
+        let o = &r.outcome;
+        Self {
+            mode: r.planner,
+            range_m: o.range_m,
+            endurance_s: o.endurance_s,
+            energy_used_j: o.energy_used_j,
+            reached_end: o.reached_end,
+            stop_reason: o.stop_reason.as_str(),
+        }
+    }
+}
+
 /// The `plan --json` object.
 #[derive(Serialize)]
 pub struct PlanJson {
-    pub(crate) name: String,
-    pub(crate) mode: &'static str,
-    pub(crate) objective: &'static str,
+    name: String,
+    mode: &'static str,
+    objective: &'static str,
     pub(crate) deadline_s: Option<f64>,
     pub(crate) deadline_met: Option<bool>,
-    pub(crate) range_m: f64,
-    pub(crate) endurance_s: f64,
-    pub(crate) energy_used_j: f64,
-    pub(crate) reached_end: bool,
-    pub(crate) stop_reason: &'static str,
-    pub(crate) path_length_m: f64,
-    pub(crate) transients: usize,
-    pub(crate) range_error_m: f64,
-    pub(crate) energy_error_j: f64,
-    pub(crate) segments: Vec<SegmentJson>,
+    range_m: f64,
+    endurance_s: f64,
+    energy_used_j: f64,
+    reached_end: bool,
+    stop_reason: &'static str,
+    path_length_m: f64,
+    transients: usize,
+    range_error_m: f64,
+    energy_error_j: f64,
+    segments: Vec<SegmentJson>,
     /// On a scenario with an `[ensemble]`: the robust schedule (see [`RobustJson`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) robust: Option<RobustJson>,
+    robust: Option<RobustJson>,
 }
 
 /// The contract's name of an objective.

@@ -125,28 +125,74 @@ fn draw<DB: DrawingBackend>(
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
     let ((x0, x1), (y0, y1)) = bounds(c);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&c.title, ("sans-serif", 20))
+    let mut chart = axes(
+        &root,
+        &c.title,
+        20,
+        (&c.x_label, &c.y_label),
+        (x0..x1, y0..y1),
+        true,
+    )?;
+    lines(&mut chart, &c.series, 2)?;
+    if c.series.len() > 1 || c.series.first().is_some_and(|s| !s.label.is_empty()) {
+        legend(&mut chart)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+type Axes<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The axes every figure has: a caption, labelled axes over `x` and `y`, light lines off (or
+/// no mesh at all).
+fn axes<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    caption_size: u32,
+    (x_label, y_label): (&str, &str),
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    mesh: bool,
+) -> Result<Axes<'a, DB>, String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", caption_size))
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(x, y)
         .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(&c.x_label)
-        .y_desc(&c.y_label)
+    let mut m = chart.configure_mesh();
+    if mesh {
+        m.light_line_style(WHITE.mix(0.0));
+    } else {
+        m.disable_mesh();
+    }
+    m.x_desc(x_label)
+        .y_desc(y_label)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(e)?;
-    for (i, s) in c.series.iter().enumerate() {
+    Ok(chart)
+}
+
+/// The lines of `series` in the palette's colors, each in the legend.
+fn lines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Axes<'a, DB>,
+    series: &[Series],
+    width: u32,
+) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    for (i, s) in series.iter().enumerate() {
         let color = PALETTE[i % PALETTE.len()];
         chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
-                color.stroke_width(2),
+                color.stroke_width(width),
             ))
             .map_err(e)?
             .label(&s.label)
@@ -154,18 +200,19 @@ fn draw<DB: DrawingBackend>(
                 PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
             });
     }
-    if c.series.len() > 1 || c.series.first().is_some_and(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(("sans-serif", 12))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
-    }
-    root.present().map_err(e)?;
     Ok(())
+}
+
+/// The legend, upper right.
+fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Axes<'a, DB>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(("sans-serif", 12))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|x| x.to_string())
 }
 
 /// Size of every figure (pixels).
@@ -182,29 +229,26 @@ pub trait Figure {
     ) -> Result<(), String>;
 }
 
-impl Figure for Chart {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String> {
-        draw(root, self)
-    }
+/// [`Figure`] for a type with a `name` field, drawn by a function of it.
+macro_rules! figure {
+    ($t:ty, $draw:ident) => {
+        impl Figure for $t {
+            fn name(&self) -> &str {
+                &self.name
+            }
+            fn draw_on<DB: DrawingBackend>(
+                &self,
+                root: DrawingArea<DB, plotters::coord::Shift>,
+            ) -> Result<(), String> {
+                $draw(root, self)
+            }
+        }
+    };
 }
 
-impl Figure for Heatmap {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String> {
-        draw_heatmap(root, self)
-    }
-}
+figure!(Chart, draw);
+figure!(Heatmap, draw_heatmap);
+figure!(Map, draw_map);
 
 fn plot_error(f: &impl Figure, reason: String) -> PlotError {
     PlotError {
@@ -394,22 +438,14 @@ fn draw_heatmap<DB: DrawingBackend>(
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
     let (ex, ey) = (edges(&h.x), edges(&h.y));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&h.title, ("sans-serif", 20))
-        .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
-        .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(&h.x_label)
-        .y_desc(&h.y_label)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
-        .draw()
-        .map_err(e)?;
+    let mut chart = axes(
+        &root,
+        &h.title,
+        20,
+        (&h.x_label, &h.y_label),
+        (ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1]),
+        false,
+    )?;
     let nx = h.x.len();
     let label = nx * h.y.len() <= 600;
     for (j, _) in h.y.iter().enumerate() {
@@ -474,18 +510,6 @@ pub struct Map {
     pub markers: Vec<(String, (f64, f64))>,
 }
 
-impl Figure for Map {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String> {
-        draw_map(root, self)
-    }
-}
-
 fn draw_map<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     m: &Map,
@@ -510,22 +534,14 @@ fn draw_map<DB: DrawingBackend>(
     } else {
         format!("{} ({})", m.title, m.arrow_note)
     };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 18))
-        .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(&m.x_label)
-        .y_desc(&m.y_label)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(e)?;
+    let mut chart = axes(
+        &root,
+        &caption,
+        18,
+        (&m.x_label, &m.y_label),
+        (x0..x1, y0..y1),
+        true,
+    )?;
     let land = RGBColor(190, 180, 160);
     chart
         .draw_series(
@@ -574,19 +590,7 @@ fn draw_map<DB: DrawingBackend>(
             )))
             .map_err(e)?;
     }
-    for (i, s) in m.lines.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
-        chart
-            .draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                color.stroke_width(3),
-            ))
-            .map_err(e)?
-            .label(&s.label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
-            });
-    }
+    lines(&mut chart, &m.lines, 3)?;
     for (label, p) in &m.markers {
         chart
             .draw_series(std::iter::once(Circle::new(*p, 5, BLACK.filled())))
@@ -600,14 +604,7 @@ fn draw_map<DB: DrawingBackend>(
             .map_err(e)?;
     }
     if !m.lines.is_empty() {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(("sans-serif", 12))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
+        legend(&mut chart)?;
     }
     root.present().map_err(e)?;
     Ok(())

@@ -2,7 +2,7 @@
 //! "route"), a readable table, the maps of the route over the current, and the scenario with
 //! the route as its path (`--write-scenario`).
 
-use crate::plan_report::{PlanJson, SegmentJson};
+use crate::plan_report::{OutcomeJson, PlanJson, SegmentJson};
 use crate::plots::{Map, Series};
 use crate::scenario::route::{RouteGoal, RouteSpec};
 use crate::InputError;
@@ -23,17 +23,29 @@ pub fn route_scenario(
     ))
 }
 
-/// The straight line's plan in the JSON.
+/// A schedule along a path in the JSON: the route's, and the straight line's.
 #[derive(Serialize)]
-pub struct StraightJson {
-    mode: &'static str,
-    range_m: f64,
-    endurance_s: f64,
-    energy_used_j: f64,
-    reached_end: bool,
-    stop_reason: &'static str,
+pub struct ScheduleJson {
+    #[serde(flatten)]
+    outcome: OutcomeJson,
     path_length_m: f64,
+    transients: usize,
+    range_error_m: f64,
+    energy_error_j: f64,
     segments: Vec<SegmentJson>,
+}
+
+impl ScheduleJson {
+    fn new(m: &Mission, r: &auv_core::plan::optimal::PlanReport) -> Self {
+        Self {
+            outcome: OutcomeJson::new(r),
+            path_length_m: m.path.length_m(),
+            transients: r.outcome.transients,
+            range_error_m: r.range_error_m,
+            energy_error_j: r.energy_error_j,
+            segments: r.outcome.segments.iter().map(SegmentJson::from).collect(),
+        }
+    }
 }
 
 /// What the route gains over the straight line (straight line's less the route's: positive
@@ -93,19 +105,10 @@ pub struct RouteJson {
     #[serde(skip_serializing_if = "Option::is_none")]
     waypoints_ned_m: Option<Vec<[f64; 3]>>,
     straight_line_chosen: bool,
-    mode: &'static str,
-    range_m: f64,
-    endurance_s: f64,
-    energy_used_j: f64,
-    reached_end: bool,
-    stop_reason: &'static str,
-    path_length_m: f64,
     distance_to_goal_m: f64,
-    transients: usize,
-    range_error_m: f64,
-    energy_error_j: f64,
-    segments: Vec<SegmentJson>,
-    straight_line: Option<StraightJson>,
+    #[serde(flatten)]
+    schedule: ScheduleJson,
+    straight_line: Option<ScheduleJson>,
     straight_line_error: Option<String>,
     gain: Option<GainJson>,
     method: MethodJson,
@@ -139,20 +142,7 @@ impl RouteJson {
                     time_s: so.endurance_s - o.endurance_s,
                     time_fraction: (so.endurance_s - o.endurance_s) / so.endurance_s,
                 });
-                (
-                    Some(StraightJson {
-                        mode: sp.planner,
-                        range_m: so.range_m,
-                        endurance_s: so.endurance_s,
-                        energy_used_j: so.energy_used_j,
-                        reached_end: so.reached_end,
-                        stop_reason: so.stop_reason.as_str(),
-                        path_length_m: r.straight.0.path.length_m(),
-                        segments: so.segments.iter().map(SegmentJson::from).collect(),
-                    }),
-                    None,
-                    gain,
-                )
+                (Some(ScheduleJson::new(&r.straight.0, sp)), None, gain)
             }
             Err(e) => (None, Some(e.to_string()), None),
         };
@@ -168,22 +158,12 @@ impl RouteJson {
             waypoints_geo: spec.geographic.then(|| r.waypoints_geo.clone()).flatten(),
             waypoints_ned_m: (!spec.geographic).then(|| wp(&r.waypoints_ned_m)),
             straight_line_chosen: r.straight_chosen,
-            mode: plan.mode,
-            range_m: plan.range_m,
-            endurance_s: plan.endurance_s,
-            energy_used_j: plan.energy_used_j,
-            reached_end: plan.reached_end,
-            stop_reason: plan.stop_reason,
-            path_length_m: plan.path_length_m,
             distance_to_goal_m: if o.reached_end {
                 0.0
             } else {
                 distance_to_goal(&r.mission, o.range_m, spec.to_ned_m)
             },
-            transients: plan.transients,
-            range_error_m: plan.range_error_m,
-            energy_error_j: plan.energy_error_j,
-            segments: plan.segments,
+            schedule: ScheduleJson::new(&r.mission, &r.plan),
             straight_line,
             straight_line_error,
             gain,

@@ -195,16 +195,6 @@ struct TransientJson {
     energy_j: f64,
 }
 
-#[derive(Serialize)]
-struct PlannedJson {
-    mode: &'static str,
-    range_m: f64,
-    endurance_s: f64,
-    energy_used_j: f64,
-    reached_end: bool,
-    stop_reason: &'static str,
-}
-
 /// `summary.json`.
 #[derive(Serialize)]
 pub struct SummaryJson {
@@ -223,7 +213,7 @@ pub struct SummaryJson {
     mean_power_w: f64,
     ledger: LedgerJson,
     transients: Vec<TransientJson>,
-    planned: PlannedJson,
+    planned: crate::plan_report::OutcomeJson,
     planned_range_m: f64,
     replans: usize,
     replan_times_s: Vec<f64>,
@@ -274,14 +264,7 @@ impl SummaryJson {
                     energy_j: t.energy_j,
                 })
                 .collect(),
-            planned: PlannedJson {
-                mode: plan.planner,
-                range_m: o.range_m,
-                endurance_s: o.endurance_s,
-                energy_used_j: o.energy_used_j,
-                reached_end: o.reached_end,
-                stop_reason: o.stop_reason.as_str(),
-            },
+            planned: crate::plan_report::OutcomeJson::new(plan),
             planned_range_m: o.range_m,
             replans: s.replans,
             replan_times_s: replans_s.to_vec(),
