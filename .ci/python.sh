@@ -16,3 +16,23 @@ export AUV_ENERGY_BIN="$PWD/target/release/auv-energy"
 (cd target && "../$venv/bin/python" -m pytest -q --doctest-modules --pyargs auv_energy)
 "$venv/bin/python" crates/auv-py/bench/bench_plan.py --repeat 5 --rounds 2
 "$venv/bin/python" examples/python/plan_from_xarray.py target/ci-python-example > /dev/null
+# MAVLink against its reference implementation: pymavlink writes the scripted vehicle's
+# telemetry log again, byte for byte the fixture `auv-energy log` is tested on, and reads it
+# back with the same messages.
+"$venv/bin/pip" install -q pymavlink
+"$venv/bin/python" tests/fixtures/make_tlog.py target/ci-scripted_sub.tlog > /dev/null
+cmp target/ci-scripted_sub.tlog tests/fixtures/scripted_sub.tlog
+"$venv/bin/python" - <<'PY'
+from pymavlink import mavutil
+m = mavutil.mavlink_connection("tests/fixtures/scripted_sub.tlog")
+n = 0
+while m.recv_match() is not None:
+    n += 1
+out = __import__("subprocess").run(
+    ["target/release/auv-energy", "log", "tests/fixtures/scripted_sub.tlog", "--json"],
+    check=True, capture_output=True, text=True).stdout
+import json
+j = json.loads(out)
+assert j["packets"] == n and j["bad_crc"] == 0, (j["packets"], n)
+print(f"pymavlink and auv-energy log read the same {n} packets")
+PY

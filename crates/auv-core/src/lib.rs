@@ -19,6 +19,7 @@ pub mod integrate;
 mod numeric;
 pub mod plan;
 pub mod sim;
+pub mod telemetry;
 pub mod torpedo;
 pub mod vehicle;
 

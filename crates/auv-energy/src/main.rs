@@ -9,6 +9,7 @@ mod calibrate;
 mod case_study;
 mod choose;
 mod current_info;
+mod log;
 mod open_loop;
 mod plan;
 mod report;
@@ -43,6 +44,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Calibrate a vehicle's power against speed from the closed loop; fit P = hotel + c u^3.
     Calibrate(calibrate::CalibrateArgs),
+    /// Energy by mission leg, hotel load, current and power against speed from a telemetry log (MAVLink .tlog).
+    Log(log::LogArgs),
     /// Show what a current file (NetCDF or LRAUV CSV) holds.
     CurrentInfo(current_info::CurrentInfoArgs),
     /// Plan every combination of launch time, ensemble member, direction and hotel load.
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(a) => calibrate::run(a),
         Command::CurrentInfo(a) => current_info::run(a),
+        Command::Log(a) => log::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::SweepMerge(a) => sweep::run_merge(a),
     };
