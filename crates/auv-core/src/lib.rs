@@ -15,6 +15,7 @@ pub mod energy;
 pub mod estimate;
 pub mod frames;
 pub mod geodesy;
+pub mod govern;
 pub mod integrate;
 mod numeric;
 pub mod plan;

@@ -9,6 +9,7 @@ mod calibrate;
 mod case_study;
 mod choose;
 mod current_info;
+mod govern;
 mod log;
 mod open_loop;
 mod plan;
@@ -44,6 +45,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Calibrate a vehicle's power against speed from the closed loop; fit P = hotel + c u^3.
     Calibrate(calibrate::CalibrateArgs),
+    /// The energy governor on a recorded telemetry log, as if live (current, speed advice, reserve-aware return).
+    Govern(govern::GovernArgs),
     /// Energy by mission leg, hotel load, current and power against speed from a telemetry log (MAVLink .tlog).
     Log(log::LogArgs),
     /// Show what a current file (NetCDF or LRAUV CSV) holds.
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::run(a),
         Command::CurrentInfo(a) => current_info::run(a),
         Command::Log(a) => log::run(a),
+        Command::Govern(a) => govern::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::SweepMerge(a) => sweep::run_merge(a),
     };

@@ -11,6 +11,7 @@ pub mod current_sample;
 pub mod curvilinear_file;
 pub mod error;
 pub mod figures;
+pub mod govern_report;
 pub mod limits;
 pub mod log_report;
 pub mod output;

@@ -236,3 +236,32 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
         },
     ))
 }
+
+/// The vehicle's mission as the log holds it (MISSION_ITEM_INT, or MISSION_ITEM, sent by the
+/// vehicle when a ground station downloaded it): each item's `(north, east)` on the plane at
+/// `origin` (deg), indexed by its `seq` (item 0 is ArduPilot's home); the last download wins.
+/// Empty when the log holds no mission.
+pub fn mission(log: &Log, system_id: u8, origin: (f64, f64)) -> Vec<[f64; 2]> {
+    let plane = LocalTangentPlane::new(origin.0, origin.1);
+    let mut items: std::collections::BTreeMap<u16, [f64; 2]> = Default::default();
+    for p in log.packets.iter().filter(|p| p.system_id == system_id) {
+        let (seq, lat, lon) = match &p.message {
+            MavMessage::MISSION_COUNT(_) => {
+                items.clear();
+                continue;
+            }
+            MavMessage::MISSION_ITEM_INT(m) => (m.seq, m.x as f64 * 1e-7, m.y as f64 * 1e-7),
+            // The float form, deprecated since 2020 but still sent by older autopilots.
+            #[allow(deprecated)]
+            MavMessage::MISSION_ITEM(m) => (m.seq, m.x as f64, m.y as f64),
+            _ => continue,
+        };
+        let (n, e) = plane.to_ned(lat, lon);
+        items.insert(seq, [n, e]);
+    }
+    // Only a mission whose items run 0, 1, 2, ... without a gap.
+    if items.keys().enumerate().any(|(i, k)| *k as usize != i) {
+        return Vec::new();
+    }
+    items.into_values().collect()
+}

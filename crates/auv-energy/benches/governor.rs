@@ -1,0 +1,90 @@
+//! Speed of the energy governor (`auv_core::govern`): a tick (the two Kalman updates and the
+//! CUSUM, no re-plan due) and a re-plan of a 50 km mission (four legs) in the estimated
+//! current. Run: `cargo bench -p auv-energy --bench governor`.
+
+use auv_core::govern::{Governor, Settings};
+use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::optimal::Optimal;
+use auv_core::plan::path::Path;
+use auv_core::plan::power::Cubic;
+use auv_core::plan::{Mission, Objective};
+use auv_core::telemetry::Sample;
+use auv_core::Vector3;
+use divan::black_box;
+use std::sync::Arc;
+
+fn main() {
+    divan::main();
+}
+
+fn governor(replan_period_s: f64) -> Governor {
+    let mission = Mission {
+        path: Path::straight(1.0).unwrap(),
+        current: PathCurrent::new(CurrentKind::Uniform(Vector3::zeros())),
+        power: Arc::new(Cubic {
+            hotel_w: 20.0,
+            coefficient: 24.0,
+            max_speed_mps: 2.0,
+        }),
+        leakage_w: 0.0,
+        initial_energy_j: 5e6,
+        final_energy_j: 5e5,
+        transient_j: 0.0,
+    };
+    let waypoints = vec![
+        [0.0, 0.0],
+        [15_000.0, 0.0],
+        [15_000.0, 10_000.0],
+        [30_000.0, 10_000.0],
+        [30_000.0, 25_000.0],
+    ];
+    Governor::new(
+        mission,
+        Arc::new(Optimal),
+        Objective::MinEnergy { deadline_s: None },
+        waypoints,
+        5.0,
+        Settings {
+            replan_period_s,
+            publish_period_s: f64::INFINITY,
+            ..Settings::default()
+        },
+    )
+}
+
+fn sample(k: usize) -> Sample {
+    let t = k as f64 * 0.2;
+    Sample {
+        t_s: t,
+        position_ned_m: Some([1.1 * t, 0.0]),
+        velocity_ned_mps: Some([1.1, -0.05]),
+        heading_rad: Some(0.05),
+        power_w: Some(44.0 + 0.1 * ((k % 7) as f64)),
+        mission_seq: Some(1),
+        armed: Some(true),
+        ..Sample::default()
+    }
+}
+
+/// One tick with no re-plan due (the first tick, which plans, is outside the timing).
+#[divan::bench]
+fn tick(bencher: divan::Bencher) {
+    let mut g = governor(f64::INFINITY);
+    let _ = g.tick(&sample(0));
+    let mut k = 1;
+    bencher.bench_local(|| {
+        k += 1;
+        black_box(g.tick(black_box(&sample(k))))
+    });
+}
+
+/// A tick that re-plans the 50 km mission in the estimated current.
+#[divan::bench]
+fn replan_50_km(bencher: divan::Bencher) {
+    let mut g = governor(0.0);
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k += 1;
+        black_box(g.tick(black_box(&sample(k))))
+    });
+}

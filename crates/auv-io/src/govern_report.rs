@@ -1,0 +1,181 @@
+//! What `govern --replay` prints: the energy governor ([`auv_core::govern`]) run over a
+//! recorded telemetry log as if live, its reports as JSON lines, a summary and a table.
+
+use crate::InputError;
+use auv_core::govern::{Governor, Report, Settings};
+use serde::Serialize;
+
+#[derive(Serialize)]
+struct ReportJson {
+    t_s: f64,
+    position_ned_m: Option<[f64; 2]>,
+    target: Option<u16>,
+    current_ned_mps: [f64; 2],
+    current_sigma_mps: f64,
+    water_speed_mps: Option<f64>,
+    energy_left_j: f64,
+    planned_speed_mps: Option<f64>,
+    planned_range_m: f64,
+    planned_endurance_s: f64,
+    planned_reaches_end: bool,
+    energy_home_j: Option<f64>,
+    reserve_margin_j: Option<f64>,
+    return_needed: bool,
+    change_detected: bool,
+    replanned: bool,
+}
+
+impl From<&Report> for ReportJson {
+    fn from(r: &Report) -> Self {
+        Self {
+            t_s: r.t_s,
+            position_ned_m: r.position_ned_m,
+            target: r.target,
+            current_ned_mps: r.current_ned_mps,
+            current_sigma_mps: r.current_sigma_mps,
+            water_speed_mps: r.water_speed_mps,
+            energy_left_j: r.energy_left_j,
+            planned_speed_mps: r.planned_speed_mps,
+            planned_range_m: r.planned_range_m,
+            planned_endurance_s: r.planned_endurance_s,
+            planned_reaches_end: r.planned_reaches_end,
+            energy_home_j: r.energy_home_j.is_finite().then_some(r.energy_home_j),
+            reserve_margin_j: r.reserve_margin_j.is_finite().then_some(r.reserve_margin_j),
+            return_needed: r.return_needed(),
+            change_detected: r.change_detected,
+            replanned: r.replanned,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct SummaryJson {
+    file: String,
+    waypoints: usize,
+    mission_from: &'static str,
+    reports: usize,
+    replans: usize,
+    changes_detected: usize,
+    first_return_needed_s: Option<f64>,
+    last: Option<ReportJson>,
+    replan_reports: Vec<ReportJson>,
+}
+
+/// The governor run over a log.
+pub struct Replay {
+    /// Samples in the log.
+    pub samples: usize,
+    /// Waypoints of the mission governed.
+    pub waypoints: usize,
+    /// Where the mission came from: `log` (its downloaded items) or `scenario`.
+    pub mission_from: &'static str,
+    /// Every report, in order.
+    pub reports: Vec<Report>,
+}
+
+/// Runs the governor of scenario `sc` over the telemetry log `bytes` (named `name`): its
+/// mission is the one the log holds (MISSION_ITEM_INT), else the scenario path's NED
+/// waypoints from the log's first fix.
+pub fn replay(sc: &crate::Scenario, name: &str, bytes: &[u8]) -> Result<Replay, InputError> {
+    let log = crate::tlog::read_tlog(name, bytes)?;
+    let (samples, vehicle) = crate::tlog::samples(&log).ok_or_else(|| {
+        InputError::file(
+            name,
+            "no position reports (GLOBAL_POSITION_INT or LOCAL_POSITION_NED) from any vehicle",
+        )
+    })?;
+    let from_log = vehicle
+        .origin_geo
+        .map(|o| crate::tlog::mission(&log, vehicle.system_id, o))
+        .unwrap_or_default();
+    let (waypoints, mission_from) = if from_log.len() >= 2 {
+        (from_log, "log")
+    } else {
+        let pts = sc.mission.path.points();
+        (pts.iter().map(|p| [p.x, p.y]).collect(), "scenario")
+    };
+    let depth_m = sc.mission.path.points().first().map_or(0.0, |p| p.z);
+    let n = waypoints.len();
+    let mut g = Governor::new(
+        sc.planning_mission(),
+        sc.planner.clone(),
+        sc.objective,
+        waypoints,
+        depth_m,
+        Settings::default(),
+    );
+    let reports = samples.iter().filter_map(|s| g.tick(s)).collect();
+    Ok(Replay {
+        samples: samples.len(),
+        waypoints: n,
+        mission_from,
+        reports,
+    })
+}
+
+/// One report as a JSON line (no newline).
+pub fn report_line(r: &Report) -> String {
+    serde_json::to_string(&ReportJson::from(r)).expect("a report serializes")
+}
+
+impl Replay {
+    fn summary(&self, name: &str) -> SummaryJson {
+        SummaryJson {
+            file: name.to_string(),
+            waypoints: self.waypoints,
+            mission_from: self.mission_from,
+            reports: self.reports.len(),
+            replans: self.reports.iter().filter(|r| r.replanned).count(),
+            changes_detected: self.reports.iter().filter(|r| r.change_detected).count(),
+            first_return_needed_s: self
+                .reports
+                .iter()
+                .find(|r| r.return_needed())
+                .map(|r| r.t_s),
+            last: self.reports.last().map(ReportJson::from),
+            replan_reports: self
+                .reports
+                .iter()
+                .filter(|r| r.replanned)
+                .map(ReportJson::from)
+                .collect(),
+        }
+    }
+
+    /// The `govern --replay --json` object.
+    pub fn json(&self, name: &str) -> String {
+        serde_json::to_string_pretty(&self.summary(name)).expect("a summary serializes")
+    }
+
+    /// The readable table: the re-plans, and when the reserve first asked for the return.
+    pub fn table(&self, name: &str) -> String {
+        let s = self.summary(name);
+        let mut t = format!(
+            "{name}: {} samples, {} reports, {} re-plans, {} changes of the current detected; mission of {} waypoints from the {}\n",
+            self.samples, s.reports, s.replans, s.changes_detected, s.waypoints, s.mission_from
+        );
+        t.push_str(
+            "     t_s  current_n  current_e  speed_m/s  energy_left_kJ  home_kJ  margin_kJ\n",
+        );
+        for r in &s.replan_reports {
+            t.push_str(&format!(
+                "{:>8.1} {:>10.3} {:>10.3} {:>10} {:>15.2} {:>8} {:>10}\n",
+                r.t_s,
+                r.current_ned_mps[0],
+                r.current_ned_mps[1],
+                r.planned_speed_mps
+                    .map_or("-".into(), |u| format!("{u:.3}")),
+                r.energy_left_j / 1e3,
+                r.energy_home_j
+                    .map_or("-".into(), |e| format!("{:.2}", e / 1e3)),
+                r.reserve_margin_j
+                    .map_or("-".into(), |e| format!("{:.2}", e / 1e3)),
+            ));
+        }
+        t.push_str(&match s.first_return_needed_s {
+            Some(ts) => format!("the reserve asks for the return from t = {ts:.1} s\n"),
+            None => "the reserve never asks for the return\n".to_string(),
+        });
+        t
+    }
+}
