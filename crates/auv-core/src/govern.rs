@@ -123,6 +123,15 @@ pub struct Governor {
     home: Option<[f64; 2]>,
 }
 
+/// The planner's settings in flight: no constant-speed baselines (as the outer loop's
+/// re-plans).
+fn in_flight() -> PlanSettings {
+    PlanSettings {
+        baselines: false,
+        ..PlanSettings::default()
+    }
+}
+
 /// The water speed (m/s) whose power on `power` (hotel included) is `power_w`, by bisection on
 /// the monotone curve; 0 below the power at rest, the fastest above its power.
 pub fn water_speed_for_power(power: &dyn PowerModel, power_w: f64) -> f64 {
@@ -299,11 +308,7 @@ impl Governor {
         let mut pts = vec![p];
         pts.extend_from_slice(&self.waypoints[from..]);
         let m = self.mission_from(pts, energy_j)?;
-        let settings = PlanSettings {
-            baselines: false,
-            ..PlanSettings::default()
-        };
-        let r = self.planner.plan(&m, self.objective, &settings).ok()?;
+        let r = self.planner.plan(&m, self.objective, &in_flight()).ok()?;
         let o = &r.outcome;
         Some((
             o.segments.first().map_or(f64::NAN, |s| s.water_speed_mps),
@@ -322,11 +327,7 @@ impl Governor {
         let Some(m) = self.mission_from(vec![p, home], energy_j.max(1e3) * 10.0) else {
             return f64::INFINITY;
         };
-        let settings = PlanSettings {
-            baselines: false,
-            ..PlanSettings::default()
-        };
-        match Optimal.plan(&m, Objective::MinEnergy { deadline_s: None }, &settings) {
+        match Optimal.plan(&m, Objective::MinEnergy { deadline_s: None }, &in_flight()) {
             Ok(r) if r.outcome.reached_end => r.outcome.energy_used_j,
             _ => f64::INFINITY,
         }

@@ -3,33 +3,22 @@
 //! global allocator watches its ticks.
 
 use auv_core::govern::{Governor, Settings};
-use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::along::CurrentKind;
 use auv_core::plan::optimal::Optimal;
-use auv_core::plan::path::Path;
-use auv_core::plan::power::Cubic;
-use auv_core::plan::{Mission, Objective};
+use auv_core::plan::Objective;
 use auv_core::telemetry::Sample;
 use auv_core::Vector3;
 use std::sync::Arc;
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::allocations;
+#[path = "../../../tests/support/missions.rs"]
+mod missions;
+use missions::cubic_mission;
 
 #[test]
 fn a_governor_tick_does_not_allocate() {
-    let mission = Mission {
-        path: Path::straight(1.0).unwrap(),
-        current: PathCurrent::new(CurrentKind::Uniform(Vector3::zeros())),
-        power: Arc::new(Cubic {
-            hotel_w: 20.0,
-            coefficient: 24.0,
-            max_speed_mps: 2.0,
-        }),
-        leakage_w: 0.0,
-        initial_energy_j: 2e6,
-        final_energy_j: 1e5,
-        transient_j: 0.0,
-    };
+    let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 2e6, 1e5);
     let mut g = Governor::new(
         mission,
         Arc::new(Optimal),

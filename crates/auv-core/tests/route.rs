@@ -3,31 +3,21 @@
 //! search over routes in the double gyre.
 
 use auv_core::current::analytic::{DoubleGyre, Linear};
-use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::along::CurrentKind;
 use auv_core::plan::constant::Constant;
 use auv_core::plan::optimal::{Optimal, Settings};
 use auv_core::plan::path::Path;
 use auv_core::plan::planner::Planner;
-use auv_core::plan::power::Cubic;
 use auv_core::plan::route::{route, Polygon, RouteObjective, RouteProblem, RouteSettings};
 use auv_core::plan::{Mission, Objective};
 use auv_core::{Matrix3, Vector3};
 use std::sync::Arc;
 
+#[path = "../../../tests/support/missions.rs"]
+mod missions;
+
 fn mission(kind: CurrentKind, energy_j: f64) -> Mission {
-    Mission {
-        path: Path::straight(1.0).unwrap(),
-        current: PathCurrent::new(kind),
-        power: Arc::new(Cubic {
-            hotel_w: 20.0,
-            coefficient: 24.0,
-            max_speed_mps: 2.0,
-        }),
-        leakage_w: 0.0,
-        initial_energy_j: energy_j,
-        final_energy_j: 0.0,
-        transient_j: 0.0,
-    }
+    missions::cubic_mission(kind, energy_j, 0.0)
 }
 
 fn problem(m: Mission, to: [f64; 2], objective: RouteObjective) -> RouteProblem {

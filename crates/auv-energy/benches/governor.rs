@@ -3,34 +3,23 @@
 //! current. Run: `cargo bench -p auv-energy --bench governor`.
 
 use auv_core::govern::{Governor, Settings};
-use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::along::CurrentKind;
 use auv_core::plan::optimal::Optimal;
-use auv_core::plan::path::Path;
-use auv_core::plan::power::Cubic;
-use auv_core::plan::{Mission, Objective};
+use auv_core::plan::Objective;
 use auv_core::telemetry::Sample;
 use auv_core::Vector3;
 use divan::black_box;
 use std::sync::Arc;
+#[path = "../../../tests/support/missions.rs"]
+mod missions;
+use missions::cubic_mission;
 
 fn main() {
     divan::main();
 }
 
 fn governor(replan_period_s: f64) -> Governor {
-    let mission = Mission {
-        path: Path::straight(1.0).unwrap(),
-        current: PathCurrent::new(CurrentKind::Uniform(Vector3::zeros())),
-        power: Arc::new(Cubic {
-            hotel_w: 20.0,
-            coefficient: 24.0,
-            max_speed_mps: 2.0,
-        }),
-        leakage_w: 0.0,
-        initial_energy_j: 5e6,
-        final_energy_j: 5e5,
-        transient_j: 0.0,
-    };
+    let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 5e6, 5e5);
     let waypoints = vec![
         [0.0, 0.0],
         [15_000.0, 0.0],

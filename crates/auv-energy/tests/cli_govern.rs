@@ -24,27 +24,32 @@ fn scenario(dir: &std::path::Path, name: &str, battery: &str) -> String {
     p.display().to_string()
 }
 
+/// `govern --scenario S --replay (the fixture) EXTRA...`, which must succeed.
+fn govern(s: &str, extra: &[&str]) -> std::process::Output {
+    let tlog = repo("tests/fixtures/scripted_sub.tlog");
+    let mut args = vec![
+        "govern",
+        "--scenario",
+        s,
+        "--replay",
+        tlog.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    r
+}
+
 #[test]
 fn the_governor_estimates_advises_and_asks_for_the_return() {
     let dir = temp_dir("govern-replay");
-    let tlog = repo("tests/fixtures/scripted_sub.tlog");
     let s = scenario(
         &dir,
         "g.toml",
         "initial_energy_j = 60000.0\nfinal_energy_j = 20000.0",
     );
     let lines = dir.join("reports.jsonl");
-    let r = run(&[
-        "govern",
-        "--scenario",
-        &s,
-        "--replay",
-        tlog.to_str().unwrap(),
-        "--json",
-        "--log",
-        lines.to_str().unwrap(),
-    ]);
-    assert!(r.status.success(), "{}", stderr(&r));
+    let r = govern(&s, &["--json", "--log", lines.to_str().unwrap()]);
     let j: Value = serde_json::from_slice(&r.stdout).unwrap();
     assert_eq!(j["mission_from"], "log");
     assert_eq!(j["waypoints"], 3);
@@ -107,15 +112,7 @@ fn the_governor_estimates_advises_and_asks_for_the_return() {
         "big.toml",
         "initial_energy_j = 600000.0\nfinal_energy_j = 20000.0",
     );
-    let r = run(&[
-        "govern",
-        "--scenario",
-        &big,
-        "--replay",
-        tlog.to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(r.status.success(), "{}", stderr(&r));
+    let r = govern(&big, &["--json"]);
     let j: Value = serde_json::from_slice(&r.stdout).unwrap();
     assert!(
         j["first_return_needed_s"].is_null(),
@@ -123,14 +120,7 @@ fn the_governor_estimates_advises_and_asks_for_the_return() {
         j["first_return_needed_s"]
     );
     // The table.
-    let r = run(&[
-        "govern",
-        "--scenario",
-        &s,
-        "--replay",
-        tlog.to_str().unwrap(),
-    ]);
-    assert!(r.status.success());
+    let r = govern(&s, &[]);
     assert!(
         stdout(&r).contains("the reserve asks for the return from t ="),
         "{}",
