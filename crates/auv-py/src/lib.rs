@@ -88,6 +88,42 @@ fn read(
         .resolve(auv_io::calibration_cache::calibrate_vehicle)
 }
 
+/// The route between a scenario's `[route]` ends, as `auv-energy route --json`: the
+/// scenario's TOML `text` (named `src`, relative names against `dir`, in-memory currents in
+/// `memory`) read and routed with the GIL released.
+#[pyfunction]
+fn route_json(
+    py: Python<'_>,
+    src: String,
+    text: String,
+    dir: String,
+    memory: HashMap<String, Vec<u8>>,
+) -> PyResult<String> {
+    let memory: MemoryFiles = memory
+        .into_iter()
+        .map(|(k, v)| (k, Arc::<[u8]>::from(v)))
+        .collect();
+    let sc = py
+        .detach(|| {
+            auv_io::scenario::parse_route_scenario(&src, &text, dir.as_ref(), &memory)?
+                .resolve(auv_io::calibration_cache::calibrate_vehicle)
+        })
+        .map_err(value_error)?;
+    let spec = sc.route.as_ref().ok_or_else(|| {
+        value_error(format!(
+            "{src}: key `route`: missing: a route needs a [route] table (from_geo and to_geo, or from_ned_m and to_ned_m) in place of [path]"
+        ))
+    })?;
+    let r = py
+        .detach(|| auv_core::plan::route::route(&spec.problem(&sc), &spec.settings))
+        .map_err(|e| match e {
+            auv_core::plan::route::RouteError::Plan(p) => plan_error(&src, p),
+            other => value_error(format!("{src}: {other}")),
+        })?;
+    serde_json::to_string(&auv_io::route_report::RouteJson::new(&sc.name, spec, &r))
+        .map_err(value_error)
+}
+
 /// The scenario once per vehicle of `vehicles` (presets or vehicle files, each in place of
 /// its `[vehicle]`), or itself alone.
 fn per_vehicle(sc: &Scenario, vehicles: Option<&[String]>) -> PyResult<Vec<auv_io::Scenario>> {
@@ -498,6 +534,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parse_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(toml_text, m)?)?;
     m.add_function(wrap_pyfunction!(plan_json, m)?)?;
+    m.add_function(wrap_pyfunction!(route_json, m)?)?;
     m.add_function(wrap_pyfunction!(time_plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(case_study_json, m)?)?;

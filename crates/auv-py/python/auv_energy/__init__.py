@@ -7,6 +7,7 @@ command-line tool (``_core``, PyO3); results equal the CLI's JSON and CSV.
 - :func:`plan` -> :class:`Plan` (``plan --json``; ``segments`` as a DataFrame);
 - :func:`simulate` -> :class:`Simulation` (``summary.json`` and the time series);
 - :func:`choose` -> :class:`Choice`, :func:`case_study` -> :class:`CaseStudy`;
+- :func:`route` -> :class:`Route` (``route --json``: the route between a ``[route]``'s ends);
 - :func:`sweep` -> ``pandas.DataFrame`` (``sweep.csv``), on local cores or a Dask cluster;
   :func:`sweep_summary` -> :class:`SweepSummary` (``summary.csv``, ``summary.json``).
 
@@ -19,11 +20,13 @@ from ._results import (
     CaseStudy,
     Choice,
     Plan,
+    Route,
     Simulation,
     SimulationError,
     case_study,
     choose,
     plan,
+    route,
     simulate,
 )
 from ._scenario import GridCurrent, Scenario
@@ -34,11 +37,13 @@ __all__ = [
     "Scenario",
     "GridCurrent",
     "Plan",
+    "Route",
     "Simulation",
     "SimulationError",
     "CaseStudy",
     "Choice",
     "plan",
+    "route",
     "simulate",
     "choose",
     "case_study",

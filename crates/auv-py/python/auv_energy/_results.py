@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
@@ -132,6 +133,106 @@ def plan(scenario: Scenario, *, robust: Optional[str] = None) -> Plan:
     """
     sc = _check_scenario(scenario)
     return Plan(json.loads(_core.plan_json(sc._core, robust)))
+
+
+class Route:
+    """A route between two points and the speed schedule along it: ``auv-energy route
+    --json`` as attributes and :meth:`to_dict`; the waypoints and the segments as tables."""
+
+    __slots__ = ("_d",)
+
+    def __init__(self, d: Dict[str, Any]) -> None:
+        self._d = d
+
+    name = property(lambda self: self._d["name"], doc="The scenario's name.")
+    objective = property(
+        lambda self: self._d["objective"], doc="min_energy, min_time or max_range."
+    )
+    reached_end = property(
+        lambda self: self._d["reached_end"], doc="Whether the goal is reached."
+    )
+    endurance_s = property(
+        lambda self: self._d["endurance_s"], doc="Time to the goal, or to the stop (s)."
+    )
+    energy_used_j = property(lambda self: self._d["energy_used_j"], doc="Energy used (J).")
+    path_length_m = property(
+        lambda self: self._d["path_length_m"], doc="The route's length (m)."
+    )
+    straight_line_chosen = property(
+        lambda self: self._d["straight_line_chosen"],
+        doc="Whether the straight line was kept (no better route found).",
+    )
+    straight_line = property(
+        lambda self: copy.deepcopy(self._d["straight_line"]),
+        doc="The straight line's plan (a dict), or None when it crosses land or an avoided area.",
+    )
+    gain = property(
+        lambda self: copy.deepcopy(self._d["gain"]),
+        doc="The straight line's energy and time less the route's (a dict), or None.",
+    )
+    method = property(
+        lambda self: copy.deepcopy(self._d["method"]),
+        doc="The search, the refinement's levels and the stated accuracy (a dict).",
+    )
+
+    @property
+    def waypoints(self) -> Any:
+        """The route's waypoints: ``lat_deg, lon_deg, depth_m`` for a geographic route, else
+        ``north_m, east_m, down_m`` (a DataFrame; a dict of numpy arrays without pandas)."""
+        if "waypoints_geo" in self._d:
+            names, rows = ("lat_deg", "lon_deg", "depth_m"), self._d["waypoints_geo"]
+        else:
+            names, rows = ("north_m", "east_m", "down_m"), self._d["waypoints_ned_m"]
+        a = np.asarray(rows, dtype=float).reshape(-1, 3)
+        return _table({n: a[:, i] for i, n in enumerate(names)})
+
+    @property
+    def segments(self) -> Any:
+        """The speed schedule along the route (``plan --json``'s segments)."""
+        return _table(_records(self._d["segments"], _SEGMENT_COLUMNS))
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The ``route --json`` object (a copy)."""
+        return copy.deepcopy(self._d)
+
+    def __repr__(self) -> str:
+        return (
+            f"Route({self.name!r}, {self.objective}, {len(self._d['segments'])} segments, "
+            f"endurance_s={self.endurance_s:.1f}, energy_used_j={self.energy_used_j:.1f}, "
+            f"straight_line_chosen={self.straight_line_chosen})"
+        )
+
+
+def route(path: "os.PathLike[str] | str") -> Route:
+    r"""Plans the route and speed schedule between the ends of a scenario file's ``[route]``
+    table, as ``auv-energy route FILE --json`` does (``docs/scenario.md``, "Routes").
+
+    >>> import os, tempfile
+    >>> from auv_energy import route
+    >>> text = "\n".join([
+    ...     "[power]", "hotel_w = 20.0", "propulsion_coefficient = 24.0", "max_speed_mps = 2.0",
+    ...     "[battery]", "initial_energy_j = 2.0e7",
+    ...     "[route]", "from_ned_m = [0.0, 0.0]", "to_ned_m = [0.0, 10000.0]",
+    ...     'objective = "min_time"', "water_speed_mps = 1.0", "search_cells = 16",
+    ...     "[current]", 'kind = "linear"', "velocity_ned_mps = [0.0, 0.0, 0.0]",
+    ...     "gradient_per_s = [[0.0, 0.0, 0.0], [1e-4, 0.0, 0.0], [0.0, 0.0, 0.0]]",
+    ... ])
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     f = os.path.join(d, "r.toml")
+    ...     _ = open(f, "w").write(text)
+    ...     r = route(f)
+    >>> r.reached_end, r.straight_line_chosen
+    (True, False)
+    >>> r.gain["time_fraction"] > 0.03
+    True
+    """
+    p = os.fspath(path)
+    try:
+        with open(p, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise ValueError(f"{p}: cannot read: {e.strerror or e}") from e
+    return Route(json.loads(_core.route_json(p, text, os.path.dirname(p) or ".", {})))
 
 
 class SimulationError(RuntimeError):
