@@ -636,6 +636,20 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
         ..Settings::default()
     };
     let mission_on = |pts: &[[f64; 2]]| -> Result<Placed, RouteError> {
+        // Waypoints a hair apart (a refined route folding on itself) make no leg.
+        let mut kept: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
+        for (i, p) in pts.iter().enumerate() {
+            let last = i + 1 == pts.len();
+            match kept.last() {
+                Some(q) if (p[0] - q[0]).hypot(p[1] - q[1]) < 1e-3 => {
+                    if last {
+                        *kept.last_mut().expect("a point") = *p;
+                    }
+                }
+                _ => kept.push(*p),
+            }
+        }
+        let pts = kept.as_slice();
         let ned: Vec<Vector3> = pts
             .iter()
             .map(|p| Vector3::new(p[0], p[1], problem.depth_m))
