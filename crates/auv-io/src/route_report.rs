@@ -266,12 +266,19 @@ pub fn route_table(name: &str, spec: &RouteSpec, r: &RouteReport) -> String {
                 }
             );
             if so.reached_end && o.reached_end {
+                let say = |x: f64, what: &str| {
+                    if x >= 0.0 {
+                        format!("{x:.2} % less {what}")
+                    } else {
+                        format!("{:.2} % more {what}", -x)
+                    }
+                };
                 let _ = writeln!(
                     t,
-                    "{:<22}{:.2} % less time, {:.2} % less energy",
+                    "{:<22}{}, {}",
                     "gain",
-                    pct(o.endurance_s, so.endurance_s),
-                    pct(o.energy_used_j, so.energy_used_j)
+                    say(pct(o.endurance_s, so.endurance_s), "time"),
+                    say(pct(o.energy_used_j, so.energy_used_j), "energy")
                 );
             }
         }
