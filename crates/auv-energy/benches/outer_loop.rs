@@ -3,32 +3,25 @@
 //! Run: `cargo bench -p auv-energy --bench outer_loop`.
 
 use auv_core::current::{Alternating, Constituent, Tidal};
-use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::along::CurrentKind;
 use auv_core::plan::path::Path;
-use auv_core::plan::power::Cubic;
 use auv_core::plan::{Mission, Mode, Objective};
 use auv_core::sim::closed_loop::{Observation, SpeedSchedule};
 use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
 use auv_core::{Vector3, Vector6};
-use std::sync::Arc;
 
 fn main() {
     divan::main();
 }
 
+#[path = "../../../tests/support/missions.rs"]
+mod missions;
+
 fn mission(kind: CurrentKind) -> Mission {
     Mission {
         path: Path::straight(60_000.0).unwrap(),
-        current: PathCurrent::new(kind),
-        power: Arc::new(Cubic {
-            hotel_w: 20.0,
-            coefficient: 24.0,
-            max_speed_mps: 2.0,
-        }),
-        leakage_w: 0.0,
-        initial_energy_j: 2.5e6,
-        final_energy_j: 0.0,
         transient_j: 5e4,
+        ..missions::cubic_mission(kind, 2.5e6, 0.0)
     }
 }
 

@@ -38,6 +38,14 @@ struct Scenario {
     memory: MemoryFiles,
 }
 
+/// In-memory current data as the library holds it.
+fn memory_files(memory: HashMap<String, Vec<u8>>) -> MemoryFiles {
+    memory
+        .into_iter()
+        .map(|(k, v)| (k, Arc::<[u8]>::from(v)))
+        .collect()
+}
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -62,10 +70,7 @@ fn parse_scenario(
     dir: String,
     memory: HashMap<String, Vec<u8>>,
 ) -> PyResult<Scenario> {
-    let memory: MemoryFiles = memory
-        .into_iter()
-        .map(|(k, v)| (k, Arc::<[u8]>::from(v)))
-        .collect();
+    let memory = memory_files(memory);
     let inner = py
         .detach(|| read(&src, &text, &dir, &memory))
         .map_err(value_error)?;
@@ -99,10 +104,7 @@ fn route_json(
     dir: String,
     memory: HashMap<String, Vec<u8>>,
 ) -> PyResult<String> {
-    let memory: MemoryFiles = memory
-        .into_iter()
-        .map(|(k, v)| (k, Arc::<[u8]>::from(v)))
-        .collect();
+    let memory = memory_files(memory);
     let sc = py
         .detach(|| {
             auv_io::scenario::parse_route_scenario(&src, &text, dir.as_ref(), &memory)?

@@ -11,7 +11,7 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 
 from . import _core
-from ._scenario import Scenario
+from ._scenario import Scenario, read_text
 
 
 def _pandas() -> Any:
@@ -226,13 +226,8 @@ def route(path: "os.PathLike[str] | str") -> Route:
     >>> r.gain["time_fraction"] > 0.03
     True
     """
-    p = os.fspath(path)
-    try:
-        with open(p, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise ValueError(f"{p}: cannot read: {e.strerror or e}") from e
-    return Route(json.loads(_core.route_json(p, text, os.path.dirname(p) or ".", {})))
+    p, text, directory = read_text(path)
+    return Route(json.loads(_core.route_json(p, text, directory, {})))
 
 
 class SimulationError(RuntimeError):

@@ -205,6 +205,17 @@ def _rebuild(src: str, text: str, directory: str, memory: Dict[str, bytes]) -> "
     return Scenario._build(src, text, directory, memory)
 
 
+def read_text(path: "os.PathLike[str] | str") -> Tuple[str, str, str]:
+    """A scenario file's name, text and directory; ``ValueError`` naming it if unreadable."""
+    p = os.fspath(path)
+    try:
+        with open(p, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise ValueError(f"{p}: cannot read: {e.strerror or e}") from e
+    return p, text, os.path.dirname(p) or "."
+
+
 class Scenario:
     """A validated scenario: the keys of a scenario file (``docs/scenario.md``), ready to
     plan, simulate, compare and sweep.
@@ -255,13 +266,7 @@ class Scenario:
         """Reads a scenario file, as ``auv-energy plan FILE`` does; ``current`` and
         ``forecast`` replace its ``[current]`` and ``[forecast]`` tables with data held in
         memory (the table's ``transient_energy_j``, common to every kind, is kept)."""
-        p = os.fspath(path)
-        try:
-            with open(p, encoding="utf-8") as f:
-                text = f.read()
-        except OSError as e:
-            raise ValueError(f"{p}: cannot read: {e.strerror or e}") from e
-        directory = os.path.dirname(p) or "."
+        p, text, directory = read_text(path)
         if current is None and forecast is None:
             return cls._build(p, text, directory, {})
         try:
