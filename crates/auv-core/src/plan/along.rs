@@ -96,7 +96,12 @@ impl PathCurrent {
 
     /// [`Self::velocity`] at arc length `s`, the path's position there `p` known.
     #[inline]
-    fn velocity_at(&self, p: &Vector3, s_m: f64, t_s: f64) -> Result<Vector3, CurrentError> {
+    pub(crate) fn velocity_at(
+        &self,
+        p: &Vector3,
+        s_m: f64,
+        t_s: f64,
+    ) -> Result<Vector3, CurrentError> {
         let t = t_s + self.launch_time_s;
         Ok(match &self.kind {
             CurrentKind::Uniform(v) => *v,

@@ -280,6 +280,30 @@ struct State {
     mu: f64,
 }
 
+/// Checks that water speeds from `lo` to `hi` are within the vehicle's slowest and fastest (to
+/// rounding): [`PlanError::TooFast`] or [`PlanError::TooSlow`] otherwise.
+pub(crate) fn speeds_within(
+    power: &dyn super::power::PowerModel,
+    lo: f64,
+    hi: f64,
+) -> Result<(), PlanError> {
+    let max = power.max_speed_mps();
+    if hi > max * (1.0 + 1e-12) {
+        return Err(PlanError::TooFast {
+            speed_mps: hi,
+            max_mps: max,
+        });
+    }
+    let min = power.min_speed_mps();
+    if lo < min * (1.0 - 1e-12) {
+        return Err(PlanError::TooSlow {
+            speed_mps: lo,
+            min_mps: min,
+        });
+    }
+    Ok(())
+}
+
 /// Runs `policy` along the mission from launch until the battery reaches its reserve, the path
 /// ends, or headway is lost.
 pub fn run(m: &Mission, policy: Policy<'_>, opt: &Options) -> Result<Outcome, PlanError> {
@@ -289,20 +313,7 @@ pub fn run(m: &Mission, policy: Policy<'_>, opt: &Options) -> Result<Outcome, Pl
         _ => None,
     };
     if let Some((lo, hi)) = speeds {
-        let (u, max) = (hi, m.power.max_speed_mps());
-        if u > max * (1.0 + 1e-12) {
-            return Err(PlanError::TooFast {
-                speed_mps: u,
-                max_mps: max,
-            });
-        }
-        let (u, min) = (lo, m.power.min_speed_mps());
-        if u < min * (1.0 - 1e-12) {
-            return Err(PlanError::TooSlow {
-                speed_mps: u,
-                min_mps: min,
-            });
-        }
+        speeds_within(m.power.as_ref(), lo, hi)?;
     }
     let mu0 = match policy {
         Policy::Extremal { mu0_w } => mu0_w,

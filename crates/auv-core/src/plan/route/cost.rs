@@ -13,7 +13,7 @@
 //! so the cost is a smooth function of the leg's ends and start time (what the refinement's
 //! finite differences need).
 
-use super::super::along::{CurrentKind, PathCurrent};
+use super::super::along::PathCurrent;
 use super::super::optimum::{best_speed, PathComponents};
 use super::super::power::PowerModel;
 use crate::current::CurrentError;
@@ -43,8 +43,8 @@ pub(crate) struct LegCost {
 }
 
 /// The horizontal water velocity `(north, east)` (m/s) of `current` at `p` `(north, east)`
-/// (m), `depth_m`, mission time `t_s` (stretches along a path give still water: a route
-/// refuses them).
+/// (m), `depth_m`, mission time `t_s` (the path's own lookup, at arc length 0: stretches
+/// along a path are not a current in space, and a route refuses them).
 #[inline]
 pub(crate) fn water(
     current: &PathCurrent,
@@ -52,17 +52,7 @@ pub(crate) fn water(
     p: [f64; 2],
     t_s: f64,
 ) -> Result<[f64; 2], CurrentError> {
-    let t = t_s + current.launch_time_s;
-    let v = match &current.kind {
-        CurrentKind::Uniform(v) => *v,
-        CurrentKind::Alternating(a) => a.velocity_at(t),
-        CurrentKind::Tidal(tide) => tide.velocity_at(t),
-        CurrentKind::Stretches(_) => Vector3::zeros(),
-        CurrentKind::Field(f) => {
-            f.sample(&Vector3::new(p[0], p[1], depth_m), t, &Vector3::zeros())?
-                .velocity_ned_mps
-        }
-    };
+    let v = current.velocity_at(&Vector3::new(p[0], p[1], depth_m), 0.0, t_s)?;
     Ok([v.x, v.y])
 }
 
@@ -162,6 +152,7 @@ impl Model<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan::along::CurrentKind;
     use crate::plan::power::Cubic;
 
     #[test]

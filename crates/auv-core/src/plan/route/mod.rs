@@ -93,7 +93,8 @@ pub struct Region {
 }
 
 impl Region {
-    fn contains(&self, p: [f64; 2]) -> bool {
+    /// Whether `p` is inside (edges included).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
         p[0] >= self.min_ned_m[0]
             && p[0] <= self.max_ned_m[0]
             && p[1] >= self.min_ned_m[1]
@@ -344,6 +345,20 @@ pub struct RouteReport {
     pub estimate: Estimate,
 }
 
+impl RouteReport {
+    /// The distance (m) left from where the plan stops to the goal: 0 when it gets there.
+    pub fn distance_to_goal_m(&self) -> f64 {
+        if self.plan.outcome.reached_end {
+            return 0.0;
+        }
+        let goal = self
+            .waypoints_ned_m
+            .last()
+            .map_or([0.0, 0.0], |g| [g.x, g.y]);
+        distance_left(&self.mission, self.plan.outcome.range_m, goal)
+    }
+}
+
 /// Plans the route of `problem`: the global search, its refinement, the schedule along it,
 /// the comparison with the straight line.
 ///
@@ -389,20 +404,7 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
     }
     let power = problem.mission.power.as_ref();
     if let RouteObjective::MinTime { water_speed_mps: u } = problem.objective {
-        if u > power.max_speed_mps() {
-            return Err(PlanError::TooFast {
-                speed_mps: u,
-                max_mps: power.max_speed_mps(),
-            }
-            .into());
-        }
-        if u < power.min_speed_mps() {
-            return Err(PlanError::TooSlow {
-                speed_mps: u,
-                min_mps: power.min_speed_mps(),
-            }
-            .into());
-        }
+        super::propagate::speeds_within(power, u, u)?;
     }
     let geo = Geometry {
         region: problem.region,
@@ -444,10 +446,9 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
     }
     let lat = lattice(a, b, problem.region, settings, dist, settings.max_nodes)?;
     let open = search::open_nodes(&lat, &geo, &probe);
-    let n = settings.search_cells.max(1) as i32;
     let budget = matches!(problem.objective, RouteObjective::MaxRange)
         .then(|| problem.mission.budget_j() - problem.mission.transient_j.max(0.0));
-    let run = |lambda_w: f64| search::search(&lat, &open, &geo, &model_for(lambda_w), n, budget);
+    let run = |lambda_w: f64| search::search(&lat, &open, &geo, &model_for(lambda_w), budget);
     let mut searches = 1;
     let mut lambda_w = 0.0;
     let no_route = |w: search::NoWay| match w.out_of_time_s {
@@ -474,16 +475,8 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
             };
             let clat = lattice(a, b, problem.region, &coarse, dist, settings.max_nodes)?;
             let copen = search::open_nodes(&clat, &geo, &probe);
-            let crun = |lambda_w: f64| {
-                search::search(
-                    &clat,
-                    &copen,
-                    &geo,
-                    &model_for(lambda_w),
-                    cells as i32,
-                    budget,
-                )
-            };
+            let crun =
+                |lambda_w: f64| search::search(&clat, &copen, &geo, &model_for(lambda_w), budget);
             let mut lo = 0.0;
             let mut hi = power.hotel_w().max(1.0);
             let (mut late, mut why) = match first {
@@ -582,40 +575,36 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
         (Some(x), Some(y)) => Some(if y.cost.cost < x.cost.cost { y } else { x }),
         (x, y) => x.or(y),
     };
-    let (mut pts, levels, estimate) = if found.route.len() >= 2 {
-        match refined {
-            Some(r) => {
-                let fine = flight.fly(&r.route, 2 * r.steps).map(|x| x.0);
-                let integration = fine.map_or(0.0, |f| (f.cost - r.cost.cost).abs());
-                let discretization = match r.levels.as_slice() {
-                    [.., x, y] => (x.cost - y.cost).abs() / 3.0,
-                    _ => (found.cost.cost - r.cost.cost).abs(),
-                };
-                let simple = simplify(&r.route, 1e-4 * dist);
-                let simplification = flight
-                    .fly(&simple, r.steps)
-                    .map_or(f64::INFINITY, |s| (s.0.cost - r.cost.cost).abs());
-                let (pts, simplification) = if simplification.is_finite() {
-                    (simple, simplification)
-                } else {
-                    (r.route.clone(), 0.0)
-                };
-                let sum = discretization + integration + simplification;
-                let est = Estimate {
-                    cost: r.cost.cost,
-                    time_s: r.cost.time_s,
-                    energy_j: r.cost.energy_j,
-                    discretization,
-                    integration,
-                    simplification,
-                    relative: sum / r.cost.cost.abs().max(1e-300),
-                };
-                (pts, r.levels, est)
-            }
-            None => (found.route.clone(), Vec::new(), unrefined(&found.cost)),
+    let (mut pts, levels, estimate) = match refined {
+        Some(r) => {
+            let fine = flight.fly(&r.route, 2 * r.steps).map(|x| x.total);
+            let integration = fine.map_or(0.0, |f| (f.cost - r.cost.cost).abs());
+            let discretization = match r.levels.as_slice() {
+                [.., x, y] => (x.cost - y.cost).abs() / 3.0,
+                _ => (found.cost.cost - r.cost.cost).abs(),
+            };
+            let simple = simplify(&r.route, 1e-4 * dist);
+            let simplification = flight
+                .fly(&simple, r.steps)
+                .map_or(f64::INFINITY, |s| (s.total.cost - r.cost.cost).abs());
+            let (pts, simplification) = if simplification.is_finite() {
+                (simple, simplification)
+            } else {
+                (r.route.clone(), 0.0)
+            };
+            let sum = discretization + integration + simplification;
+            let est = Estimate {
+                cost: r.cost.cost,
+                time_s: r.cost.time_s,
+                energy_j: r.cost.energy_j,
+                discretization,
+                integration,
+                simplification,
+                relative: sum / r.cost.cost.abs().max(1e-300),
+            };
+            (pts, r.levels, est)
         }
-    } else {
-        (found.route.clone(), Vec::new(), unrefined(&found.cost))
+        None => (found.route.clone(), Vec::new(), unrefined(&found.cost)),
     };
     if !found.reached {
         // Toward a goal beyond the battery: the route runs on to the goal.
@@ -771,6 +760,13 @@ fn unrefined(c: &LegCost) -> Estimate {
     }
 }
 
+/// The distance (m) on the plane from where a plan along `m` stops, `range_m` along its path,
+/// to `goal`.
+fn distance_left(m: &Mission, range_m: f64, goal: [f64; 2]) -> f64 {
+    let at = m.path.position(range_m);
+    (at.x - goal[0]).hypot(at.y - goal[1])
+}
+
 /// How good a plan along a route is, smaller better: `(not reached, late, value)` with the
 /// value the objective's (time or energy) when the goal is reached, else the distance left to
 /// the goal from where the battery ran out.
@@ -782,8 +778,7 @@ fn rank(
 ) -> (bool, bool, f64) {
     let o = &p.outcome;
     if !o.reached_end {
-        let at = m.path.position(o.range_m);
-        return (true, false, (at.x - goal[0]).hypot(at.y - goal[1]));
+        return (true, false, distance_left(m, o.range_m, goal));
     }
     match objective {
         RouteObjective::MinTime { .. } => (false, false, o.endurance_s),
@@ -808,21 +803,28 @@ fn better(x: (bool, bool, f64), y: (bool, bool, f64)) -> bool {
 }
 
 /// The corners `(north, east)` (m) of the box the search covers for a route from `from` to
-/// `to` (within `region` when given): what a current's data must cover. `None` when the
-/// points coincide.
+/// `to` (within `region` when given): what a current's data must cover. Refused like
+/// [`route`] refuses them: points that coincide, a grid above `settings.max_nodes`.
 pub fn search_area(
     from_ned_m: [f64; 2],
     to_ned_m: [f64; 2],
     region: Option<Region>,
     settings: &RouteSettings,
-) -> Option<[[f64; 2]; 4]> {
+) -> Result<[[f64; 2]; 4], RouteError> {
     let dist = (to_ned_m[0] - from_ned_m[0]).hypot(to_ned_m[1] - from_ned_m[1]);
     if dist.is_nan() || dist < 1.0 {
-        return None;
+        return Err(RouteError::SamePoint(dist));
     }
-    let l = lattice(from_ned_m, to_ned_m, region, settings, dist, usize::MAX).ok()?;
+    let l = lattice(
+        from_ned_m,
+        to_ned_m,
+        region,
+        settings,
+        dist,
+        settings.max_nodes,
+    )?;
     let (i1, j1) = (l.i0 + l.ni - 1, l.j0 + l.nj - 1);
-    Some([
+    Ok([
         l.position(l.i0, l.j0),
         l.position(l.i0, j1),
         l.position(i1, l.j0),
@@ -881,6 +883,7 @@ fn lattice(
         ea,
         eb,
         h_m: h,
+        cells: n,
         i0: i_lo,
         ni: ni as i32,
         j0: j_lo,

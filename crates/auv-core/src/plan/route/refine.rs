@@ -88,6 +88,13 @@ fn normals(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
     n
 }
 
+/// A polyline flown: its totals, and each leg's start time and cost.
+pub(crate) struct Flown {
+    pub total: LegCost,
+    pub starts: Vec<f64>,
+    pub legs: Vec<LegCost>,
+}
+
 /// The cost model with its constraints, flown over polylines.
 pub(crate) struct Flight<'a> {
     pub model: &'a Model<'a>,
@@ -103,18 +110,24 @@ impl Flight<'_> {
         self.model.leg(a, b, t, steps).ok()
     }
 
-    /// The whole polyline: totals and each leg's start time, or `None` if any leg is blocked.
-    pub(crate) fn fly(&self, p: &[[f64; 2]], steps: usize) -> Option<(LegCost, Vec<f64>)> {
+    /// The whole polyline, or `None` if any leg is blocked.
+    pub(crate) fn fly(&self, p: &[[f64; 2]], steps: usize) -> Option<Flown> {
         let mut total = LegCost::default();
         let mut starts = Vec::with_capacity(p.len());
+        let mut legs = Vec::with_capacity(p.len());
         for w in p.windows(2) {
             starts.push(total.time_s);
             let c = self.leg(w[0], w[1], total.time_s, steps)?;
             total.cost += c.cost;
             total.time_s += c.time_s;
             total.energy_j += c.energy_j;
+            legs.push(c);
         }
-        Some((total, starts))
+        Some(Flown {
+            total,
+            starts,
+            legs,
+        })
     }
 
     /// Refines `initial` over levels of `start_legs`, doubling up to `max_legs`, stopping
@@ -177,7 +190,11 @@ impl Flight<'_> {
                 .collect()
         };
         let mut a = vec![0.0; k + 1];
-        let (mut cur, mut starts) = self.fly(base, steps)?;
+        let Flown {
+            total: mut cur,
+            mut starts,
+            mut legs,
+        } = self.fly(base, steps)?;
         let delta = 1e-3 * spacing;
         let mut iterations = 0;
         let mut converged = k < 2;
@@ -194,8 +211,7 @@ impl Flight<'_> {
             let mut dc_dt = vec![0.0; k];
             let mut dtau_dt = vec![0.0; k];
             for j in (0..k).filter(|_| unsteady) {
-                let c0 = self.leg(p[j], p[j + 1], starts[j], steps)?;
-                let dt = 1e-3 * c0.time_s.abs() + 1e-6;
+                let dt = 1e-3 * legs[j].time_s.abs() + 1e-6;
                 if let (Some(up), Some(dn)) = (
                     self.leg(p[j], p[j + 1], starts[j] + dt, steps),
                     self.leg(p[j], p[j + 1], starts[j] - dt, steps),
@@ -226,7 +242,7 @@ impl Flight<'_> {
                     self.leg(pa, pb, starts[j], steps)
                         .map(|c| c.cost + mu[j + 1] * c.time_s)
                 };
-                let f00 = phi(0.0, 0.0)?;
+                let f00 = legs[j].cost + mu[j + 1] * legs[j].time_s;
                 let d = delta;
                 if free_a {
                     match (phi(d, 0.0), phi(-d, 0.0)) {
@@ -292,12 +308,13 @@ impl Flight<'_> {
                 let mut alpha = 1.0;
                 for _ in 0..6 {
                     let trial: Vec<f64> = a.iter().zip(&step).map(|(x, s)| x + alpha * s).collect();
-                    if let Some((c, st)) = self.fly(&place(&trial), steps) {
-                        if c.cost < cur.cost + 1e-4 * alpha * slope.min(0.0) {
-                            let gain = cur.cost - c.cost;
+                    if let Some(f) = self.fly(&place(&trial), steps) {
+                        if f.total.cost < cur.cost + 1e-4 * alpha * slope.min(0.0) {
+                            let gain = cur.cost - f.total.cost;
                             a = trial;
-                            cur = c;
-                            starts = st;
+                            cur = f.total;
+                            starts = f.starts;
+                            legs = f.legs;
                             accepted = true;
                             if gain <= 1e-9 * scale_j {
                                 converged = true;

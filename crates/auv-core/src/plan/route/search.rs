@@ -37,13 +37,16 @@ const STENCIL: [(i32, i32); 16] = [
 /// Number of directions of the stencil.
 pub const DIRECTIONS: usize = STENCIL.len();
 
-/// The grid of the search: `origin + h (i e_a + j e_b)` for `i in i0..i0+ni`, `j in j0..j0+nj`.
+/// The grid of the search: `origin + h (i e_a + j e_b)` for `i in i0..i0+ni`, `j in j0..j0+nj`;
+/// the start is node `(0, 0)`, the goal `(cells, 0)`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Lattice {
     pub origin: [f64; 2],
     pub ea: [f64; 2],
     pub eb: [f64; 2],
     pub h_m: f64,
+    /// Cells along the straight line: the goal's `i`.
+    pub cells: i32,
     pub i0: i32,
     pub ni: i32,
     pub j0: i32,
@@ -130,7 +133,7 @@ pub(crate) fn open_nodes(lat: &Lattice, geo: &Geometry, model: &Model) -> Vec<bo
         .collect()
 }
 
-/// Dijkstra's search from the start node `(0, 0)` to the goal `(n, 0)`. With `budget_j`, a
+/// Dijkstra's search from the start node `(0, 0)` to the goal `(cells, 0)`. With `budget_j`, a
 /// label whose energy exceeds it is not extended (a goal beyond the battery: the route ends
 /// at the settled node nearest to the goal).
 pub(crate) fn search(
@@ -138,7 +141,6 @@ pub(crate) fn search(
     open: &[bool],
     geo: &Geometry,
     model: &Model,
-    goal_i: i32,
     budget_j: Option<f64>,
 ) -> Result<Found, NoWay> {
     let n = lat.len();
@@ -146,7 +148,7 @@ pub(crate) fn search(
         out_of_time_s: None,
     };
     let start = lat.index(0, 0).ok_or(none)?;
-    let goal = lat.index(goal_i, 0).ok_or(none)?;
+    let goal = lat.index(lat.cells, 0).ok_or(none)?;
     let mut best = vec![f64::INFINITY; n];
     let mut label = vec![LegCost::default(); n];
     let mut parent = vec![usize::MAX; n];
@@ -161,7 +163,7 @@ pub(crate) fn search(
     // The latest time at which an edge was closed only because the data had ended there.
     let mut out_of_time: Option<f64> = None;
     let mut nearest = (start, f64::INFINITY, 0.0);
-    let goal_p = lat.position(goal_i, 0);
+    let goal_p = lat.position(lat.cells, 0);
     while let Some(Item { cost, node }) = heap.pop() {
         if done[node] || cost > best[node] {
             continue;
