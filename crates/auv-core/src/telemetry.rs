@@ -137,6 +137,12 @@ const MIN_REST_S: f64 = 10.0;
 /// Speed over ground below which the vehicle is at rest (m/s).
 const REST_MPS: f64 = 0.05;
 
+/// The mean of a non-empty run of numbers.
+fn mean(x: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    sum / n as f64
+}
+
 fn median(mut v: Vec<f64>) -> Option<f64> {
     if v.is_empty() {
         return None;
@@ -178,16 +184,11 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 /// ```
 pub fn analyze(samples: &[Sample]) -> Analysis {
     let n = samples.len();
-    let mut distance_m = 0.0;
-    let mut energy_j = 0.0;
-    for w in samples.windows(2) {
-        if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
-            distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
-        }
-        if let (Some(p), Some(q)) = (w[0].power_w, w[1].power_w) {
-            energy_j += 0.5 * (p + q) * (w[1].t_s - w[0].t_s);
-        }
-    }
+    let Totals {
+        distance_m,
+        energy_j,
+        ..
+    } = totals(samples);
     let autopilot_energy_j = {
         let first = samples.iter().find_map(|s| s.consumed_j);
         let last = samples.iter().rev().find_map(|s| s.consumed_j);
@@ -223,6 +224,34 @@ pub fn analyze(samples: &[Sample]) -> Analysis {
     }
 }
 
+/// Distance over ground and the integrals (trapezoids) of battery power and current.
+struct Totals {
+    distance_m: f64,
+    energy_j: f64,
+    charge_mah: f64,
+}
+
+fn totals(samples: &[Sample]) -> Totals {
+    let mut t = Totals {
+        distance_m: 0.0,
+        energy_j: 0.0,
+        charge_mah: 0.0,
+    };
+    for w in samples.windows(2) {
+        let dt = w[1].t_s - w[0].t_s;
+        if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
+            t.distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
+        }
+        if let (Some(p), Some(q)) = (w[0].power_w, w[1].power_w) {
+            t.energy_j += 0.5 * (p + q) * dt;
+        }
+        if let (Some(i0), Some(i1)) = (w[0].current_a, w[1].current_a) {
+            t.charge_mah += 0.5 * (i0 + i1) * dt / 3.6;
+        }
+    }
+    t
+}
+
 /// Runs of samples armed (or of unknown arming) with one mission item, that moved.
 fn runs(samples: &[Sample]) -> Vec<(u16, std::ops::Range<usize>)> {
     let mut out = Vec::new();
@@ -251,19 +280,11 @@ fn legs(samples: &[Sample]) -> Vec<Leg> {
         .into_iter()
         .filter_map(|(seq, r)| {
             let s = &samples[r.clone()];
-            let (mut d, mut e, mut q) = (0.0, 0.0, 0.0);
-            for w in s.windows(2) {
-                let dt = w[1].t_s - w[0].t_s;
-                if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
-                    d += (b[0] - a[0]).hypot(b[1] - a[1]);
-                }
-                if let (Some(p), Some(p1)) = (w[0].power_w, w[1].power_w) {
-                    e += 0.5 * (p + p1) * dt;
-                }
-                if let (Some(i0), Some(i1)) = (w[0].current_a, w[1].current_a) {
-                    q += 0.5 * (i0 + i1) * dt / 3.6;
-                }
-            }
+            let Totals {
+                distance_m: d,
+                energy_j: e,
+                charge_mah: q,
+            } = totals(s);
             let (t0, t1) = (s.first()?.t_s, s.last()?.t_s);
             (d > 1.0 && t1 > t0).then(|| Leg {
                 seq,
@@ -326,11 +347,10 @@ fn steady_stretches(samples: &[Sample], legs: &[Leg]) -> Vec<Steady> {
             if p.len() < 3 || v.len() < 3 || h.len() < 3 {
                 return None;
             }
-            let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-            let pm = mean(&p);
+            let pm = mean(p.iter().copied());
             let (hs, hc) = (
-                mean(&h.iter().map(|a| a.sin()).collect::<Vec<_>>()),
-                mean(&h.iter().map(|a| a.cos()).collect::<Vec<_>>()),
+                mean(h.iter().map(|a| a.sin())),
+                mean(h.iter().map(|a| a.cos())),
             );
             let hm = hs.atan2(hc);
             let steady_power = p.iter().all(|x| (x - pm).abs() <= 0.05 * pm.abs());
@@ -348,12 +368,9 @@ fn steady_stretches(samples: &[Sample], legs: &[Leg]) -> Vec<Steady> {
                 start_s: t0,
                 end_s: t1,
                 heading_rad: hm,
-                velocity_ned_mps: [
-                    mean(&v.iter().map(|x| x[0]).collect::<Vec<_>>()),
-                    mean(&v.iter().map(|x| x[1]).collect::<Vec<_>>()),
-                ],
+                velocity_ned_mps: [mean(v.iter().map(|x| x[0])), mean(v.iter().map(|x| x[1]))],
                 power_w: pm,
-                water_speed_mps: (u.len() * 2 > s.len()).then(|| mean(&u)),
+                water_speed_mps: (u.len() * 2 > s.len()).then(|| mean(u.iter().copied())),
             })
         })
         .collect()
@@ -375,17 +392,16 @@ fn current(steady: &[Steady]) -> (Option<[f64; 2]>, Option<f64>) {
         })
         .collect();
     if !with_u.is_empty() {
-        let k = with_u.len() as f64;
         let c = [
-            with_u.iter().map(|x| x[0]).sum::<f64>() / k,
-            with_u.iter().map(|x| x[1]).sum::<f64>() / k,
+            mean(with_u.iter().map(|x| x[0])),
+            mean(with_u.iter().map(|x| x[1])),
         ];
-        let rms = (with_u
-            .iter()
-            .map(|x| (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2))
-            .sum::<f64>()
-            / k)
-            .sqrt();
+        let rms = mean(
+            with_u
+                .iter()
+                .map(|x| (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)),
+        )
+        .sqrt();
         return (Some(c), Some(rms));
     }
     // Normal equations of n_k . c = n_k . v_k.
