@@ -37,16 +37,9 @@ fn route_error(file: &Path, e: RouteError) -> anyhow::Error {
 pub fn run(a: RouteArgs) -> Result<()> {
     let sc = auv_io::scenario::load_route_scenario(&a.scenario)?
         .resolve(auv_io::calibration_cache::calibrate_vehicle)?;
-    let Some(result) = route_scenario(&sc) else {
-        return Err(BadInput(format!(
-            "{}: key `route`: missing: `route` needs a [route] table (its ends: from_geo and to_geo, or from_ned_m and to_ned_m) in place of [path]",
-            a.scenario.display()
-        ))
-        .into());
-    };
+    let (spec, result) = route_scenario(&a.scenario.display().to_string(), &sc)?;
     let r = result.map_err(|e| route_error(&a.scenario, e))?;
-    let spec = sc.route.as_ref().expect("a route scenario");
-    let table = route_table(&sc.name, spec, &r);
+    let table = route_table(&sc.name, &r);
     if a.outputs.any() {
         let o = &r.plan.outcome;
         let rows = vec![
@@ -95,7 +88,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
         })?;
     }
     if a.json {
-        let j = RouteJson::new(&sc.name, spec, &r);
+        let j = RouteJson::new(&sc.name, &r);
         return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
     }
     emit(&table)

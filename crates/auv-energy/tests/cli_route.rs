@@ -226,6 +226,8 @@ fn commands_and_keys_are_checked() {
         (&format!("{ok}avoid_ned_m = [[[-10.0, -10.0], [-10.0, 10.0], [10.0, 10.0], [10.0, -10.0]]]\n"), "route.avoid"),
         (&format!("{ok}region_geo = [[35.0, -123.0], [37.0, -121.0]]\n"), "route.region_geo[0]"),
         (&format!("{ok}unknown = 1\n"), "route.unknown"),
+        // (512 + 2 x 2048 + 1) x 4097 nodes, above the million the search takes.
+        (&format!("{ok}search_cells = 512\nmargin = 4.0\n"), "route.search_cells"),
     ] {
         refused(&dir, "bad.toml", &format!("{BASE}{bad}"), key);
     }

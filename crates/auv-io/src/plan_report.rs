@@ -69,8 +69,8 @@ pub struct PlanJson {
     name: String,
     mode: &'static str,
     objective: &'static str,
-    pub(crate) deadline_s: Option<f64>,
-    pub(crate) deadline_met: Option<bool>,
+    deadline_s: Option<f64>,
+    deadline_met: Option<bool>,
     range_m: f64,
     endurance_s: f64,
     energy_used_j: f64,
@@ -94,20 +94,30 @@ pub fn objective_name(o: Objective) -> &'static str {
     }
 }
 
+/// The objective's deadline (s), and whether `o` met it (reached the end by then, to
+/// rounding); `(None, None)` without one.
+pub fn deadline(objective: Objective, o: &auv_core::plan::Outcome) -> (Option<f64>, Option<bool>) {
+    let deadline_s = match objective {
+        Objective::MinEnergy { deadline_s } => deadline_s,
+        Objective::MaxRange => None,
+    };
+    (
+        deadline_s,
+        deadline_s.map(|d| o.reached_end && o.endurance_s <= d * (1.0 + 1e-12)),
+    )
+}
+
 impl PlanJson {
     /// The JSON view of a plan.
     pub fn new(name: &str, m: &Mission, objective: Objective, r: &PlanReport) -> Self {
         let o = &r.outcome;
-        let deadline_s = match objective {
-            Objective::MinEnergy { deadline_s } => deadline_s,
-            Objective::MaxRange => None,
-        };
+        let (deadline_s, deadline_met) = deadline(objective, o);
         Self {
             name: name.to_string(),
             mode: r.planner,
             objective: objective_name(objective),
             deadline_s,
-            deadline_met: deadline_s.map(|d| o.reached_end && o.endurance_s <= d * (1.0 + 1e-12)),
+            deadline_met,
             range_m: o.range_m,
             endurance_s: o.endurance_s,
             energy_used_j: o.energy_used_j,

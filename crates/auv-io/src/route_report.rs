@@ -2,24 +2,37 @@
 //! "route"), a readable table, the maps of the route over the current, and the scenario with
 //! the route as its path (`--write-scenario`).
 
-use crate::plan_report::{OutcomeJson, PlanJson, SegmentJson};
+use crate::plan_report::{deadline, OutcomeJson, SegmentJson};
 use crate::plots::{Map, Series};
-use crate::scenario::route::{RouteGoal, RouteSpec};
+use crate::scenario::route::RouteSpec;
 use crate::InputError;
 use auv_core::plan::route::{water_at, Level, RouteObjective, RouteReport};
 use auv_core::plan::Mission;
 use serde::Serialize;
 use std::fmt::Write;
 
-/// Plans the route of a scenario read by [`crate::scenario::parse_route_scenario`]; `None`
-/// when it has no `[route]`.
-pub fn route_scenario(
-    sc: &crate::Scenario,
-) -> Option<Result<RouteReport, auv_core::plan::route::RouteError>> {
-    let spec = sc.route.as_ref()?;
-    Some(auv_core::plan::route::route(
-        &spec.problem(sc),
-        &spec.settings,
+/// Plans the route of a scenario read by [`crate::scenario::parse_route_scenario`] (named
+/// `src` in errors): its `[route]` and the route, or an error naming the key when it has none.
+pub fn route_scenario<'a>(
+    src: &str,
+    sc: &'a crate::Scenario,
+) -> Result<
+    (
+        &'a RouteSpec,
+        Result<RouteReport, auv_core::plan::route::RouteError>,
+    ),
+    InputError,
+> {
+    let spec = sc.route.as_ref().ok_or_else(|| {
+        InputError::key(
+            src,
+            "route",
+            "missing: a route needs a [route] table (its ends: from_geo and to_geo, or from_ned_m and to_ned_m) in place of [path]",
+        )
+    })?;
+    Ok((
+        spec,
+        auv_core::plan::route::route(&spec.problem(sc), &spec.settings),
     ))
 }
 
@@ -118,16 +131,10 @@ fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// The distance (m) from where a plan stops to the goal, on the plane.
-fn distance_to_goal(m: &Mission, range_m: f64, goal: [f64; 2]) -> f64 {
-    let p = m.path.position(range_m);
-    (p.x - goal[0]).hypot(p.y - goal[1])
-}
-
 impl RouteJson {
     /// The JSON view of a route.
-    pub fn new(name: &str, spec: &RouteSpec, r: &RouteReport) -> Self {
-        let plan = PlanJson::new(name, &r.mission, r.plan_objective, &r.plan);
+    pub fn new(name: &str, r: &RouteReport) -> Self {
+        let (deadline_s, deadline_met) = deadline(r.plan_objective, &r.plan.outcome);
         let o = &r.plan.outcome;
         let water_speed_mps = match r.objective {
             RouteObjective::MinTime { water_speed_mps } => Some(water_speed_mps),
@@ -153,16 +160,12 @@ impl RouteJson {
             name: name.to_string(),
             objective: r.objective.as_str(),
             water_speed_mps,
-            deadline_s: plan.deadline_s,
-            deadline_met: plan.deadline_met,
-            waypoints_geo: spec.geographic.then(|| r.waypoints_geo.clone()).flatten(),
-            waypoints_ned_m: (!spec.geographic).then(|| wp(&r.waypoints_ned_m)),
+            deadline_s,
+            deadline_met,
+            waypoints_geo: r.waypoints_geo.clone(),
+            waypoints_ned_m: r.waypoints_geo.is_none().then(|| wp(&r.waypoints_ned_m)),
             straight_line_chosen: r.straight_chosen,
-            distance_to_goal_m: if o.reached_end {
-                0.0
-            } else {
-                distance_to_goal(&r.mission, o.range_m, spec.to_ned_m)
-            },
+            distance_to_goal_m: r.distance_to_goal_m(),
             schedule: ScheduleJson::new(&r.mission, &r.plan),
             straight_line,
             straight_line_error,
@@ -200,20 +203,18 @@ fn level_json(l: &Level) -> LevelJson {
 }
 
 /// The readable table of a route.
-pub fn route_table(name: &str, spec: &RouteSpec, r: &RouteReport) -> String {
+pub fn route_table(name: &str, r: &RouteReport) -> String {
     let o = &r.plan.outcome;
     let mut t = String::new();
-    let objective = match spec.goal {
-        RouteGoal::MinEnergy(None) => "least energy".to_string(),
-        RouteGoal::MinEnergy(Some(d)) => format!("least energy by {:.3} h", d / 3600.0),
-        RouteGoal::MinTime(_) => format!(
-            "earliest arrival at {:.3} m/s through the water",
-            match r.objective {
-                RouteObjective::MinTime { water_speed_mps } => water_speed_mps,
-                _ => f64::NAN,
-            }
-        ),
-        RouteGoal::MaxRange => "farthest toward the goal".to_string(),
+    let objective = match r.objective {
+        RouteObjective::MinEnergy { deadline_s: None } => "least energy".to_string(),
+        RouteObjective::MinEnergy {
+            deadline_s: Some(d),
+        } => format!("least energy by {:.3} h", d / 3600.0),
+        RouteObjective::MinTime { water_speed_mps } => {
+            format!("earliest arrival at {water_speed_mps:.3} m/s through the water")
+        }
+        RouteObjective::MaxRange => "farthest toward the goal".to_string(),
     };
     let _ = writeln!(t, "route of {name}: {objective}");
     let _ = writeln!(
@@ -243,7 +244,7 @@ pub fn route_table(name: &str, spec: &RouteSpec, r: &RouteReport) -> String {
             format!(
                 "no ({}), {:.3} km short",
                 o.stop_reason.as_str(),
-                distance_to_goal(&r.mission, o.range_m, spec.to_ned_m) / 1e3
+                r.distance_to_goal_m() / 1e3
             )
         }
     );
@@ -485,11 +486,11 @@ pub fn route_scenario_text(
         )
     };
     let mut path = toml::Table::new();
-    match (&r.waypoints_geo, spec.geographic) {
-        (Some(g), true) => {
+    match &r.waypoints_geo {
+        Some(g) => {
             path.insert("waypoints_geo".into(), rows(g.clone()));
         }
-        _ => {
+        None => {
             path.insert(
                 "waypoints_ned_m".into(),
                 rows(r.waypoints_ned_m.iter().map(|p| [p.x, p.y, p.z]).collect()),
@@ -504,21 +505,19 @@ pub fn route_scenario_text(
     }
     t.insert("path".into(), toml::Value::Table(path));
     let mut planner = toml::Table::new();
-    match spec.goal {
-        RouteGoal::MinTime(_) => {
+    match r.objective {
+        RouteObjective::MinTime { water_speed_mps } => {
             planner.insert("mode".into(), toml::Value::String("constant".into()));
-            if let RouteObjective::MinTime { water_speed_mps } = r.objective {
-                planner.insert("speed_mps".into(), num(water_speed_mps));
-            }
+            planner.insert("speed_mps".into(), num(water_speed_mps));
         }
-        RouteGoal::MinEnergy(deadline) => {
+        RouteObjective::MinEnergy { deadline_s } => {
             planner.insert("mode".into(), toml::Value::String("optimal".into()));
             planner.insert("objective".into(), toml::Value::String("min_energy".into()));
-            if let Some(d) = deadline {
+            if let Some(d) = deadline_s {
                 planner.insert("deadline_s".into(), num(d));
             }
         }
-        RouteGoal::MaxRange => {
+        RouteObjective::MaxRange => {
             planner.insert("mode".into(), toml::Value::String("optimal".into()));
             planner.insert("objective".into(), toml::Value::String("max_range".into()));
         }

@@ -111,19 +111,14 @@ fn route_json(
                 .resolve(auv_io::calibration_cache::calibrate_vehicle)
         })
         .map_err(value_error)?;
-    let spec = sc.route.as_ref().ok_or_else(|| {
-        value_error(format!(
-            "{src}: key `route`: missing: a route needs a [route] table (from_geo and to_geo, or from_ned_m and to_ned_m) in place of [path]"
-        ))
+    let (_, result) = py
+        .detach(|| auv_io::route_report::route_scenario(&src, &sc))
+        .map_err(value_error)?;
+    let r = result.map_err(|e| match e {
+        auv_core::plan::route::RouteError::Plan(p) => plan_error(&src, p),
+        other => value_error(format!("{src}: {other}")),
     })?;
-    let r = py
-        .detach(|| auv_core::plan::route::route(&spec.problem(&sc), &spec.settings))
-        .map_err(|e| match e {
-            auv_core::plan::route::RouteError::Plan(p) => plan_error(&src, p),
-            other => value_error(format!("{src}: {other}")),
-        })?;
-    serde_json::to_string(&auv_io::route_report::RouteJson::new(&sc.name, spec, &r))
-        .map_err(value_error)
+    serde_json::to_string(&auv_io::route_report::RouteJson::new(&sc.name, &r)).map_err(value_error)
 }
 
 /// The scenario once per vehicle of `vehicles` (presets or vehicle files, each in place of

@@ -307,10 +307,17 @@ impl ScenarioFile {
 
 /// Reads and validates a scenario file (no calibration: see [`ScenarioFile::resolve`]).
 pub fn load_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
+    load(path, false)
+}
+
+/// Reads the scenario file at `path` (its name for errors, relative names against its
+/// directory), `[route]` allowed or not.
+fn load(path: &FsPath, allow_route: bool) -> Result<ScenarioFile, InputError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
-    parse_scenario(&name, &text, path.parent().unwrap_or(FsPath::new(".")))
+    let dir = path.parent().unwrap_or(FsPath::new("."));
+    parse(&name, &text, dir, &MemoryFiles::new(), allow_route)
 }
 
 /// Parses and validates scenario text; relative file names resolve against `dir`.
@@ -413,11 +420,7 @@ pub fn parse_route_scenario(
 
 /// [`load_scenario`] for `auv-energy route`: the file may have a `[route]`.
 pub fn load_route_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    let src = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::file(&src, format!("cannot read: {e}")))?;
-    let dir = path.parent().unwrap_or(FsPath::new("."));
-    parse_route_scenario(&src, &text, dir, &MemoryFiles::new())
+    load(path, true)
 }
 
 fn parse(

@@ -21,6 +21,19 @@ pub(crate) struct RawPath {
     pub(crate) return_to_start: Option<bool>,
 }
 
+/// A geographic point's latitude within +-89 deg (the local tangent plane's reach) and
+/// longitude within +-360 deg, else an error naming `key`.
+pub(crate) fn check_lat_lon(src: &str, key: &str, lat: f64, lon: f64) -> Result<(), InputError> {
+    if lat.abs() > 89.0 || lon.abs() > 360.0 {
+        return Err(InputError::key(
+            src,
+            key,
+            "latitude within +-89 deg, longitude within +-360 deg",
+        ));
+    }
+    Ok(())
+}
+
 /// The local tangent plane of the path: `origin_geo`, else the first geographic waypoint.
 pub(crate) fn parse_plane(src: &str, p: &RawPath) -> Result<Option<LocalTangentPlane>, InputError> {
     if let Some(o) = &p.origin_geo {
@@ -62,13 +75,7 @@ pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
             .map(|(i, q)| {
                 let k = format!("path.waypoints_geo[{i}]");
                 let [lat, lon, depth] = fixed::<3>(src, &k, q)?;
-                if lat.abs() > 89.0 || lon.abs() > 360.0 {
-                    return Err(InputError::key(
-                        src,
-                        k,
-                        "latitude within +-89 deg, longitude within +-360 deg",
-                    ));
-                }
+                check_lat_lon(src, &k, lat, lon)?;
                 Ok([lat, lon, depth])
             })
             .collect::<Result<Vec<_>, _>>()?;

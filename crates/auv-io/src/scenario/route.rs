@@ -95,13 +95,7 @@ pub struct RouteSpec {
 
 fn lat_lon(src: &str, key: &str, v: &[f64]) -> Result<[f64; 2], InputError> {
     let [lat, lon] = fixed::<2>(src, key, v)?;
-    if lat.abs() > 89.0 || lon.abs() > 360.0 {
-        return Err(InputError::key(
-            src,
-            key,
-            "latitude within +-89 deg, longitude within +-360 deg",
-        ));
-    }
+    super::path::check_lat_lon(src, key, lat, lon)?;
     Ok([lat, lon])
 }
 
@@ -342,18 +336,12 @@ pub(crate) fn parse_route(src: &str, r: &RawRoute) -> Result<RouteSpec, InputErr
         settings,
     };
     for (which, p) in [("start", from), ("goal", to)] {
-        if let Some(reg) = &spec.region {
-            if !(p[0] >= reg.min_ned_m[0]
-                && p[0] <= reg.max_ned_m[0]
-                && p[1] >= reg.min_ned_m[1]
-                && p[1] <= reg.max_ned_m[1])
-            {
-                return Err(InputError::key(
-                    src,
-                    "route.region",
-                    format!("the {which} is outside the region"),
-                ));
-            }
+        if spec.region.is_some_and(|reg| !reg.contains(p)) {
+            return Err(InputError::key(
+                src,
+                "route.region",
+                format!("the {which} is outside the region"),
+            ));
         }
         if let Some(i) = spec.avoid.iter().position(|g| g.contains(p)) {
             return Err(InputError::key(
@@ -363,13 +351,10 @@ pub(crate) fn parse_route(src: &str, r: &RawRoute) -> Result<RouteSpec, InputErr
             ));
         }
     }
-    if spec.region.is_some() {
-        // Too fine a grid over a large region is refused here rather than after reading data.
-        let a = auv_core::plan::route::search_area(from, to, spec.region, &spec.settings);
-        if a.is_none() {
-            return Err(InputError::key(src, "route", "the search box is empty"));
-        }
-    }
+    // A search grid too large for the region and margin is refused here, before any data is
+    // read.
+    auv_core::plan::route::search_area(from, to, spec.region, &spec.settings)
+        .map_err(|e| InputError::key(src, k("search_cells"), e.to_string()))?;
     Ok(spec)
 }
 
@@ -403,7 +388,8 @@ impl RouteSpec {
             self.to_ned_m,
             self.region,
             &self.settings,
-        )?;
+        )
+        .ok()?;
         Some(c.iter().map(|p| plane.to_geo(p[0], p[1])).collect())
     }
 
