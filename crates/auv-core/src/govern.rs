@@ -6,11 +6,14 @@
 //! whatever the water speed); along it, `h . v_ground - u = h . v_c`, the water speed `u` from
 //! the measured battery power through the power curve (the paper's power estimator, eq. 18-21,
 //! inverted on the planner's curve `P(u)`: hotel included) or from a water speed sensor. A
-//! CUSUM on the normalized innovations detects a change of the current (the filter reopens).
+//! CUSUM on each measurement's normalized innovations detects a change of the current (the
+//! filter reopens).
 //! The rest of the mission (from the vehicle to its target waypoint and the ones after) is
-//! planned again in the estimated current on each detected change and every
-//! `replan_period_s`, and what the governor knows is published every `publish_period_s`:
-//! the current, the planned speed, range and endurance, the energy left, the energy to go back
+//! planned again in the estimated current on each detected change, at each new target waypoint
+//! (the stretch it starts may have a speed of its own), when the estimate has moved by
+//! `replan_shift_mps` since the last plan, and every `replan_period_s`; what the governor
+//! knows is published every `publish_period_s` (the way home planned again every
+//! `home_period_s` and at re-plans): the current, the planned speed, range and endurance, the energy left, the energy to go back
 //! to the launch point in the estimated current (the optimal planner's least energy), and the
 //! reserve margin, `E_left - E_home - E_reserve`; a negative margin asks for the return.
 
@@ -30,8 +33,19 @@ use std::sync::Arc;
 pub struct Settings {
     /// Re-plan at least this often (s).
     pub replan_period_s: f64,
+    /// Re-plan when the estimate has moved this far from the one the last plan used (m/s),
+    /// at most every `replan_min_interval_s`: a current that changes slowly, or faster than
+    /// the change detector sees, is followed too.
+    pub replan_shift_mps: f64,
+    /// The shortest time between two re-plans for a moved estimate (s).
+    pub replan_min_interval_s: f64,
+    /// The wait between a detected change and its re-plan (s).
+    pub replan_delay_s: f64,
     /// Publish this often (s).
     pub publish_period_s: f64,
+    /// Plan the way home again this often (s), and at each re-plan; reports in between
+    /// carry the last one.
+    pub home_period_s: f64,
     /// Noise of the cross-heading measurement (m/s, one sigma).
     pub sigma_cross_mps: f64,
     /// Noise of the along-heading measurement through the power curve (m/s).
@@ -49,11 +63,15 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             replan_period_s: 300.0,
+            replan_shift_mps: 0.02,
+            replan_min_interval_s: 10.0,
+            replan_delay_s: 10.0,
             publish_period_s: 5.0,
+            home_period_s: 30.0,
             sigma_cross_mps: 0.03,
             sigma_along_mps: 0.08,
             process_noise: 1e-7,
-            cusum: (2.0, 40.0),
+            cusum: (0.5, 20.0),
             min_speed_mps: 0.1,
         }
     }
@@ -87,6 +105,8 @@ pub struct Report {
     /// The least energy back to the launch point in the estimated current (J); infinite
     /// when the current does not let the vehicle back.
     pub energy_home_j: f64,
+    /// The water speed of the least-energy return's first stretch (m/s), when there is one.
+    pub home_speed_mps: Option<f64>,
     /// `E_left - E_home - E_reserve` (J).
     pub reserve_margin_j: f64,
     /// A change of the current was detected at this sample.
@@ -112,7 +132,10 @@ pub struct Governor {
     depth_m: f64,
     settings: Settings,
     filter: CurrentFilter,
-    cusum: Cusum,
+    /// One CUSUM for each measurement: a change along the heading (the current reversing on
+    /// a leg) leaves the cross-heading innovations small, and would be diluted by them in one.
+    cusum_cross: Cusum,
+    cusum_along: Cusum,
     last_t_s: Option<f64>,
     start_consumed_j: Option<f64>,
     integrated_j: f64,
@@ -121,6 +144,16 @@ pub struct Governor {
     last_publish_s: f64,
     plan: Option<(f64, f64, f64, bool)>,
     home: Option<[f64; 2]>,
+    last_target: Option<u16>,
+    plan_estimate: [f64; 2],
+    /// The first sample's time: the forecast's time 0.
+    t0_s: Option<f64>,
+    /// The latest sample's time (s).
+    now_s: f64,
+    /// The last way home planned: `(time, energy, first speed)`.
+    home_plan: Option<(f64, f64, Option<f64>)>,
+    /// When the re-plan after a detected change is due (s).
+    replan_at_s: Option<f64>,
 }
 
 /// The planner's settings in flight: no constant-speed baselines (as the outer loop's
@@ -164,7 +197,8 @@ impl Governor {
             waypoints,
             depth_m,
             filter: CurrentFilter::new(Vector3::zeros(), 0.25, settings.process_noise),
-            cusum: Cusum::new(settings.cusum.0, settings.cusum.1),
+            cusum_cross: Cusum::new(settings.cusum.0, settings.cusum.1),
+            cusum_along: Cusum::new(settings.cusum.0, settings.cusum.1),
             settings,
             last_t_s: None,
             start_consumed_j: None,
@@ -174,7 +208,39 @@ impl Governor {
             last_publish_s: f64::NEG_INFINITY,
             plan: None,
             home: None,
+            last_target: None,
+            plan_estimate: [0.0; 2],
+            t0_s: None,
+            now_s: 0.0,
+            home_plan: None,
+            replan_at_s: None,
         }
+    }
+
+    /// Replaces the mission's waypoints (a mission changed on the vehicle, or read again after
+    /// it rebooted): the rest of it is planned again at the next sample.
+    pub fn set_waypoints(&mut self, waypoints: Vec<[f64; 2]>, depth_m: f64) {
+        self.waypoints = waypoints;
+        self.depth_m = depth_m;
+        self.plan = None;
+    }
+
+    /// The launch point to return to `(north, east)` (m); without it, the first sample's
+    /// position.
+    pub fn set_home(&mut self, home: [f64; 2]) {
+        self.home = Some(home);
+    }
+
+    /// The mission's waypoints `(north, east)` (m).
+    pub fn waypoints(&self) -> &[[f64; 2]] {
+        &self.waypoints
+    }
+
+    /// The one-sigma uncertainty of the horizontal estimate (m/s), the root of the mean of
+    /// its two variances.
+    pub fn horizontal_sigma_mps(&self) -> f64 {
+        let p = &self.filter.covariance;
+        (0.5 * (p[(0, 0)] + p[(1, 1)])).max(0.0).sqrt()
     }
 
     /// The current estimate `(north, east)` (m/s).
@@ -191,12 +257,16 @@ impl Governor {
         }
     }
 
-    /// One sample; a report at publish times and on re-plans.
+    /// One sample; a report at publish times, on detected changes and on re-plans.
     pub fn tick(&mut self, s: &Sample) -> Option<Report> {
         let first = self.last_t_s.is_none();
+        self.now_s = s.t_s;
         if first {
+            self.t0_s = Some(s.t_s);
             self.start_consumed_j = s.consumed_j;
-            self.home = s.position_ned_m;
+            if self.home.is_none() {
+                self.home = s.position_ned_m;
+            }
         }
         if let (Some((t0, p0)), Some(p1)) = (self.last_power, s.power_w) {
             self.integrated_j += 0.5 * (p0 + p1) * (s.t_s - t0).max(0.0);
@@ -227,7 +297,9 @@ impl Governor {
                 let nis_a =
                     self.filter
                         .update_scalar(along.x * v[0] + along.y * v[1] - u, &along, sa);
-                if self.cusum.update(nis_c + nis_a, 2.0) {
+                let alarm_c = self.cusum_cross.update(nis_c, 1.0);
+                let alarm_a = self.cusum_along.update(nis_a, 1.0);
+                if alarm_c || alarm_a {
                     change = true;
                     self.filter.reopen();
                 }
@@ -237,31 +309,57 @@ impl Governor {
         self.filter.estimate.z = 0.0;
         self.filter.covariance[(2, 2)] = self.filter.initial_variance;
         let energy_left_j = self.mission.initial_energy_j - self.used_j(s);
-        let due = s.t_s - self.last_replan_s >= self.settings.replan_period_s;
+        let since = s.t_s - self.last_replan_s;
+        let est = self.current_ned_mps();
+        let moved = (est[0] - self.plan_estimate[0]).hypot(est[1] - self.plan_estimate[1]);
+        let due = since >= self.settings.replan_period_s
+            || moved > self.settings.replan_shift_mps
+                && since >= self.settings.replan_min_interval_s;
         let mut replanned = false;
+        // A new target waypoint starts a stretch whose speed the last plan may not have
+        // given first: plan again.
+        let new_target = s.mission_seq.is_some() && s.mission_seq != self.last_target;
+        // After a detected change the reopened filter needs a few samples: the re-plan waits
+        // `replan_delay_s` (as the simulated outer loop's does), and nothing else re-plans
+        // meanwhile on an estimate still moving.
+        if change {
+            self.replan_at_s = Some(s.t_s + self.settings.replan_delay_s);
+        }
+        let settling = self.replan_at_s.is_some_and(|t| s.t_s < t);
+        let after_change = self.replan_at_s.is_some_and(|t| s.t_s >= t);
         if let Some(p) = s.position_ned_m {
-            if change || due || self.plan.is_none() {
+            if after_change || !settling && (due || new_target) || self.plan.is_none() {
+                self.replan_at_s = None;
+                self.last_target = s.mission_seq.or(self.last_target);
                 self.plan = self.replan(p, s.mission_seq, energy_left_j);
+                self.plan_estimate = est;
                 self.last_replan_s = s.t_s;
                 replanned = true;
             }
         }
         let publish = s.t_s - self.last_publish_s >= self.settings.publish_period_s;
-        if !(publish || replanned) {
+        if !(publish || replanned || change) {
             return None;
         }
         self.last_publish_s = s.t_s;
-        let energy_home_j = match (s.position_ned_m, self.home) {
-            (Some(p), Some(h)) => self.energy_home(p, h, energy_left_j),
-            _ => 0.0,
-        };
+        let stale = self
+            .home_plan
+            .is_none_or(|(t, _, _)| replanned || s.t_s - t >= self.settings.home_period_s);
+        if stale {
+            let (e, u) = match (s.position_ned_m, self.home) {
+                (Some(p), Some(h)) => self.energy_home(p, h, energy_left_j),
+                _ => (0.0, None),
+            };
+            self.home_plan = Some((s.t_s, e, u));
+        }
+        let (_, energy_home_j, home_speed_mps) = self.home_plan.unwrap_or((0.0, 0.0, None));
         let (speed, range, endurance, reaches) = self.plan.unwrap_or((f64::NAN, 0.0, 0.0, false));
         Some(Report {
             t_s: s.t_s,
             position_ned_m: s.position_ned_m,
             target: s.mission_seq,
             current_ned_mps: self.current_ned_mps(),
-            current_sigma_mps: self.filter.sigma_mps(),
+            current_sigma_mps: self.horizontal_sigma_mps(),
             water_speed_mps: u.filter(|x| *x >= self.settings.min_speed_mps),
             energy_left_j,
             planned_speed_mps: speed.is_finite().then_some(speed),
@@ -269,19 +367,25 @@ impl Governor {
             planned_endurance_s: endurance,
             planned_reaches_end: reaches,
             energy_home_j,
+            home_speed_mps,
             reserve_margin_j: energy_left_j - energy_home_j - self.mission.final_energy_j,
             change_detected: change,
             replanned,
         })
     }
 
-    /// The mission from `p` through the waypoints from `target` on, in the estimated current,
-    /// with `energy_j` left.
-    fn mission_from(&self, points: Vec<[f64; 2]>, energy_j: f64) -> Option<Mission> {
+    /// The mission through `points` (the vehicle's position first, `s_m` along the mission's
+    /// waypoints from their start), with `energy_j` left, in the mission's current (the
+    /// scenario's forecast, its clock started at the first sample) corrected by the estimate:
+    /// the forecast plus the difference between the estimate and the forecast here and now,
+    /// as the simulated outer loop corrects it; the estimate alone where the forecast has no
+    /// value here (outside its data), or when it has none.
+    fn mission_from(&self, points: Vec<[f64; 2]>, s_m: f64, energy_j: f64) -> Option<Mission> {
         let pts: Vec<Vector3> = points
             .iter()
             .map(|q| Vector3::new(q[0], q[1], self.depth_m))
             .collect();
+        let here = *pts.first()?;
         let mut dedup: Vec<Vector3> = Vec::with_capacity(pts.len());
         for q in pts {
             if dedup.last().is_none_or(|l| (l - q).norm() > 0.5) {
@@ -290,12 +394,43 @@ impl Governor {
         }
         let path = Path::new(dedup).ok()?;
         let c = self.current_ned_mps();
+        let estimate = Vector3::new(c[0], c[1], 0.0);
+        let t_s = self.now_s - self.t0_s.unwrap_or(self.now_s);
+        let forecast = &self.mission.current;
+        let current = match forecast.field(&self.mission.path).sample(
+            &here,
+            forecast.launch_time_s + t_s,
+            &Vector3::zeros(),
+        ) {
+            Ok(f) => {
+                let mut bias = estimate - f.velocity_ned_mps;
+                bias.z = 0.0;
+                forecast.for_suffix(s_m, t_s).with_bias(bias)
+            }
+            Err(_) => PathCurrent::new(CurrentKind::Uniform(estimate)),
+        };
         Some(Mission {
             path,
-            current: PathCurrent::new(CurrentKind::Uniform(Vector3::new(c[0], c[1], 0.0))),
+            current,
             initial_energy_j: energy_j.max(self.mission.final_energy_j + 1e-6),
             ..self.mission.clone()
         })
+    }
+
+    /// How far along the mission's waypoints (m) a vehicle at `p` flying to waypoint `target`
+    /// is.
+    fn along_m(&self, p: [f64; 2], target: usize) -> f64 {
+        let w = &self.waypoints;
+        let leg = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);
+        if target == 0 || target > w.len() || w.is_empty() {
+            return 0.0;
+        }
+        let before: f64 = w[..target].windows(2).map(|x| leg(x[0], x[1])).sum();
+        before
+            + leg(w[target - 1], p).min(
+                w.get(target)
+                    .map_or(f64::INFINITY, |b| leg(w[target - 1], *b)),
+            )
     }
 
     fn replan(
@@ -307,7 +442,7 @@ impl Governor {
         let from = target.map_or(0, |t| t as usize).min(self.waypoints.len());
         let mut pts = vec![p];
         pts.extend_from_slice(&self.waypoints[from..]);
-        let m = self.mission_from(pts, energy_j)?;
+        let m = self.mission_from(pts, self.along_m(p, from), energy_j)?;
         let r = self.planner.plan(&m, self.objective, &in_flight()).ok()?;
         let o = &r.outcome;
         Some((
@@ -318,18 +453,23 @@ impl Governor {
         ))
     }
 
-    /// The least energy from `p` back to `home` in the estimated current (J); infinite when
-    /// the vehicle cannot make it.
-    fn energy_home(&self, p: [f64; 2], home: [f64; 2], energy_j: f64) -> f64 {
+    /// The least energy from `p` back to `home` in the estimated current (J), and the water
+    /// speed it starts at; infinite when the vehicle cannot make it.
+    fn energy_home(&self, p: [f64; 2], home: [f64; 2], energy_j: f64) -> (f64, Option<f64>) {
         if (p[0] - home[0]).hypot(p[1] - home[1]) < 1.0 {
-            return 0.0;
+            return (0.0, None);
         }
-        let Some(m) = self.mission_from(vec![p, home], energy_j.max(1e3) * 10.0) else {
-            return f64::INFINITY;
+        // The way home is not along the mission: stretches of the forecast (by arc length)
+        // are read from its start.
+        let Some(m) = self.mission_from(vec![p, home], 0.0, energy_j.max(1e3) * 10.0) else {
+            return (f64::INFINITY, None);
         };
         match Optimal.plan(&m, Objective::MinEnergy { deadline_s: None }, &in_flight()) {
-            Ok(r) if r.outcome.reached_end => r.outcome.energy_used_j,
-            _ => f64::INFINITY,
+            Ok(r) if r.outcome.reached_end => (
+                r.outcome.energy_used_j,
+                r.outcome.segments.first().map(|s| s.water_speed_mps),
+            ),
+            _ => (f64::INFINITY, None),
         }
     }
 }

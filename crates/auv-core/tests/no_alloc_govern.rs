@@ -27,6 +27,7 @@ fn a_governor_tick_does_not_allocate() {
         0.0,
         Settings {
             replan_period_s: f64::INFINITY,
+            replan_shift_mps: f64::INFINITY,
             publish_period_s: f64::INFINITY,
             // No change detection either in this run: a re-plan follows a change.
             cusum: (2.0, f64::INFINITY),
