@@ -314,6 +314,46 @@ impl Prepared {
         &self.path
     }
 
+    /// The energy setup (launch energy, reserve, hotel load, leakage).
+    pub fn energy(&self) -> EnergySetup {
+        self.energy
+    }
+
+    /// The loop's settings.
+    pub fn config(&self) -> LoopConfig {
+        self.config
+    }
+
+    /// The true current the vehicle meets.
+    pub fn current(&self) -> &(dyn CurrentField + 'static) {
+        &*self.current
+    }
+
+    /// The forecast current the schedule is given as known.
+    pub fn forecast(&self) -> &(dyn CurrentField + 'static) {
+        &*self.forecast
+    }
+
+    /// The closed loop, at launch, with `schedule` in place of the outer loop: a water speed
+    /// commanded from outside (as over MAVLink), which the vehicle holds through the water it
+    /// is in (its reference moves at that speed through the true current, not the forecast).
+    pub fn simulation_with<'a, S: super::closed_loop::SpeedSchedule>(
+        &'a self,
+        schedule: &'a mut S,
+    ) -> Simulation<'a, dyn CurrentField, dyn CurrentField, S> {
+        Simulation::new(
+            Loop {
+                vehicle: &self.vehicle,
+                current: &*self.current,
+                forecast: &*self.current,
+                path: &self.path,
+                energy: self.energy,
+                config: self.config,
+            },
+            schedule,
+        )
+    }
+
     /// The closed loop, at launch, with the outer loop as its speed schedule.
     pub fn simulation(&mut self) -> Simulation<'_, dyn CurrentField, dyn CurrentField, Optimizer> {
         Simulation::new(

@@ -303,6 +303,24 @@ where
         }
     }
 
+    /// The speed schedule, to change between ticks (a speed commanded from outside the loop,
+    /// as an autopilot's DO_CHANGE_SPEED: `sim.schedule_mut().0 = 0.8` for a
+    /// [`ConstantSpeed`]).
+    pub fn schedule_mut(&mut self) -> &mut S {
+        self.schedule
+    }
+
+    /// The run continued from state `x` (`[eta; nu]`, nu over ground) and actuator states
+    /// `actuators` instead of at rest at the path's start: a vehicle that leaves one path for
+    /// another (a return home) carries on from where it was; the reference starts at the new
+    /// path's start.
+    pub fn from_state(mut self, x: Vector12, actuators: Commands) -> Self {
+        self.x = x;
+        self.actuators = actuators;
+        self.trig = None;
+        self
+    }
+
     /// Mission time of the next tick (s).
     pub fn time_s(&self) -> f64 {
         self.tick as f64 * self.tick_s
