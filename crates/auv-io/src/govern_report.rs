@@ -2,6 +2,7 @@
 //! recorded telemetry log as if live, its reports as JSON lines, a summary and a table.
 
 use crate::InputError;
+use auv_core::current::grid::LocalTangentPlane;
 use auv_core::govern::{Governor, Report, Settings};
 use serde::Serialize;
 
@@ -19,6 +20,7 @@ struct ReportJson {
     planned_endurance_s: f64,
     planned_reaches_end: bool,
     energy_home_j: Option<f64>,
+    home_speed_mps: Option<f64>,
     reserve_margin_j: Option<f64>,
     return_needed: bool,
     change_detected: bool,
@@ -40,6 +42,7 @@ impl From<&Report> for ReportJson {
             planned_endurance_s: r.planned_endurance_s,
             planned_reaches_end: r.planned_reaches_end,
             energy_home_j: r.energy_home_j.is_finite().then_some(r.energy_home_j),
+            home_speed_mps: r.home_speed_mps,
             reserve_margin_j: r.reserve_margin_j.is_finite().then_some(r.reserve_margin_j),
             return_needed: r.return_needed(),
             change_detected: r.change_detected,
@@ -84,17 +87,25 @@ pub fn replay(sc: &crate::Scenario, name: &str, bytes: &[u8]) -> Result<Replay, 
             "no position reports (GLOBAL_POSITION_INT or LOCAL_POSITION_NED) from any vehicle",
         )
     })?;
-    let from_log = vehicle
+    let items = crate::tlog::mission(&log, vehicle.system_id);
+    let plane = vehicle
         .origin_geo
-        .map(|o| crate::tlog::mission(&log, vehicle.system_id, o))
-        .unwrap_or_default();
-    let (waypoints, mission_from) = if from_log.len() >= 2 {
-        (from_log, "log")
-    } else {
-        let pts = sc.mission.path.points();
-        (pts.iter().map(|p| [p.x, p.y]).collect(), "scenario")
-    };
+        .map(|(lat, lon)| LocalTangentPlane::new(lat, lon));
+    let from_log = plane
+        .map(|pl| crate::tlog::Waypoints::new(&items, &pl))
+        .filter(|w| w.ned_m.len() >= 2);
     let depth_m = sc.mission.path.points().first().map_or(0.0, |p| p.z);
+    let (waypoints, mission_from, depth_m) = match &from_log {
+        Some(w) => (w.ned_m.clone(), "log", w.depth_m),
+        None => {
+            let pts = sc.mission.path.points();
+            (
+                pts.iter().map(|p| [p.x, p.y]).collect(),
+                "scenario",
+                depth_m,
+            )
+        }
+    };
     let n = waypoints.len();
     let mut g = Governor::new(
         sc.planning_mission(),
@@ -104,6 +115,19 @@ pub fn replay(sc: &crate::Scenario, name: &str, bytes: &[u8]) -> Result<Replay, 
         depth_m,
         Settings::default(),
     );
+    if let Some(h) = from_log.as_ref().and_then(|w| w.home_ned_m) {
+        g.set_home(h);
+    }
+    // The log's mission items to the governor's waypoints.
+    let samples: Vec<_> = samples
+        .into_iter()
+        .map(|mut s| {
+            if let Some(w) = &from_log {
+                s.mission_seq = w.target(s.mission_seq);
+            }
+            s
+        })
+        .collect();
     let reports = samples.iter().filter_map(|s| g.tick(s)).collect();
     Ok(Replay {
         samples: samples.len(),

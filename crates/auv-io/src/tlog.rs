@@ -13,7 +13,7 @@
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::telemetry::Sample;
-use mavlink::dialects::ardupilotmega::{MavMessage, MavModeFlag, MavType};
+use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavMessage, MavModeFlag, MavType};
 use mavlink::{MavlinkVersion, Message};
 
 /// One packet of a log.
@@ -141,8 +141,172 @@ pub struct Vehicle {
     pub origin_geo: Option<(f64, f64)>,
 }
 
+/// Builds [`Sample`]s from one vehicle's messages as they come (a log's, or a live link's):
+/// one sample per position report, with the latest of the others.
+#[derive(Clone, Debug, Default)]
+pub struct Tracker {
+    cur: Sample,
+    plane: Option<LocalTangentPlane>,
+    /// A GLOBAL_POSITION_INT was seen: LOCAL_POSITION_NED is then left out.
+    global: bool,
+    /// An ATTITUDE was seen: the position's `hdg` is then left out.
+    attitude: bool,
+    submarine: bool,
+    battery_from_sys_status: bool,
+    /// The autopilot's count of energy consumed when it last went down (a reboot restarts it
+    /// at zero), added to what it counts after.
+    consumed_offset_j: f64,
+    last_consumed_j: Option<f64>,
+    /// The last count: `(in energy, not charge; its value)`.
+    last_count: Option<(bool, f64)>,
+    voltage_v: Option<f64>,
+    home_geo: Option<(f64, f64)>,
+}
+
+impl Tracker {
+    /// A tracker that already knows whether the vehicle sends GLOBAL_POSITION_INT and
+    /// ATTITUDE (a whole log read ahead); a live link learns them as they come.
+    pub fn new(global: bool, attitude: bool) -> Self {
+        Self {
+            global,
+            attitude,
+            ..Self::default()
+        }
+    }
+
+    /// Whether a heartbeat said the vehicle is a submarine.
+    pub fn submarine(&self) -> bool {
+        self.submarine
+    }
+
+    /// The plane's origin `(lat, lon)` (deg): the first position fix.
+    pub fn origin_geo(&self) -> Option<(f64, f64)> {
+        self.plane.map(|p| (p.lat0_deg, p.lon0_deg))
+    }
+
+    /// The launch point `(lat, lon)` (deg) when the vehicle sent HOME_POSITION.
+    pub fn home_geo(&self) -> Option<(f64, f64)> {
+        self.home_geo
+    }
+
+    /// The plane the positions are on (at the first fix, or at the vehicle's
+    /// GPS_GLOBAL_ORIGIN when that came first: a vehicle with local positions only).
+    pub fn plane(&self) -> Option<LocalTangentPlane> {
+        self.plane
+    }
+
+    /// The latest sample's fields (those not yet in a sample too).
+    pub fn latest(&self) -> &Sample {
+        &self.cur
+    }
+
+    /// One message at time `t_s`; the sample when it is a position report.
+    pub fn update(&mut self, t_s: f64, message: &MavMessage) -> Option<Sample> {
+        let cur = &mut self.cur;
+        match message {
+            MavMessage::HEARTBEAT(h) => {
+                if h.mavtype == MavType::MAV_TYPE_SUBMARINE {
+                    self.submarine = true;
+                }
+                cur.armed = Some(
+                    h.base_mode
+                        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
+                );
+            }
+            MavMessage::SYS_STATUS(s)
+                if s.voltage_battery != u16::MAX && s.current_battery >= 0 =>
+            {
+                let v = s.voltage_battery as f64 * 1e-3;
+                let a = s.current_battery as f64 * 1e-2;
+                self.battery_from_sys_status = true;
+                self.voltage_v = Some(v);
+                cur.current_a = Some(a);
+                cur.power_w = Some(v * a);
+            }
+            MavMessage::BATTERY_STATUS(b) => {
+                if b.voltages[0] != u16::MAX && !self.battery_from_sys_status {
+                    self.voltage_v = Some(b.voltages[0] as f64 * 1e-3);
+                }
+                // The energy the autopilot counts (hJ), else its charge (mAh) times the
+                // voltage; a count that goes back (by more than its last digit's two steps)
+                // restarted: the vehicle rebooted, and what it had counted carries on.
+                let raw = if b.energy_consumed >= 0 {
+                    Some((true, b.energy_consumed as f64, 100.0))
+                } else if b.current_consumed >= 0 {
+                    self.voltage_v
+                        .map(|v| (false, b.current_consumed as f64, 3.6 * v))
+                } else {
+                    None
+                };
+                if let Some((energy, count, j_per)) = raw {
+                    if self
+                        .last_count
+                        .is_some_and(|(e, l)| e == energy && count < l - 2.0)
+                    {
+                        self.consumed_offset_j += self.last_consumed_j.unwrap_or(0.0);
+                    }
+                    self.last_count = Some((energy, count));
+                    let c = count * j_per;
+                    self.last_consumed_j = Some(c);
+                    cur.consumed_j = Some(self.consumed_offset_j + c);
+                }
+                // Only when SYS_STATUS gives no battery figures.
+                if !self.battery_from_sys_status
+                    && b.voltages[0] != u16::MAX
+                    && b.current_battery >= 0
+                {
+                    let v = b.voltages[0] as f64 * 1e-3;
+                    let a = b.current_battery as f64 * 1e-2;
+                    cur.current_a = Some(a);
+                    cur.power_w = Some(v * a);
+                }
+            }
+            MavMessage::ATTITUDE(a) => {
+                self.attitude = true;
+                cur.heading_rad = Some(a.yaw as f64);
+            }
+            MavMessage::VFR_HUD(v) => {
+                cur.water_speed_mps = (v.airspeed > 0.0).then_some(v.airspeed as f64);
+            }
+            MavMessage::MISSION_CURRENT(m) => cur.mission_seq = Some(m.seq),
+            MavMessage::HOME_POSITION(h) => {
+                self.home_geo = Some((h.latitude as f64 * 1e-7, h.longitude as f64 * 1e-7));
+            }
+            MavMessage::GPS_GLOBAL_ORIGIN(o) if self.plane.is_none() => {
+                self.plane = Some(LocalTangentPlane::new(
+                    o.latitude as f64 * 1e-7,
+                    o.longitude as f64 * 1e-7,
+                ));
+            }
+            MavMessage::GLOBAL_POSITION_INT(g) => {
+                self.global = true;
+                let (lat, lon) = (g.lat as f64 * 1e-7, g.lon as f64 * 1e-7);
+                let pl = *self
+                    .plane
+                    .get_or_insert_with(|| LocalTangentPlane::new(lat, lon));
+                let (n, e) = pl.to_ned(lat, lon);
+                cur.t_s = t_s;
+                cur.position_ned_m = Some([n, e]);
+                cur.velocity_ned_mps = Some([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
+                if g.hdg != u16::MAX && !self.attitude {
+                    cur.heading_rad = Some((g.hdg as f64 * 1e-2).to_radians());
+                }
+                return Some(*cur);
+            }
+            MavMessage::LOCAL_POSITION_NED(l) if !self.global => {
+                cur.t_s = t_s;
+                cur.position_ned_m = Some([l.x as f64, l.y as f64]);
+                cur.velocity_ned_mps = Some([l.vx as f64, l.vy as f64]);
+                return Some(*cur);
+            }
+            _ => {}
+        }
+        None
+    }
+}
+
 /// The vehicle's samples: the system that sends position reports (the first such, a
-/// ground station's own packets left out), one sample per position report.
+/// ground station's own packets left out), one sample per position report, timed by the log.
 pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
     let is_position = |m: &MavMessage| {
         matches!(
@@ -155,111 +319,183 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
         .iter()
         .find(|p| is_position(&p.message))?
         .system_id;
-    let global = log.packets.iter().any(|p| {
-        p.system_id == system_id && matches!(p.message, MavMessage::GLOBAL_POSITION_INT(_))
-    });
-    let attitude = log
+    let sent = |f: fn(&MavMessage) -> bool| {
+        log.packets
+            .iter()
+            .any(|p| p.system_id == system_id && f(&p.message))
+    };
+    let mut tracker = Tracker::new(
+        sent(|m| matches!(m, MavMessage::GLOBAL_POSITION_INT(_))),
+        sent(|m| matches!(m, MavMessage::ATTITUDE(_))),
+    );
+    let t0 = log.packets[0].time_us;
+    let out = log
         .packets
         .iter()
-        .any(|p| p.system_id == system_id && matches!(p.message, MavMessage::ATTITUDE(_)));
-    let t0 = log.packets[0].time_us;
-    let mut cur = Sample::default();
-    let mut plane: Option<LocalTangentPlane> = None;
-    let mut submarine = false;
-    let mut voltage_v: Option<f64> = None;
-    let mut out = Vec::new();
-    for p in log.packets.iter().filter(|p| p.system_id == system_id) {
-        let t_s = (p.time_us.saturating_sub(t0)) as f64 * 1e-6;
-        match &p.message {
-            MavMessage::HEARTBEAT(h) => {
-                if h.mavtype == MavType::MAV_TYPE_SUBMARINE {
-                    submarine = true;
-                }
-                cur.armed = Some(
-                    h.base_mode
-                        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
-                );
-            }
-            MavMessage::SYS_STATUS(s)
-                if s.voltage_battery != u16::MAX && s.current_battery >= 0 =>
-            {
-                let v = s.voltage_battery as f64 * 1e-3;
-                let a = s.current_battery as f64 * 1e-2;
-                voltage_v = Some(v);
-                cur.current_a = Some(a);
-                cur.power_w = Some(v * a);
-            }
-            MavMessage::BATTERY_STATUS(b) => {
-                if b.energy_consumed >= 0 {
-                    cur.consumed_j = Some(b.energy_consumed as f64 * 100.0);
-                }
-                // Only when SYS_STATUS gives no battery figures.
-                if voltage_v.is_none() && b.voltages[0] != u16::MAX && b.current_battery >= 0 {
-                    let v = b.voltages[0] as f64 * 1e-3;
-                    let a = b.current_battery as f64 * 1e-2;
-                    cur.current_a = Some(a);
-                    cur.power_w = Some(v * a);
-                }
-            }
-            MavMessage::ATTITUDE(a) => cur.heading_rad = Some(a.yaw as f64),
-            MavMessage::VFR_HUD(v) => {
-                cur.water_speed_mps = (v.airspeed > 0.0).then_some(v.airspeed as f64);
-            }
-            MavMessage::MISSION_CURRENT(m) => cur.mission_seq = Some(m.seq),
-            MavMessage::GLOBAL_POSITION_INT(g) => {
-                let (lat, lon) = (g.lat as f64 * 1e-7, g.lon as f64 * 1e-7);
-                let pl = *plane.get_or_insert_with(|| LocalTangentPlane::new(lat, lon));
-                let (n, e) = pl.to_ned(lat, lon);
-                cur.t_s = t_s;
-                cur.position_ned_m = Some([n, e]);
-                cur.velocity_ned_mps = Some([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
-                if g.hdg != u16::MAX && !attitude {
-                    cur.heading_rad = Some((g.hdg as f64 * 1e-2).to_radians());
-                }
-                out.push(cur);
-            }
-            MavMessage::LOCAL_POSITION_NED(l) if !global => {
-                cur.t_s = t_s;
-                cur.position_ned_m = Some([l.x as f64, l.y as f64]);
-                cur.velocity_ned_mps = Some([l.vx as f64, l.vy as f64]);
-                out.push(cur);
-            }
-            _ => {}
-        }
-    }
+        .filter(|p| p.system_id == system_id)
+        .filter_map(|p| {
+            let t_s = (p.time_us.saturating_sub(t0)) as f64 * 1e-6;
+            tracker.update(t_s, &p.message)
+        })
+        .collect();
     Some((
         out,
         Vehicle {
             system_id,
-            submarine,
-            origin_geo: plane.map(|p| (p.lat0_deg, p.lon0_deg)),
+            submarine: tracker.submarine(),
+            origin_geo: tracker.origin_geo(),
         },
     ))
 }
 
-/// The vehicle's mission as the log holds it (MISSION_ITEM_INT, or MISSION_ITEM, sent by the
-/// vehicle when a ground station downloaded it): each item's `(north, east)` on the plane at
-/// `origin` (deg), indexed by its `seq` (item 0 is ArduPilot's home); the last download wins.
-/// Empty when the log holds no mission.
-pub fn mission(log: &Log, system_id: u8, origin: (f64, f64)) -> Vec<[f64; 2]> {
-    let plane = LocalTangentPlane::new(origin.0, origin.1);
-    let mut items: std::collections::BTreeMap<u16, [f64; 2]> = Default::default();
-    for p in log.packets.iter().filter(|p| p.system_id == system_id) {
-        let (seq, lat, lon) = match &p.message {
-            MavMessage::MISSION_COUNT(_) => {
-                items.clear();
-                continue;
-            }
-            MavMessage::MISSION_ITEM_INT(m) => (m.seq, m.x as f64 * 1e-7, m.y as f64 * 1e-7),
-            // The float form, deprecated since 2020 but still sent by older autopilots.
+/// One item of a vehicle's mission, as the mission protocol carries it (MISSION_ITEM_INT).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MissionItem {
+    /// Its place in the mission (0 is ArduPilot's home).
+    pub seq: u16,
+    /// The command (`MAV_CMD`).
+    pub command: MavCmd,
+    /// The frame of its coordinates.
+    pub frame: MavFrame,
+    /// Latitude and longitude (deg) for global frames.
+    pub lat_deg: f64,
+    /// Longitude (deg).
+    pub lon_deg: f64,
+    /// Altitude (m, up; negative below the surface for a submarine).
+    pub alt_m: f64,
+}
+
+impl MissionItem {
+    /// The item of a MISSION_ITEM_INT (or the deprecated float MISSION_ITEM).
+    pub fn from_message(m: &MavMessage) -> Option<Self> {
+        match m {
+            MavMessage::MISSION_ITEM_INT(m) => Some(Self {
+                seq: m.seq,
+                command: m.command,
+                frame: m.frame,
+                lat_deg: m.x as f64 * 1e-7,
+                lon_deg: m.y as f64 * 1e-7,
+                alt_m: m.z as f64,
+            }),
+            // Deprecated since 2020 but still sent by older autopilots.
             #[allow(deprecated)]
-            MavMessage::MISSION_ITEM(m) => (m.seq, m.x as f64, m.y as f64),
-            _ => continue,
-        };
-        let (n, e) = plane.to_ned(lat, lon);
-        items.insert(seq, [n, e]);
+            MavMessage::MISSION_ITEM(m) => Some(Self {
+                seq: m.seq,
+                command: m.command,
+                frame: m.frame,
+                lat_deg: m.x as f64,
+                lon_deg: m.y as f64,
+                alt_m: m.z as f64,
+            }),
+            _ => None,
+        }
     }
-    // Only a mission whose items run 0, 1, 2, ... without a gap.
+
+    /// Whether it is a place to go: a navigation command in a global frame, not at (0, 0)
+    /// (ArduPilot's "here"). The `_INT` frames are deprecated synonyms that autopilots still
+    /// send.
+    #[allow(deprecated)]
+    pub fn is_waypoint(&self) -> bool {
+        use MavCmd::*;
+        let nav = matches!(
+            self.command,
+            MAV_CMD_NAV_WAYPOINT
+                | MAV_CMD_NAV_SPLINE_WAYPOINT
+                | MAV_CMD_NAV_LOITER_UNLIM
+                | MAV_CMD_NAV_LOITER_TURNS
+                | MAV_CMD_NAV_LOITER_TIME
+                | MAV_CMD_NAV_LOITER_TO_ALT
+        );
+        let global = matches!(
+            self.frame,
+            MavFrame::MAV_FRAME_GLOBAL
+                | MavFrame::MAV_FRAME_GLOBAL_INT
+                | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
+                | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+                | MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT
+                | MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT_INT
+        );
+        nav && global
+            && (self.lat_deg != 0.0 || self.lon_deg != 0.0)
+            && self.lat_deg.abs() <= 90.0
+            && self.lon_deg.abs() <= 180.0
+    }
+}
+
+/// A mission as the governor flies it: its waypoints on a plane, and for each item the
+/// waypoint it leads to.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Waypoints {
+    /// The places to go `(north, east)` (m), in order (home first when item 0 is one).
+    pub ned_m: Vec<[f64; 2]>,
+    /// For item `seq`, the index in `ned_m` of the first waypoint at or after it (`None` past
+    /// the last): what a vehicle flying item `seq` (MISSION_CURRENT) flies to.
+    pub target_of_seq: Vec<Option<u16>>,
+    /// The mean depth of the waypoints after home (m, down), when their altitudes are
+    /// relative (a submarine's negative altitude); 0 otherwise.
+    pub depth_m: f64,
+    /// Home (item 0) `(north, east)` (m), when it is a place.
+    pub home_ned_m: Option<[f64; 2]>,
+}
+
+impl Waypoints {
+    /// The waypoints of `items` (in `seq` order, 0, 1, 2, ...) on `plane`.
+    #[allow(deprecated)]
+    pub fn new(items: &[MissionItem], plane: &LocalTangentPlane) -> Self {
+        let mut w = Self::default();
+        let mut depths = Vec::new();
+        let mut index_of = Vec::with_capacity(items.len());
+        for it in items {
+            if it.is_waypoint() {
+                let (n, e) = plane.to_ned(it.lat_deg, it.lon_deg);
+                if it.seq == 0 {
+                    w.home_ned_m = Some([n, e]);
+                } else if matches!(
+                    it.frame,
+                    MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
+                        | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+                ) {
+                    depths.push((-it.alt_m).max(0.0));
+                }
+                index_of.push(Some(w.ned_m.len()));
+                w.ned_m.push([n, e]);
+            } else {
+                index_of.push(None);
+            }
+        }
+        // Each item's target: its own waypoint, else the next one after it.
+        let mut next: Option<u16> = None;
+        w.target_of_seq = vec![None; items.len()];
+        for (k, ix) in index_of.iter().enumerate().rev() {
+            if let Some(i) = ix {
+                next = Some(*i as u16);
+            }
+            w.target_of_seq[k] = next;
+        }
+        if !depths.is_empty() {
+            w.depth_m = depths.iter().sum::<f64>() / depths.len() as f64;
+        }
+        w
+    }
+
+    /// The waypoint a vehicle flying item `seq` flies to.
+    pub fn target(&self, seq: Option<u16>) -> Option<u16> {
+        seq.and_then(|s| self.target_of_seq.get(s as usize).copied().flatten())
+    }
+}
+
+/// The vehicle's mission as the log holds it (MISSION_ITEM_INT, or MISSION_ITEM, sent by the
+/// vehicle when a ground station downloaded it), in `seq` order; the last download wins.
+/// Empty when the log holds no whole mission (items 0, 1, 2, ... without a gap).
+pub fn mission(log: &Log, system_id: u8) -> Vec<MissionItem> {
+    let mut items: std::collections::BTreeMap<u16, MissionItem> = Default::default();
+    for p in log.packets.iter().filter(|p| p.system_id == system_id) {
+        if let MavMessage::MISSION_COUNT(_) = &p.message {
+            items.clear();
+        } else if let Some(it) = MissionItem::from_message(&p.message) {
+            items.insert(it.seq, it);
+        }
+    }
     if items.keys().enumerate().any(|(i, k)| *k as usize != i) {
         return Vec::new();
     }

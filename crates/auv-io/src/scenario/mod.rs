@@ -129,6 +129,13 @@ pub struct Scenario {
     /// `[route]` in place of `[path]` (read only by [`parse_route_scenario`]): the ends of a
     /// route to plan; the mission's path is then the straight line between them.
     pub route: Option<route::RouteSpec>,
+    /// Whether the file has a `[path]` (or a `[route]`): false only for a scenario read by
+    /// [`load_govern_scenario`] without one, whose mission's path is then a 1 m placeholder
+    /// (the vehicle's own mission is the path).
+    pub path_given: bool,
+    /// The origin `(lat, lon)` (deg) of the plane the path's NED coordinates are on
+    /// (`path.origin_geo`, else the first of `waypoints_geo`), when the path is geographic.
+    pub origin_geo: Option<(f64, f64)>,
 }
 
 impl Scenario {
@@ -206,6 +213,8 @@ pub struct ScenarioFile {
     ensemble: Vec<ensemble::Member>,
     robust: Option<auv_core::plan::robust::Statistic>,
     route: Option<route::RouteSpec>,
+    path_given: bool,
+    origin_geo: Option<(f64, f64)>,
 }
 
 impl ScenarioFile {
@@ -288,6 +297,8 @@ impl ScenarioFile {
             ensemble: self.ensemble,
             robust: self.robust,
             route: self.route,
+            path_given: self.path_given,
+            origin_geo: self.origin_geo,
         })
     }
 
@@ -307,17 +318,34 @@ impl ScenarioFile {
 
 /// Reads and validates a scenario file (no calibration: see [`ScenarioFile::resolve`]).
 pub fn load_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    load(path, false)
+    load(path, Sections::Path)
+}
+
+/// [`load_scenario`] for `auv-energy govern`: the `[path]` may be left out, since the
+/// vehicle's mission is the path (see [`Scenario::path_given`]).
+pub fn load_govern_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
+    load(path, Sections::PathOptional)
+}
+
+/// Which of `[path]` and `[route]` a command takes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Sections {
+    /// A `[path]`.
+    Path,
+    /// A `[path]` or a `[route]`.
+    PathOrRoute,
+    /// A `[path]` or none.
+    PathOptional,
 }
 
 /// Reads the scenario file at `path` (its name for errors, relative names against its
 /// directory), `[route]` allowed or not.
-fn load(path: &FsPath, allow_route: bool) -> Result<ScenarioFile, InputError> {
+fn load(path: &FsPath, sections: Sections) -> Result<ScenarioFile, InputError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
     let dir = path.parent().unwrap_or(FsPath::new("."));
-    parse(&name, &text, dir, &MemoryFiles::new(), allow_route)
+    parse(&name, &text, dir, &MemoryFiles::new(), sections)
 }
 
 /// Parses and validates scenario text; relative file names resolve against `dir`.
@@ -403,7 +431,7 @@ pub fn parse_scenario_with(
     dir: &FsPath,
     memory: &MemoryFiles,
 ) -> Result<ScenarioFile, InputError> {
-    parse(src, text, dir, memory, false)
+    parse(src, text, dir, memory, Sections::Path)
 }
 
 /// A scenario with a `[route]` in place of its `[path]`, for `auv-energy route` (a `[path]`
@@ -415,12 +443,12 @@ pub fn parse_route_scenario(
     dir: &FsPath,
     memory: &MemoryFiles,
 ) -> Result<ScenarioFile, InputError> {
-    parse(src, text, dir, memory, true)
+    parse(src, text, dir, memory, Sections::PathOrRoute)
 }
 
 /// [`load_scenario`] for `auv-energy route`: the file may have a `[route]`.
 pub fn load_route_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    load(path, true)
+    load(path, Sections::PathOrRoute)
 }
 
 fn parse(
@@ -428,9 +456,10 @@ fn parse(
     text: &str,
     dir: &FsPath,
     memory: &MemoryFiles,
-    allow_route: bool,
+    sections: Sections,
 ) -> Result<ScenarioFile, InputError> {
     let raw: RawScenario = parse_toml(src, text)?;
+    let allow_route = sections == Sections::PathOrRoute;
     let route = match (&raw.path, &raw.route) {
         (Some(_), Some(_)) => {
             return Err(InputError::key(
@@ -439,13 +468,14 @@ fn parse(
                 "give [path] (a fixed path) or [route] (its ends, for `auv-energy route`), not both",
             ))
         }
-        (None, None) => {
+        (None, None) if sections != Sections::PathOptional => {
             return Err(InputError::key(
                 src,
                 "path",
                 "missing: the mission's [path] (or, for `auv-energy route`, a [route] with its ends)",
             ))
         }
+        (None, None) => None,
         (None, Some(_)) if !allow_route => {
             return Err(InputError::key(
                 src,
@@ -506,8 +536,9 @@ fn parse(
             false,
             r.plane,
         ),
-        (None, None) => unreachable!("refused above"),
+        (None, None) => (Path::straight(1.0).expect("a 1 m path"), false, None),
     };
+    let path_given = raw.path.is_some() || route.is_some();
     let area = route.as_ref().and_then(|r| r.area_geo());
     let full_path = if out_and_back {
         base_path.out_and_back()
@@ -578,6 +609,8 @@ fn parse(
         ensemble,
         robust,
         route,
+        path_given,
+        origin_geo: plane.map(|p| (p.lat0_deg, p.lon0_deg)),
     })
 }
 
