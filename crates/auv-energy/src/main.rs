@@ -16,6 +16,7 @@ mod plan;
 mod report;
 mod route;
 mod simulate;
+mod simulate_mavlink;
 mod sweep;
 
 use clap::{Parser, Subcommand};

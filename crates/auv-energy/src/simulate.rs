@@ -20,6 +20,17 @@ pub struct SimulateArgs {
     /// Run even beyond the limits on integration steps and output rows.
     #[arg(long)]
     allow_large: bool,
+    /// Be a MAVLink vehicle (ArduSub) at this address for `govern --connect`: `tcpin:HOST:PORT`
+    /// (the governor connects with `tcp:HOST:PORT`), `udpout:HOST:PORT`, ...
+    #[arg(long, value_name = "ADDR", conflicts_with = "out")]
+    mavlink: Option<String>,
+    /// With `--mavlink`: run this many times faster than real time.
+    #[arg(long, value_name = "X", default_value_t = 1.0, requires = "mavlink")]
+    speedup: f64,
+    /// With `--mavlink`: cut the link from vehicle time START for DURATION seconds (nothing
+    /// sent, nothing read; the vehicle holds its speed), to test a governor's loss handling.
+    #[arg(long, value_name = "START_S,DURATION_S", requires = "mavlink")]
+    link_outage: Option<String>,
     #[command(flatten)]
     outputs: crate::report::Outputs,
 }
@@ -45,6 +56,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             SetupError::Plan(p) => crate::plan_error(&a.scenario, p),
             e => BadInput(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))).into(),
         })?;
+    if let Some(addr) = &a.mavlink {
+        let outage = a
+            .link_outage
+            .as_deref()
+            .map(crate::simulate_mavlink::parse_outage)
+            .transpose()?;
+        return crate::simulate_mavlink::run(&sc, &prepared, addr, a.speedup, outage);
+    }
     if !a.allow_large {
         auv_io::simulate_out::check_run_size(
             &src,

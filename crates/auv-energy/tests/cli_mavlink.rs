@@ -1,0 +1,180 @@
+//! The governor end to end over MAVLink, without a vehicle: `simulate --mavlink` (the
+//! BlueROV2 Heavy's 6-DOF closed loop as an ArduSub vehicle, 25 times faster than real time)
+//! and `govern --connect --command` in a current that reverses every 5 min, the link cut for
+//! 30 s of the vehicle's time. The governed run must go at least 98 % as far as the in-process
+//! outer loop (`simulate` with the same planner), re-planning at the reversals; during the cut
+//! the governor says it lost the telemetry and commands nothing, then commands again.
+//! And the flags' errors.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use std::process::{Command, Stdio};
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn governed_over_mavlink_it_goes_as_far_as_the_outer_loop_in_process() {
+    let scenario = repo("examples/mavlink/bluerov2-reversing.toml");
+    let s = scenario.to_str().unwrap();
+    let dir = temp_dir("mavlink-e2e");
+    let lines = dir.join("governor.jsonl");
+    let port = free_port();
+    let bin = env!("CARGO_BIN_EXE_auv-energy");
+    let vehicle = Command::new(bin)
+        .args([
+            "simulate",
+            s,
+            "--mavlink",
+            &format!("tcpin:127.0.0.1:{port}"),
+        ])
+        .args(["--speedup", "25", "--link-outage", "450,30"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let governor = Command::new(bin)
+        .args(["govern", "--connect", &format!("tcp:127.0.0.1:{port}")])
+        .args([
+            "--scenario",
+            s,
+            "--command",
+            "--log",
+            lines.to_str().unwrap(),
+        ])
+        .args(["--link-timeout", "0.5", "--give-up-after", "2", "--json"])
+        .output()
+        .unwrap();
+    let vehicle = vehicle.wait_with_output().unwrap();
+    assert!(governor.status.success(), "{}", stderr(&governor));
+    assert!(vehicle.status.success(), "{}", stderr(&vehicle));
+    let sim: Value = serde_json::from_slice(&vehicle.stdout).unwrap();
+    let inproc = run(&["simulate", s]);
+    assert!(inproc.status.success(), "{}", stderr(&inproc));
+    let inproc: Value = serde_json::from_slice(&inproc.stdout).unwrap();
+    let (far, near) = (
+        sim["distance_m"].as_f64().unwrap(),
+        inproc["distance_m"].as_f64().unwrap(),
+    );
+    assert_eq!(sim["stop_reason"], "battery");
+    assert!(far >= 0.98 * near, "{far} m governed, {near} m in-process");
+    let rows: Vec<Value> = std::fs::read_to_string(&lines)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let events = |kind: &str| -> Vec<f64> {
+        rows.iter()
+            .filter(|r| r["event"] == kind)
+            .map(|r| r["t_s"].as_f64().unwrap())
+            .collect()
+    };
+    // A change detected within 30 s of each reversal the vehicle lived through, and a re-plan
+    // after it.
+    let changes: Vec<f64> = rows
+        .iter()
+        .filter(|r| r["change_detected"] == true)
+        .map(|r| r["t_s"].as_f64().unwrap())
+        .collect();
+    let replans: Vec<f64> = rows
+        .iter()
+        .filter(|r| r["replanned"] == true)
+        .map(|r| r["t_s"].as_f64().unwrap())
+        .collect();
+    let end = sim["duration_s"].as_f64().unwrap();
+    for k in 1..((end - 30.0) / 300.0) as usize + 1 {
+        let at = 300.0 * k as f64;
+        if (at - 450.0).abs() < 60.0 {
+            continue;
+        }
+        assert!(
+            changes.iter().any(|t| *t >= at && *t < at + 30.0),
+            "no change detected after {at} s: {changes:?}"
+        );
+        assert!(
+            replans.iter().any(|t| *t >= at && *t < at + 45.0),
+            "no re-plan after {at} s: {replans:?}"
+        );
+    }
+    // The cut: said, nothing commanded, then commanding again.
+    let lost = events("link_lost");
+    assert!(lost.iter().any(|t| (445.0..=480.0).contains(t)), "{lost:?}");
+    let back = events("link_back");
+    assert!(back.iter().any(|t| (470.0..=500.0).contains(t)), "{back:?}");
+    let speeds = sim["speeds"].as_array().unwrap();
+    assert!(speeds
+        .iter()
+        .all(|v| !(451.0..479.0).contains(&v["t_s"].as_f64().unwrap())));
+    assert!(
+        speeds.iter().any(|v| v["t_s"].as_f64().unwrap() >= 480.0),
+        "commanding again after the cut: {speeds:?}"
+    );
+}
+
+#[test]
+fn bad_flags_are_bad_input() {
+    let s = repo("examples/mavlink/bluerov2-reversing.toml");
+    let s = s.to_str().unwrap();
+    let cases: &[&[&str]] = &[
+        &["govern", "--scenario", s, "--connect", "tcp:nowhere"],
+        &[
+            "govern",
+            "--scenario",
+            s,
+            "--connect",
+            "tcp:127.0.0.1:1",
+            "--reserve-action",
+            "return",
+        ],
+        &[
+            "govern",
+            "--scenario",
+            s,
+            "--connect",
+            "tcp:127.0.0.1:1",
+            "--link-timeout",
+            "0",
+        ],
+        &["govern", "--scenario", s, "--command"],
+        &[
+            "simulate",
+            s,
+            "--mavlink",
+            "tcpin:127.0.0.1:1",
+            "--speedup",
+            "0",
+        ],
+        &[
+            "simulate",
+            s,
+            "--mavlink",
+            "tcpin:127.0.0.1:1",
+            "--link-outage",
+            "10",
+        ],
+        &["simulate", s, "--speedup", "5"],
+    ];
+    for args in cases {
+        let r = run(args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(!stderr(&r).is_empty());
+    }
+    // Nobody at the address: a failure to connect (exit 1), said, after the retries.
+    let r = run(&[
+        "govern",
+        "--scenario",
+        s,
+        "--connect",
+        &format!("tcp:127.0.0.1:{}", free_port()),
+        "--give-up-after",
+        "0",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert!(stderr(&r).contains("cannot connect"), "{}", stderr(&r));
+}
