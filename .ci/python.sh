@@ -36,3 +36,7 @@ j = json.loads(out)
 assert j["packets"] == n and j["bad_crc"] == 0, (j["packets"], n)
 print(f"pymavlink and auv-energy log read the same {n} packets")
 PY
+# The governor live against pymavlink's scripted vehicle (TCP and UDP): the mission protocol,
+# the current, the commanded speeds, the reserve, lost ACKs and links, reboots, a changed
+# mission, and the recorded log read back.
+"$venv/bin/python" -m pytest -q tests/mavlink

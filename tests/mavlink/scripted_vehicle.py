@@ -1,0 +1,310 @@
+"""A scripted ArduSub vehicle on a live MAVLink 2 link, written with pymavlink (the reference
+implementation of MAVLink), for testing `auv-energy govern --connect` end to end.
+
+It listens on TCP (`tcpin`; with --udp it sends to a UDP port, `udpout`, as BlueOS's router
+sends to a ground station), and, as ArduSub does:
+- sends HEARTBEAT at 1 Hz (MAV_TYPE_SUBMARINE, MAV_AUTOPILOT_ARDUPILOTMEGA, armed, AUTO = custom
+  mode 3; GUIDED = 4 after a DO_SET_MODE), and at 2 Hz SYS_STATUS and BATTERY_STATUS (a 16 V
+  battery drained by P = 20 + 24 u^3 W at water speed u), GLOBAL_POSITION_INT, ATTITUDE,
+  VFR_HUD (airspeed 0, as ArduSub reports it) and MISSION_CURRENT, all timed by its own boot
+  clock (`time_boot_ms`);
+- serves its mission (MISSION_REQUEST_LIST -> MISSION_COUNT, MISSION_REQUEST_INT ->
+  MISSION_ITEM_INT; item 0 is home, at the launch point);
+- flies it at water speed u in a known uniform current, crabbing to hold each leg;
+- answers COMMAND_LONG DO_CHANGE_SPEED (sets u; COMMAND_ACK accepted) and DO_SET_MODE (GUIDED:
+  then flies to the SET_POSITION_TARGET_GLOBAL_INT it is given);
+- records what it was sent (commands, STATUSTEXT, NAMED_VALUE_FLOAT) in a JSON file, and every
+  packet both ways in a telemetry log (.tlog, each packet after its 8-byte time).
+
+Its clock runs SPEEDUP times faster than the wall clock. Options can cut the link for a while
+(nothing sent, nothing read: the vehicle holds its speed), reboot it (boot clock and energy
+count restart at zero, the commanded speed is forgotten), or change its mission while it runs.
+
+Run: python scripted_vehicle.py --port P --out RESULT.json --tlog RUN.tlog [options]
+"""
+
+import argparse
+import json
+import math
+import struct
+import time
+
+from pymavlink import mavutil
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+LAT0, LON0 = 36.0, -122.0
+VOLTAGE = 16.0
+T0_US = 1_765_000_000_000_000
+DT_S = 0.5
+
+
+def m_per_deg():
+    a, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    s = math.sin(math.radians(LAT0))
+    w = 1.0 - e2 * s * s
+    rn = a / math.sqrt(w)
+    rm = a * (1.0 - e2) / w**1.5
+    return math.radians(1.0) * rm, math.radians(1.0) * rn * math.cos(math.radians(LAT0))
+
+
+MLAT, MLON = m_per_deg()
+
+
+def power_w(u, hotel_w, coefficient):
+    return hotel_w + coefficient * u**3
+
+
+def parse_waypoints(text):
+    """'450,0;450,300' -> [(450.0, 0.0), (450.0, 300.0)] (north, east in metres)."""
+    return [tuple(float(x) for x in p.split(",")) for p in text.split(";") if p]
+
+
+class Vehicle:
+    def __init__(self, a):
+        self.a = a
+        address = f"udpout:127.0.0.1:{a.port}" if a.udp else f"tcpin:127.0.0.1:{a.port}"
+        self.conn = mavutil.mavlink_connection(
+            address, source_system=1, source_component=1, dialect="ardupilotmega")
+        self.mav = self.conn.mav
+        self.tlog = open(a.tlog, "wb") if a.tlog else None
+        self.t = 0.0          # vehicle time since launch (s)
+        self.boot_t = 0.0     # when it last booted (vehicle time)
+        self.n = self.e = 0.0
+        self.u = a.speed
+        self.consumed_j = 0.0
+        self.consumed_mah = 0.0
+        self.mode = 3         # AUTO
+        self.seq = 1
+        self.mission = [(0.0, 0.0)] + parse_waypoints(a.waypoints)
+        self.guided_target = None
+        self.done = False
+        self.record = {"commands": [], "statustext": [], "named": {}, "mission_requests": 0,
+                       "item_requests": 0, "set_mode": [], "position_targets": [],
+                       "current_ned_mps": [a.current_n, a.current_e], "mission": self.mission,
+                       "speeds": []}
+
+    # Logging and sending.
+    def log(self, buf):
+        if self.tlog:
+            self.tlog.write(struct.pack(">Q", T0_US + int(round(self.t * 1e6))) + buf)
+
+    def send(self, msg):
+        buf = msg.pack(self.mav)
+        self.log(buf)
+        self.conn.write(buf)
+        self.mav.seq = (self.mav.seq + 1) % 256
+
+    def cut(self):
+        a = self.a
+        return a.cut_at is not None and a.cut_at <= self.t < a.cut_at + a.cut_for
+
+    def boot_ms(self):
+        return int(round((self.t - self.boot_t) * 1000.0))
+
+    def item(self, seq):
+        n, e = self.mission[seq]
+        return mavlink.MAVLink_mission_item_int_message(
+            255, 191, seq, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, mavlink.MAV_CMD_NAV_WAYPOINT,
+            1 if seq == self.seq else 0, 1, 0.0, 0.0, 0.0, 0.0,
+            int(round((LAT0 + n / MLAT) * 1e7)), int(round((LON0 + e / MLON) * 1e7)),
+            -self.a.depth, 0)
+
+    def ack(self, command, result=mavlink.MAV_RESULT_ACCEPTED):
+        self.send(mavlink.MAVLink_command_ack_message(command, result))
+
+    # What comes in.
+    def handle(self, m):
+        self.log(m.get_msgbuf())
+        kind = m.get_type()
+        if kind == "MISSION_REQUEST_LIST":
+            self.record["mission_requests"] += 1
+            self.send(mavlink.MAVLink_mission_count_message(255, 191, len(self.mission), 0))
+        elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
+            self.record["item_requests"] += 1
+            if m.seq < len(self.mission):
+                self.send(self.item(m.seq))
+        elif kind == "COMMAND_LONG":
+            self.record["commands"].append(
+                {"t_s": self.t, "command": m.command, "params": [m.param1, m.param2, m.param3,
+                                                                  m.param4], "confirmation": m.confirmation})
+            if m.command == mavlink.MAV_CMD_DO_CHANGE_SPEED:
+                if self.a.drop_acks > 0:
+                    self.a.drop_acks -= 1   # the ACK lost: the governor must send it again
+                    self.u = min(max(m.param2, 0.1), 2.0)
+                    return
+                self.u = min(max(m.param2, 0.1), 2.0)
+                self.record["speeds"].append({"t_s": self.t, "speed_mps": self.u,
+                                              "position_ned_m": [self.n, self.e], "seq": self.seq})
+                self.ack(m.command)
+            elif m.command == mavlink.MAV_CMD_DO_SET_MODE:
+                self.mode = int(m.param2)
+                self.record["set_mode"].append({"t_s": self.t, "mode": self.mode})
+                self.ack(m.command)
+            else:
+                self.ack(m.command, mavlink.MAV_RESULT_UNSUPPORTED)
+        elif kind == "SET_POSITION_TARGET_GLOBAL_INT":
+            n = (m.lat_int * 1e-7 - LAT0) * MLAT
+            e = (m.lon_int * 1e-7 - LON0) * MLON
+            self.guided_target = (n, e)
+            self.record["position_targets"].append({"t_s": self.t, "ned_m": [n, e], "alt": m.alt})
+        elif kind == "STATUSTEXT":
+            text = m.text if isinstance(m.text, str) else m.text.decode(errors="replace")
+            self.record["statustext"].append({"t_s": self.t, "severity": m.severity, "text": text})
+        elif kind == "NAMED_VALUE_FLOAT":
+            name = m.name if isinstance(m.name, str) else m.name.decode(errors="replace")
+            self.record["named"].setdefault(name.rstrip("\x00"), []).append([self.t, m.value])
+
+    # Motion.
+    def step(self):
+        a = self.a
+        target = None
+        if self.mode == 4 and self.guided_target is not None:
+            target = self.guided_target
+        elif self.mode == 3 and self.seq < len(self.mission):
+            target = self.mission[self.seq]
+        cn, ce = a.current_n, a.current_e
+        if a.reverse_at is not None and self.t >= a.reverse_at:
+            cn, ce = -cn, -ce
+        u = self.u if target is not None else 0.0
+        wn = we = 0.0
+        yaw = 0.0
+        if target is not None:
+            dn, de = target[0] - self.n, target[1] - self.e
+            dist = math.hypot(dn, de)
+            if dist < 2.0:
+                if self.mode == 3:
+                    self.seq += 1
+                    if self.seq >= len(self.mission):
+                        self.done = True
+                else:
+                    self.done = True
+                return 0.0, 0.0, 0.0, 0.0
+            dn, de = dn / dist, de / dist
+            # Crab: cancel the current across the leg, the rest of u along it.
+            c_cross = -de * cn + dn * ce
+            along = math.sqrt(max(u * u - c_cross * c_cross, 0.0))
+            wn = along * dn + de * c_cross
+            we = along * de - dn * c_cross
+            yaw = math.atan2(we, wn)
+        vn, ve = (wn + cn, we + ce) if target is not None else (0.0, 0.0)
+        return u, vn, ve, yaw
+
+    def telemetry(self, k, u, vn, ve, yaw):
+        p = power_w(u, self.a.hotel_w, self.a.coefficient)
+        i_a = p / VOLTAGE
+        ms = self.boot_ms()
+        if k % 2 == 0:
+            base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+            self.send(mavlink.MAVLink_heartbeat_message(
+                mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, base, self.mode,
+                mavlink.MAV_STATE_ACTIVE, 3))
+        self.send(mavlink.MAVLink_sys_status_message(
+            0, 0, 0, 500, int(round(VOLTAGE * 1000)), int(round(i_a * 100)), -1, 0, 0, 0, 0, 0, 0))
+        self.send(mavlink.MAVLink_battery_status_message(
+            0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION, 2000,
+            [int(round(VOLTAGE * 1000))] + [65535] * 9, int(round(i_a * 100)),
+            int(self.consumed_mah), int(self.consumed_j / 100.0), -1))
+        self.send(mavlink.MAVLink_global_position_int_message(
+            ms, int(round((LAT0 + self.n / MLAT) * 1e7)), int(round((LON0 + self.e / MLON) * 1e7)),
+            -int(self.a.depth * 1000), -int(self.a.depth * 1000), int(round(vn * 100)),
+            int(round(ve * 100)), 0, int(round((math.degrees(yaw) % 360.0) * 100))))
+        self.send(mavlink.MAVLink_attitude_message(ms, 0.0, 0.0, yaw, 0.0, 0.0, 0.0))
+        self.send(mavlink.MAVLink_vfr_hud_message(
+            0.0, math.hypot(vn, ve), int(round(math.degrees(yaw) % 360.0)), int(round(50 * u)),
+            -self.a.depth, 0.0))
+        self.send(mavlink.MAVLink_mission_current_message(min(self.seq, len(self.mission) - 1)))
+        return p, i_a
+
+    def run(self):
+        a = self.a
+        # Wait for the governor to connect (pymavlink's tcpin accepts in recv).
+        deadline = time.time() + 30.0
+        while not self.a.udp and self.conn.port is None:
+            self.conn.recv_match(blocking=False)
+            if time.time() > deadline:
+                raise SystemExit("nobody connected")
+            time.sleep(0.01)
+        k = 0
+        wall0 = time.time()
+        end_t = None
+        while self.t < a.max_time:
+            if a.reboot_at is not None and self.t >= a.reboot_at and self.boot_t < a.reboot_at:
+                self.boot_t = self.t
+                self.consumed_j = self.consumed_mah = 0.0
+                self.u = a.speed
+                self.record["reboot_t_s"] = self.t
+            if a.change_mission_at is not None and self.t >= a.change_mission_at and \
+                    "mission_changed_t_s" not in self.record:
+                self.mission = [(0.0, 0.0)] + parse_waypoints(a.new_waypoints)
+                self.record["mission_changed_t_s"] = self.t
+                self.record["new_mission"] = self.mission
+            cut = self.cut()
+            # What came in (nothing while the link is cut).
+            while True:
+                m = self.conn.recv_match(blocking=False)
+                if m is None:
+                    break
+                if not cut and m.get_type() != "BAD_DATA":
+                    self.handle(m)
+            u, vn, ve, yaw = self.step()
+            if not cut:
+                p, i_a = self.telemetry(k, u, vn, ve, yaw)
+            else:
+                p = power_w(u, a.hotel_w, a.coefficient)
+                i_a = p / VOLTAGE
+            self.t += DT_S
+            self.n += vn * DT_S
+            self.e += ve * DT_S
+            self.consumed_j += p * DT_S
+            self.consumed_mah += i_a * DT_S / 3.6
+            k += 1
+            if self.done and end_t is None:
+                end_t = self.t
+            if end_t is not None and self.t >= end_t + a.rest_after:
+                break
+            lag = wall0 + self.t / a.speedup - time.time()
+            if lag > 0:
+                time.sleep(lag)
+        self.record.update({"end_t_s": self.t, "position_ned_m": [self.n, self.e],
+                            "consumed_j": self.consumed_j, "done": self.done, "mode": self.mode})
+        if self.tlog:
+            self.tlog.close()
+        self.conn.close()
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--port", type=int, required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--tlog")
+    ap.add_argument("--waypoints", default="450,0;450,300")
+    ap.add_argument("--depth", type=float, default=5.0)
+    ap.add_argument("--current-n", type=float, default=0.10)
+    ap.add_argument("--current-e", type=float, default=-0.05)
+    ap.add_argument("--reverse-at", type=float)
+    ap.add_argument("--speed", type=float, default=1.0)
+    ap.add_argument("--hotel-w", type=float, default=20.0)
+    ap.add_argument("--coefficient", type=float, default=24.0)
+    ap.add_argument("--speedup", type=float, default=20.0)
+    ap.add_argument("--max-time", type=float, default=3000.0)
+    ap.add_argument("--rest-after", type=float, default=10.0)
+    ap.add_argument("--cut-at", type=float)
+    ap.add_argument("--cut-for", type=float, default=30.0)
+    ap.add_argument("--reboot-at", type=float)
+    ap.add_argument("--change-mission-at", type=float)
+    ap.add_argument("--new-waypoints", default="450,0;0,300")
+    ap.add_argument("--drop-acks", type=int, default=0)
+    ap.add_argument("--udp", action="store_true")
+    a = ap.parse_args()
+    v = Vehicle(a)
+    print("listening", flush=True)
+    try:
+        v.run()
+    finally:
+        with open(a.out, "w") as f:
+            json.dump(v.record, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,234 @@
+"""`auv-energy govern --connect` against a scripted ArduSub vehicle written with pymavlink (the
+reference implementation of MAVLink): `scripted_vehicle.py` serves a mission, drains a battery
+by P = 20 + 24 u^3 W in a known current and answers DO_CHANGE_SPEED and DO_SET_MODE.
+
+Checked: the governor downloads the mission, estimates the current within 0.05 m/s, commands
+the speeds that `auv-energy plan` computes for the true current from where each was sent
+(within 2 %), sends nothing without --command, warns when the reserve is not enough to come
+back and (with --reserve-action return) switches the vehicle to GUIDED to the launch point
+once, resends a command whose ACK was lost, says when the telemetry is lost and resumes
+commanding when it is back, follows a reboot and a changed mission; the pymavlink-recorded log
+of the run is read by `auv-energy log`.
+
+Run: AUV_ENERGY_BIN=target/release/auv-energy python -m pytest -q tests/mavlink
+"""
+
+import json
+import os
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pymavlink = pytest.importorskip("pymavlink")
+from pymavlink import mavutil  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+BIN = os.environ.get("AUV_ENERGY_BIN", str(ROOT / "target" / "release" / "auv-energy"))
+CURRENT = (0.10, -0.05)
+POWER = "[power]\nhotel_w = 20.0\npropulsion_coefficient = 24.0\nmax_speed_mps = 2.0\n"
+PLANNER = '[planner]\nmode = "optimal"\nobjective = "min_energy"\n'
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def scenario(tmp, battery_j=200000.0, reserve_j=20000.0):
+    p = tmp / "governed.toml"
+    p.write_text(f"{POWER}[battery]\ninitial_energy_j = {battery_j}\n"
+                 f"final_energy_j = {reserve_j}\n{PLANNER}")
+    return p
+
+
+def fly(tmp, vehicle_args=(), govern_args=(), battery_j=200000.0, reserve_j=20000.0,
+        give_up_s=2.0, udp=False):
+    """Runs the scripted vehicle and the governor against it; returns (vehicle record, governor
+    summary JSON, governor JSON lines, governor stderr)."""
+    port = free_port()
+    out, tlog, lines = tmp / "vehicle.json", tmp / "run.tlog", tmp / "governor.jsonl"
+    vehicle = [sys.executable, str(HERE / "scripted_vehicle.py"), "--port", str(port), "--out",
+               str(out), "--tlog", str(tlog), *vehicle_args, *(["--udp"] if udp else [])]
+    governor = [BIN, "govern", "--connect",
+                f"udpin:127.0.0.1:{port}" if udp else f"tcp:127.0.0.1:{port}", "--scenario",
+                str(scenario(tmp, battery_j, reserve_j)), "--log", str(lines), "--json",
+                "--give-up-after", str(give_up_s), *govern_args]
+    if udp:
+        # The governor listens first; the vehicle sends to it.
+        g = subprocess.Popen(governor, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        v = subprocess.Popen(vehicle, stdout=subprocess.PIPE, text=True)
+        assert v.stdout.readline().strip() == "listening"
+        stdout, stderr = g.communicate(timeout=300)
+        g = subprocess.CompletedProcess(governor, g.returncode, stdout, stderr)
+    else:
+        v = subprocess.Popen(vehicle, stdout=subprocess.PIPE, text=True)
+        assert v.stdout.readline().strip() == "listening"
+        g = subprocess.run(governor, capture_output=True, text=True, timeout=300)
+    v.wait(timeout=60)
+    assert g.returncode == 0, g.stderr
+    assert v.returncode == 0
+    record = json.loads(out.read_text())
+    rows = [json.loads(x) for x in lines.read_text().splitlines()]
+    return record, json.loads(g.stdout), rows, g.stderr
+
+
+def planned_speed(tmp, position, waypoints, depth=5.0):
+    """The speed `auv-energy plan` gives the first stretch from `position` through `waypoints`
+    in the true current."""
+    pts = [[position[0], position[1], depth]] + [[n, e, depth] for n, e in waypoints]
+    p = tmp / "truth.toml"
+    p.write_text(f"{POWER}[battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n"
+                 f"[path]\nwaypoints_ned_m = {json.dumps(pts)}\n"
+                 f"[current]\nkind = \"uniform\"\nvelocity_ned_mps = [{CURRENT[0]}, {CURRENT[1]}, 0.0]\n"
+                 f"{PLANNER}")
+    r = subprocess.run([BIN, "plan", str(p), "--json"], capture_output=True, text=True, check=True)
+    return json.loads(r.stdout)["segments"][0]["water_speed_mps"]
+
+
+def events(rows, kind):
+    return [r for r in rows if r.get("event") == kind]
+
+
+@pytest.fixture(scope="module")
+def governed(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("governed")
+    return tmp, fly(tmp, ["--speedup", "50"], ["--command"])
+
+
+def test_the_mission_is_downloaded_and_the_current_estimated(governed):
+    _, (record, summary, rows, _) = governed
+    assert record["mission_requests"] >= 1 and record["item_requests"] >= 3
+    assert summary["waypoints"] == 3 and summary["mission_from"] == "vehicle"
+    assert events(rows, "mission")[0]["text"] == "mission read: 3 waypoints"
+    est = summary["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) < 0.05 and abs(est[1] - CURRENT[1]) < 0.05, est
+    # Published for the ground station.
+    assert {"AE_CUR_N", "AE_CUR_E", "AE_SPEED", "AE_MARGIN"} <= set(record["named"])
+    assert any(s["severity"] == 6 and s["text"].startswith("AE cur") for s in record["statustext"])
+
+
+def test_the_commanded_speeds_are_the_planners_for_the_true_current(governed):
+    tmp, (record, _, _, _) = governed
+    speeds = record["speeds"]
+    assert len(speeds) >= 2, speeds  # one per leg at least
+    legs = {s["seq"] for s in speeds}
+    assert legs == {1, 2}, speeds
+    for s in speeds:
+        # The last accepted speed on each leg, against the plan from where it was sent.
+        rest = record["mission"][s["seq"]:]
+        want = planned_speed(tmp, s["position_ned_m"], rest)
+        assert abs(s["speed_mps"] - want) <= 0.02 * want, (s, want)
+    # DO_CHANGE_SPEED as MAVLink defines it: speed type 0 (through the water), throttle -1.
+    c = record["commands"][0]
+    assert c["command"] == 178 and c["params"][0] == 0.0 and c["params"][2] == -1.0
+
+
+def test_the_pymavlink_log_of_the_run_is_read(governed):
+    tmp, _ = governed
+    tlog = tmp / "run.tlog"
+    m = mavutil.mavlink_connection(str(tlog))
+    n = 0
+    while m.recv_match() is not None:
+        n += 1
+    r = subprocess.run([BIN, "log", str(tlog), "--json"], capture_output=True, text=True,
+                       check=True)
+    j = json.loads(r.stdout)
+    assert j["packets"] == n and j["bad_crc"] == 0
+    assert len(j["legs"]) == 2
+    c = j["current_ned_mps"]
+    assert abs(c[0] - CURRENT[0]) < 0.05 and abs(c[1] - CURRENT[1]) < 0.05
+
+
+def test_over_udp_as_a_router_sends(tmp_path):
+    record, summary, _, _ = fly(tmp_path, ["--speedup", "50", "--max-time", "300"], ["--command"],
+                                udp=True)
+    assert summary["waypoints"] == 3 and record["speeds"]
+    est = summary["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) < 0.05 and abs(est[1] - CURRENT[1]) < 0.05, est
+
+
+def test_without_command_nothing_is_sent(tmp_path):
+    record, summary, _, _ = fly(tmp_path, ["--speedup", "50", "--max-time", "300"])
+    assert record["commands"] == [] and record["position_targets"] == []
+    assert record["mission_requests"] >= 1
+    assert summary["reports"] > 0
+
+
+def test_the_reserve_warns_and_the_return_is_asked_once(tmp_path):
+    # 60 kJ with a 40 kJ reserve: going out ~450 m uses ~16 kJ, so the return is needed.
+    record, summary, rows, _ = fly(
+        tmp_path, ["--speedup", "50"], ["--command", "--reserve-action", "return"],
+        battery_j=60000.0, reserve_j=40000.0)
+    warnings = [s for s in record["statustext"] if s["severity"] == 4]
+    assert warnings and "RESERVE" in warnings[0]["text"]
+    assert summary["first_return_needed_s"] is not None
+    assert [m["mode"] for m in record["set_mode"]] == [4]  # GUIDED, once
+    t = record["position_targets"]
+    assert t and all(abs(p["ned_m"][0]) < 1.0 and abs(p["ned_m"][1]) < 1.0 for p in t)
+    assert record["mode"] == 4 and record["done"]
+    # Back at the launch point.
+    assert abs(record["position_ned_m"][0]) < 3.0 and abs(record["position_ned_m"][1]) < 3.0
+    assert events(rows, "return")
+
+
+def test_warn_only_never_switches_the_mode(tmp_path):
+    record, _, rows, _ = fly(tmp_path, ["--speedup", "50", "--max-time", "400"], ["--command"],
+                             battery_j=60000.0, reserve_j=40000.0)
+    assert any(s["severity"] == 4 for s in record["statustext"])
+    assert record["set_mode"] == [] and events(rows, "return_needed")
+
+
+def test_a_lost_ack_is_sent_again(tmp_path):
+    record, _, _, _ = fly(tmp_path, ["--speedup", "20", "--max-time", "200", "--drop-acks", "1"],
+                          ["--command"])
+    speed = [c for c in record["commands"] if c["command"] == 178]
+    assert len(speed) >= 2 and speed[1]["confirmation"] == 1, speed
+    assert record["speeds"], "accepted after the resend"
+
+
+def test_a_cut_link_is_said_held_and_resumed(tmp_path):
+    # 30 s of vehicle time without telemetry (3 s of wall clock at 10x).
+    record, _, rows, stderr = fly(
+        tmp_path, ["--speedup", "10", "--max-time", "160", "--cut-at", "60", "--cut-for", "30"],
+        ["--command", "--link-timeout", "1.5"], give_up_s=8.0)
+    # (The vehicle's end is a last loss.)
+    lost = [e for e in events(rows, "link_lost") if e["t_s"] < record["end_t_s"] - 1.0]
+    back = events(rows, "link_back")
+    assert len(lost) == 1 and len(back) == 1, rows
+    assert 55.0 <= lost[0]["t_s"] <= 62.0
+    assert "holds" in lost[0]["text"]
+    # Commanding resumes: the speed is sent again after the link came back.
+    after = [c for c in record["commands"] if c["t_s"] >= 90.0]
+    assert after, record["commands"]
+    assert "telemetry lost" in stderr
+
+
+def test_a_reboot_and_a_changed_mission_are_followed(tmp_path):
+    record, summary, rows, _ = fly(
+        tmp_path, ["--speedup", "50", "--max-time", "700", "--reboot-at", "100",
+                   "--change-mission-at", "200", "--new-waypoints", "450,0;450,-300"],
+        ["--command"])
+    assert events(rows, "reboot") and events(rows, "mission_changed")
+    reports = [r for r in rows if "energy_left_j" in r]
+    # The energy count carries on across the reboot: what is left never goes back up.
+    left = [r["energy_left_j"] for r in reports]
+    assert all(b <= a + 1.0 for a, b in zip(left, left[1:])), left
+    # Time carries on too.
+    ts = [r["t_s"] for r in reports]
+    assert all(b > a for a, b in zip(ts, ts[1:]))
+    # After the change the governor flies the new mission: its second leg goes west, with a
+    # speed of its own, the planner's for the true current.
+    changed = events(rows, "mission_changed")[0]["t_s"]
+    assert summary["waypoints"] == 3
+    assert record["speeds"][0]["t_s"] < record["reboot_t_s"] <= record["speeds"][1]["t_s"]
+    west = [x for x in record["speeds"] if x["t_s"] > changed and x["seq"] == 2]
+    assert west, record["speeds"]
+    want = planned_speed(tmp_path, west[-1]["position_ned_m"], record["new_mission"][2:])
+    assert abs(west[-1]["speed_mps"] - want) <= 0.02 * want, (west, want)
