@@ -27,25 +27,20 @@ import argparse
 import json
 import math
 import struct
+import sys
 import time
+from pathlib import Path
 
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-LAT0, LON0 = 36.0, -122.0
+# The launch point and its metres per degree, as the fixture's log writer has them.
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "fixtures"))
+from make_tlog import LAT0, LON0, m_per_deg  # noqa: E402
+
 VOLTAGE = 16.0
 T0_US = 1_765_000_000_000_000
 DT_S = 0.5
-
-
-def m_per_deg():
-    a, f = 6378137.0, 1.0 / 298.257223563
-    e2 = f * (2.0 - f)
-    s = math.sin(math.radians(LAT0))
-    w = 1.0 - e2 * s * s
-    rn = a / math.sqrt(w)
-    rm = a * (1.0 - e2) / w**1.5
-    return math.radians(1.0) * rm, math.radians(1.0) * rn * math.cos(math.radians(LAT0))
 
 
 MLAT, MLON = m_per_deg()

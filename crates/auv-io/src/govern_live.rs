@@ -948,33 +948,28 @@ fn request_item(ts: u8, tc: u8, seq: u16) -> MavMessage {
     })
 }
 
+/// The shared test mission (the paper's power curve).
+#[cfg(test)]
+#[path = "../../../tests/support/missions.rs"]
+mod test_missions;
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::mavlink_vehicle::{SimVehicle, State};
     use auv_core::current::grid::LocalTangentPlane;
-    use auv_core::plan::along::{CurrentKind, PathCurrent};
+    use auv_core::plan::along::CurrentKind;
     use auv_core::plan::optimal::Optimal;
-    use auv_core::plan::path::Path;
-    use auv_core::plan::power::Cubic;
     use auv_core::{Vector12, Vector3};
 
     const CURRENT: [f64; 2] = [0.1, -0.05];
 
     fn session(command: bool, energy_j: f64, reserve_j: f64) -> Session {
-        let mission = Mission {
-            path: Path::straight(1.0).unwrap(),
-            current: PathCurrent::new(CurrentKind::Uniform(Vector3::zeros())),
-            power: Arc::new(Cubic {
-                hotel_w: 20.0,
-                coefficient: 24.0,
-                max_speed_mps: 2.0,
-            }),
-            leakage_w: 0.0,
-            initial_energy_j: energy_j,
-            final_energy_j: reserve_j,
-            transient_j: 0.0,
-        };
+        let mission = super::test_missions::cubic_mission(
+            CurrentKind::Uniform(Vector3::zeros()),
+            energy_j,
+            reserve_j,
+        );
         Session::new(
             mission,
             Arc::new(Optimal),
