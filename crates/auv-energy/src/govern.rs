@@ -157,6 +157,11 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         fallback,
         settings,
     );
+    // On the scenario's plane when its path is geographic: its forecast and path are then
+    // where the vehicle is (else on the first fix's).
+    if let Some((lat, lon)) = sc.origin_geo {
+        session = session.on_plane(auv_core::current::grid::LocalTangentPlane::new(lat, lon));
+    }
     let mode = if a.command {
         "commanding"
     } else {

@@ -37,6 +37,7 @@
 //!   again); a position older than the last (reordered) is dropped.
 
 use crate::tlog::{MissionItem, Tracker, Waypoints};
+use auv_core::current::grid::LocalTangentPlane;
 use auv_core::govern::{Governor, Report, Settings};
 use auv_core::plan::planner::Planner;
 use auv_core::plan::{Mission, Objective};
@@ -155,7 +156,8 @@ pub struct Session {
     planner: Arc<dyn Planner>,
     objective: Objective,
     /// The scenario's waypoints `(north, east, depth)` when it has a `[path]`: the mission
-    /// when the vehicle has none.
+    /// when the vehicle has none (on the scenario's plane with [`Session::on_plane`], else from
+    /// the first fix).
     fallback: Option<Vec<[f64; 3]>>,
     settings: LiveSettings,
     vehicle: Option<(u8, u8)>,
@@ -234,6 +236,13 @@ impl Session {
             reports: Vec::new(),
             samples: 0,
         }
+    }
+
+    /// Positions on `plane` (the scenario's path's, `Scenario::origin_geo`) instead of the
+    /// first fix's: the scenario's forecast and fallback path are then where the vehicle is.
+    pub fn on_plane(mut self, plane: LocalTangentPlane) -> Self {
+        self.tracker = Tracker::on_plane(plane);
+        self
     }
 
     /// The vehicle governed `(system, component)`, once its heartbeat was heard.
@@ -957,7 +966,6 @@ mod test_missions;
 mod tests {
     use super::*;
     use crate::mavlink_vehicle::{SimVehicle, State};
-    use auv_core::current::grid::LocalTangentPlane;
     use auv_core::plan::along::CurrentKind;
     use auv_core::plan::optimal::Optimal;
     use auv_core::{Vector12, Vector3};
@@ -1196,6 +1204,21 @@ mod tests {
         assert!(after < left && after > left - 60.0 * 60.0, "{left} {after}");
         // The mission read again, the speed said again.
         assert!(b.v.speeds.last().unwrap().0 < 60.0, "{:?}", b.v.speeds);
+    }
+
+    #[test]
+    fn on_the_scenarios_plane_the_mission_is_where_the_scenario_has_it() {
+        // The scenario's origin 400 m south of the launch point.
+        let origin = LocalTangentPlane::new(36.0, -122.0);
+        let (lat, lon) = origin.to_geo(-400.0, 0.0);
+        let mut b = Bench::new(session(false, 2e5, 2e4).on_plane(LocalTangentPlane::new(lat, lon)));
+        b.run(20.0);
+        let w = b.s.waypoints().unwrap();
+        assert!(
+            (w.ned_m[0][0] - 400.0).abs() < 0.1 && w.ned_m[0][1].abs() < 0.1,
+            "{w:?}"
+        );
+        assert!((w.ned_m[1][0] - 800.0).abs() < 0.1, "{w:?}");
     }
 
     #[test]

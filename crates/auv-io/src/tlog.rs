@@ -174,6 +174,15 @@ impl Tracker {
         }
     }
 
+    /// A tracker whose positions are on `plane` (the scenario's, so that its forecast and
+    /// path are where the vehicle is) rather than on the first fix's.
+    pub fn on_plane(plane: LocalTangentPlane) -> Self {
+        Self {
+            plane: Some(plane),
+            ..Self::default()
+        }
+    }
+
     /// Whether a heartbeat said the vehicle is a submarine.
     pub fn submarine(&self) -> bool {
         self.submarine
