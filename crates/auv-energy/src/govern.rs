@@ -2,7 +2,7 @@
 //! (`--connect`, `auv_io::govern_live`), or over a recorded telemetry log as if live
 //! (`--replay`): what it estimates, advises, commands and warns.
 
-use crate::{emit, BadInput};
+use crate::{args, emit, BadInput};
 use anyhow::Result;
 use auv_io::govern_live::{Event, LiveSettings, ReserveAction, Session};
 use auv_io::mavlink_link::{Incoming, Link};
@@ -43,13 +43,16 @@ pub struct GovernArgs {
     #[arg(long, value_enum, default_value = "warn", requires = "connect")]
     reserve_action: ReserveArg,
     /// No packet from the vehicle for this long (s, wall clock) is a lost link.
-    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "connect")]
+    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "connect",
+          value_parser = |s: &str| args::within(s, 0.1, 3600.0, "s"))]
     link_timeout: f64,
     /// Stop after this much vehicle time (s); default: run until interrupted.
-    #[arg(long, value_name = "S", requires = "connect")]
+    #[arg(long, value_name = "S", requires = "connect",
+          value_parser = |s: &str| args::within(s, 0.0, 1e9, "s"))]
     duration: Option<f64>,
     /// Stop when the telemetry has been lost for this long (s, wall clock); default: wait.
-    #[arg(long, value_name = "S", requires = "connect")]
+    #[arg(long, value_name = "S", requires = "connect",
+          value_parser = |s: &str| args::within(s, 0.0, 1e9, "s"))]
     give_up_after: Option<f64>,
     /// Write every report (and, live, every event) as a JSON line.
     #[arg(long, value_name = "FILE.jsonl")]
@@ -85,14 +88,6 @@ pub fn run(a: GovernArgs) -> Result<()> {
     emit(&r.table(&name))
 }
 
-fn bound(flag: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(BadInput::flag(flag, format!("{v} is not within {lo} to {hi} s")).into())
-    }
-}
-
 /// `govern --connect`: the session on a live link until `--duration` of vehicle time, the
 /// link given up, or an interrupt.
 fn live(a: &GovernArgs, addr: &str) -> Result<()> {
@@ -105,17 +100,10 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
             ReserveArg::Warn => ReserveAction::Warn,
             ReserveArg::Return => ReserveAction::Return,
         },
-        link_timeout_s: bound("--link-timeout", a.link_timeout, 0.1, 3600.0)?,
+        link_timeout_s: a.link_timeout,
         ..LiveSettings::default()
     };
-    let duration = a
-        .duration
-        .map(|d| bound("--duration", d, 0.0, 1e9))
-        .transpose()?;
-    let give_up = a
-        .give_up_after
-        .map(|d| bound("--give-up-after", d, 0.0, 1e9))
-        .transpose()?;
+    let (duration, give_up) = (a.duration, a.give_up_after);
     if matches!(a.reserve_action, ReserveArg::Return) && !a.command {
         return Err(BadInput::flag(
             "--reserve-action",

@@ -25,12 +25,14 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "ADDR", conflicts_with = "out")]
     mavlink: Option<String>,
     /// With `--mavlink`: run this many times faster than real time.
-    #[arg(long, value_name = "X", default_value_t = 1.0, requires = "mavlink")]
+    #[arg(long, value_name = "X", default_value_t = 1.0, requires = "mavlink",
+          value_parser = |s: &str| crate::args::within(s, 0.1, 1e4, "times real time"))]
     speedup: f64,
     /// With `--mavlink`: cut the link from vehicle time START for DURATION seconds (nothing
     /// sent, nothing read; the vehicle holds its speed), to test a governor's loss handling.
-    #[arg(long, value_name = "START_S,DURATION_S", requires = "mavlink")]
-    link_outage: Option<String>,
+    #[arg(long, value_name = "START_S,DURATION_S", requires = "mavlink",
+          value_parser = crate::simulate_mavlink::parse_outage)]
+    link_outage: Option<(f64, f64)>,
     #[command(flatten)]
     outputs: crate::report::Outputs,
 }
@@ -57,12 +59,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             e => BadInput(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))).into(),
         })?;
     if let Some(addr) = &a.mavlink {
-        let outage = a
-            .link_outage
-            .as_deref()
-            .map(crate::simulate_mavlink::parse_outage)
-            .transpose()?;
-        return crate::simulate_mavlink::run(&sc, &prepared, addr, a.speedup, outage);
+        return crate::simulate_mavlink::run(&sc, &prepared, addr, a.speedup, a.link_outage);
     }
     if !a.allow_large {
         auv_io::simulate_out::check_run_size(
