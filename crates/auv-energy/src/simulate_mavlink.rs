@@ -6,7 +6,7 @@
 //! until a DO_CHANGE_SPEED changes it); GUIDED (DO_SET_MODE) leaves the path for the launch
 //! point (or the position target sent), the closed loop carrying on from where it was.
 
-use crate::{emit, BadInput};
+use crate::emit;
 use anyhow::Result;
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::grid::LocalTangentPlane;
@@ -37,7 +37,8 @@ struct Run<'l> {
     initial_j: f64,
     consumed_mah: f64,
     voltage_v: f64,
-    waypoint_m: Vec<f64>,
+    /// The mission's path, whose legs give the item flown to.
+    mission_path: &'l auv_core::plan::path::Path,
     outage: Option<(f64, f64)>,
 }
 
@@ -83,13 +84,9 @@ impl Run<'_> {
                 0.0
             };
             self.consumed_mah += current_a * tick_s / 3.6;
-            let s_m = sim.reference_m();
+            // Item k + 1 ends leg k (item 0 is home, the path's start).
             let seq = if mission {
-                self.waypoint_m
-                    .iter()
-                    .position(|w| *w > s_m)
-                    .unwrap_or(self.waypoint_m.len().saturating_sub(1))
-                    .max(1) as u16
+                (self.mission_path.leg_at(sim.reference_m()) + 1) as u16
             } else {
                 0
             };
@@ -120,21 +117,14 @@ impl Run<'_> {
     }
 }
 
-/// `--link-outage START_S,DURATION_S`.
-pub fn parse_outage(text: &str) -> Result<(f64, f64)> {
-    let bad = || {
-        BadInput::flag(
-            "--link-outage",
-            format!("`{text}`: give START_S,DURATION_S, two non-negative numbers of seconds"),
-        )
-    };
-    let (a, d) = text.split_once(',').ok_or_else(bad)?;
-    let a: f64 = a.trim().parse().map_err(|_| bad())?;
-    let d: f64 = d.trim().parse().map_err(|_| bad())?;
-    if !(a.is_finite() && d.is_finite() && a >= 0.0 && d >= 0.0) {
-        return Err(bad().into());
+/// `--link-outage START_S,DURATION_S`: two non-negative numbers of seconds.
+pub fn parse_outage(text: &str) -> std::result::Result<(f64, f64), String> {
+    match crate::args::numbers::<2>(text)? {
+        [a, d] if a >= 0.0 && d >= 0.0 => Ok((a, d)),
+        _ => Err(format!(
+            "`{text}`: the start and the duration must be >= 0 s"
+        )),
     }
-    Ok((a, d))
 }
 
 /// Runs the closed loop of `prepared` (the scenario `sc`) as a MAVLink vehicle at `addr`,
@@ -146,11 +136,6 @@ pub fn run(
     speedup: f64,
     outage: Option<(f64, f64)>,
 ) -> Result<()> {
-    if !(speedup.is_finite() && (0.1..=10_000.0).contains(&speedup)) {
-        return Err(
-            BadInput::flag("--speedup", format!("{speedup} is not within 0.1 to 10000")).into(),
-        );
-    }
     let address = auv_io::mavlink_link::parse_address("--mavlink", addr)?;
     let (lat0, lon0) = sc.origin_geo.unwrap_or(DEFAULT_ORIGIN_GEO);
     let plane = LocalTangentPlane::new(lat0, lon0);
@@ -169,10 +154,6 @@ pub fn run(
             .max(prepared.vehicle().kind.min_water_speed_mps()),
         power.max_speed_mps(),
     );
-    let mut waypoint_m = vec![0.0];
-    for w in pts.windows(2) {
-        waypoint_m.push(waypoint_m.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm());
-    }
     eprintln!("simulate: the vehicle at {addr} (waiting for a ground station on tcpin)");
     let link = Link::connect(&address, 1, 1)
         .map_err(|e| anyhow::anyhow!("--mavlink {addr}: cannot open: {e}"))?;
@@ -185,7 +166,7 @@ pub fn run(
         initial_j: sc.mission.initial_energy_j,
         consumed_mah: 0.0,
         voltage_v: 0.0,
-        waypoint_m,
+        mission_path: &sc.mission.path,
         outage,
     };
     let mut schedule = ConstantSpeed(u0);
