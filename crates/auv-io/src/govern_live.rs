@@ -369,12 +369,7 @@ impl Session {
                 } else {
                     *tries += 1;
                     *sent_s = now_s;
-                    self.out.push(MavMessage::MISSION_REQUEST_LIST(
-                        MISSION_REQUEST_LIST_DATA {
-                            target_system: ts,
-                            target_component: tc,
-                        },
-                    ));
+                    self.out.push(request_list(ts, tc));
                 }
             }
             Download::Items {
@@ -423,12 +418,7 @@ impl Session {
             sent_s: now_s,
             tries: 1,
         };
-        self.out.push(MavMessage::MISSION_REQUEST_LIST(
-            MISSION_REQUEST_LIST_DATA {
-                target_system: ts,
-                target_component: tc,
-            },
-        ));
+        self.out.push(request_list(ts, tc));
     }
 
     /// A message from system `sys`, component `comp`, received at wall-clock time `now_s`.
@@ -938,6 +928,13 @@ impl Session {
             text: text.into(),
         }));
     }
+}
+
+fn request_list(ts: u8, tc: u8) -> MavMessage {
+    MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: ts,
+        target_component: tc,
+    })
 }
 
 #[allow(deprecated)]
