@@ -72,7 +72,15 @@ fn parse_scenario(
 ) -> PyResult<Scenario> {
     let memory = memory_files(memory);
     let inner = py
-        .detach(|| read(&src, &text, &dir, &memory))
+        .detach(|| {
+            read(
+                auv_io::scenario::parse_scenario_with,
+                &src,
+                &text,
+                &dir,
+                &memory,
+            )
+        })
         .map_err(value_error)?;
     Ok(Scenario {
         inner,
@@ -83,14 +91,23 @@ fn parse_scenario(
     })
 }
 
+/// A scenario file's parser (`parse_scenario_with`, or `parse_route_scenario` for a `[route]`).
+type Parse = fn(
+    &str,
+    &str,
+    &std::path::Path,
+    &MemoryFiles,
+) -> Result<auv_io::scenario::ScenarioFile, auv_io::InputError>;
+
+/// The scenario text read by `parse` and completed (its power curve calibrated if need be).
 fn read(
+    parse: Parse,
     src: &str,
     text: &str,
     dir: &str,
     memory: &MemoryFiles,
 ) -> Result<auv_io::Scenario, auv_io::InputError> {
-    auv_io::scenario::parse_scenario_with(src, text, dir.as_ref(), memory)?
-        .resolve(auv_io::calibration_cache::calibrate_vehicle)
+    parse(src, text, dir.as_ref(), memory)?.resolve(auv_io::calibration_cache::calibrate_vehicle)
 }
 
 /// The route between a scenario's `[route]` ends, as `auv-energy route --json`: the
@@ -107,8 +124,13 @@ fn route_json(
     let memory = memory_files(memory);
     let sc = py
         .detach(|| {
-            auv_io::scenario::parse_route_scenario(&src, &text, dir.as_ref(), &memory)?
-                .resolve(auv_io::calibration_cache::calibrate_vehicle)
+            read(
+                auv_io::scenario::parse_route_scenario,
+                &src,
+                &text,
+                &dir,
+                &memory,
+            )
         })
         .map_err(value_error)?;
     let (_, result) = py
