@@ -57,3 +57,60 @@ fn a_governor_tick_does_not_allocate() {
     assert_eq!(reports, 0);
     assert_eq!(allocations() - before, 0, "the governor's ticks allocated");
 }
+
+/// Learning the power curve (steady blocks gathered, the fit refitted every minute, blocks
+/// retired from the window) allocates nothing either.
+#[test]
+fn learning_the_power_curve_does_not_allocate() {
+    use auv_core::estimate::power_curve::{PowerCalibrator, Settings as Learn};
+    use auv_core::plan::power::Cubic;
+    let curve = Cubic {
+        hotel_w: 20.0,
+        coefficient: 24.0,
+        max_speed_mps: 2.0,
+    };
+    let mut cal = PowerCalibrator::new(
+        &curve,
+        Learn {
+            window_s: 600.0,
+            ..Learn::default()
+        },
+    );
+    let sample = |k: usize| {
+        let t = k as f64 * 0.5;
+        // Disarmed for a minute, then legs of five minutes on alternating headings.
+        let armed = t >= 60.0;
+        let yaw = if (t / 300.0) as usize % 2 == 0 {
+            0.3
+        } else {
+            2.0
+        };
+        let (u, c) = (if armed { 1.0 } else { 0.0 }, [0.1, -0.05]);
+        Sample {
+            t_s: t,
+            velocity_ned_mps: Some([u * f64::cos(yaw) + c[0], u * f64::sin(yaw) + c[1]]),
+            heading_rad: Some(yaw),
+            power_w: Some(30.0 + 30.0 * u),
+            mission_seq: Some((t / 300.0) as u16),
+            armed: Some(armed),
+            ..Sample::default()
+        }
+    };
+    let before = allocations();
+    let mut refits = 0;
+    for k in 0..14_400 {
+        if cal.update(&sample(k), 0.0, &curve) {
+            refits += 1;
+        }
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "learning the power curve allocated"
+    );
+    assert!(
+        refits > 80 && cal.fit().blocks > 80,
+        "{refits} {:?}",
+        cal.fit()
+    );
+}

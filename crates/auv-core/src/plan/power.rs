@@ -307,6 +307,45 @@ impl<P: PowerModel> PowerModel for Capped<P> {
     }
 }
 
+/// A curve of the right shape at the wrong level, corrected from the vehicle's own telemetry:
+/// `P'(u) = hotel_w + scale (P(u) - P(0))`, the hotel load measured and the propulsion scaled
+/// (a heavier payload, a fouled hull, a motor of another efficiency keep the curve's shape).
+/// Convex and monotone when `P` is, for `scale > 0`; the same speed limits.
+#[derive(Clone, Copy, Debug)]
+pub struct Rescaled<P> {
+    /// The curve whose shape is kept.
+    pub inner: P,
+    /// The hotel load (W), `P'(0)`.
+    pub hotel_w: f64,
+    /// The factor on the propulsion power `P(u) - P(0)`, > 0.
+    pub scale: f64,
+}
+
+impl<P: PowerModel> PowerModel for Rescaled<P> {
+    #[inline]
+    fn power_w(&self, u: f64) -> f64 {
+        self.hotel_w + self.scale * (self.inner.power_w(u) - self.inner.hotel_w())
+    }
+    fn max_speed_mps(&self) -> f64 {
+        self.inner.max_speed_mps()
+    }
+    fn min_speed_mps(&self) -> f64 {
+        self.inner.min_speed_mps()
+    }
+    fn hotel_w(&self) -> f64 {
+        self.hotel_w
+    }
+    fn cubic_coefficient(&self) -> Option<f64> {
+        self.inner.cubic_coefficient().map(|c| c * self.scale)
+    }
+    fn slope_w_per_mps(&self, u: f64) -> f64 {
+        self.scale * self.inner.slope_w_per_mps(u)
+    }
+    fn curvature(&self, u: f64) -> f64 {
+        self.scale * self.inner.curvature(u)
+    }
+}
+
 /// A shared curve is the curve.
 impl<P: PowerModel + ?Sized> PowerModel for std::sync::Arc<P> {
     #[inline]
@@ -336,6 +375,27 @@ impl<P: PowerModel + ?Sized> PowerModel for std::sync::Arc<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_rescaled_curve_moves_the_hotel_and_scales_the_propulsion() {
+        let c = Cubic {
+            hotel_w: 20.0,
+            coefficient: 24.0,
+            max_speed_mps: 2.0,
+        };
+        let r = Rescaled {
+            inner: c,
+            hotel_w: 35.0,
+            scale: 1.5,
+        };
+        for u in [0.0, 0.7, 2.0] {
+            let want = 35.0 + 36.0 * u * u * u;
+            assert!((r.power_w(u) - want).abs() < 1e-12);
+            assert!((r.slope_w_per_mps(u) - 108.0 * u * u).abs() < 1e-9);
+        }
+        assert_eq!(r.cubic_coefficient(), Some(36.0));
+        assert_eq!((r.hotel_w(), r.max_speed_mps()), (35.0, 2.0));
+    }
 
     #[test]
     fn table_is_checked_and_convexified() {
