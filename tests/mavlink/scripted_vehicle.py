@@ -16,6 +16,9 @@ sends to a ground station), and, as ArduSub does:
 - records what it was sent (commands, STATUSTEXT, NAMED_VALUE_FLOAT) in a JSON file, and every
   packet both ways in a telemetry log (.tlog, each packet after its 8-byte time).
 
+With --rest-before S it first sits disarmed at the launch point for S seconds (the thrusters
+off: the battery feeds the hotel load only), as a vehicle does at the surface before a dive.
+
 Its clock runs SPEEDUP times faster than the wall clock. Options can cut the link for a while
 (nothing sent, nothing read: the vehicle holds its speed), reboot it (boot clock and energy
 count restart at zero, the commanded speed is forgotten), or change its mission while it runs.
@@ -151,8 +154,13 @@ class Vehicle:
             self.record["named"].setdefault(name.rstrip("\x00"), []).append([self.t, m.value])
 
     # Motion.
+    def armed(self):
+        return self.t >= self.a.rest_before
+
     def step(self):
         a = self.a
+        if not self.armed():
+            return 0.0, 0.0, 0.0, 0.0
         target = None
         if self.mode == 4 and self.guided_target is not None:
             target = self.guided_target
@@ -190,7 +198,9 @@ class Vehicle:
         i_a = p / VOLTAGE
         ms = self.boot_ms()
         if k % 2 == 0:
-            base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+            base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+            if self.armed():
+                base |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED
             self.send(mavlink.MAVLink_heartbeat_message(
                 mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, base, self.mode,
                 mavlink.MAV_STATE_ACTIVE, 3))
@@ -284,6 +294,7 @@ def main():
     ap.add_argument("--speedup", type=float, default=20.0)
     ap.add_argument("--max-time", type=float, default=3000.0)
     ap.add_argument("--rest-after", type=float, default=10.0)
+    ap.add_argument("--rest-before", type=float, default=0.0)
     ap.add_argument("--cut-at", type=float)
     ap.add_argument("--cut-for", type=float, default=30.0)
     ap.add_argument("--reboot-at", type=float)

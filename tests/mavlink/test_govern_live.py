@@ -79,12 +79,12 @@ def fly(tmp, vehicle_args=(), govern_args=(), battery_j=200000.0, reserve_j=2000
     return record, json.loads(g.stdout), rows, g.stderr
 
 
-def planned_speed(tmp, position, waypoints, depth=5.0):
+def planned_speed(tmp, position, waypoints, depth=5.0, power=POWER):
     """The speed `auv-energy plan` gives the first stretch from `position` through `waypoints`
-    in the true current."""
+    in the true current (on the power curve `power`, by default the scenario's)."""
     pts = [[position[0], position[1], depth]] + [[n, e, depth] for n, e in waypoints]
     p = tmp / "truth.toml"
-    p.write_text(f"{POWER}[battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n"
+    p.write_text(f"{power}[battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n"
                  f"[path]\nwaypoints_ned_m = {json.dumps(pts)}\n"
                  f"[current]\nkind = \"uniform\"\nvelocity_ned_mps = [{CURRENT[0]}, {CURRENT[1]}, 0.0]\n"
                  f"{PLANNER}")
@@ -232,3 +232,35 @@ def test_a_reboot_and_a_changed_mission_are_followed(tmp_path):
     assert west, record["speeds"]
     want = planned_speed(tmp_path, west[-1]["position_ned_m"], record["new_mission"][2:])
     assert abs(west[-1]["speed_mps"] - want) <= 0.02 * want, (west, want)
+
+
+def test_a_power_curve_learnt_live_gives_the_speeds_of_the_vehicles_own(tmp_path):
+    """The vehicle draws 35 + 18 u^3 W, not the scenario's 20 + 24 u^3: sitting disarmed for
+    60 s before the dive shows its hotel load, its steady flight the propulsion; with
+    --power-curve live the governor commands the speeds the planner gives on the vehicle's own
+    curve, which differ by more than 10 % from those of the scenario's."""
+    truth = "[power]\nhotel_w = 35.0\npropulsion_coefficient = 18.0\nmax_speed_mps = 2.0\n"
+    record, summary, rows, _ = fly(
+        tmp_path, ["--speedup", "50", "--hotel-w", "35", "--coefficient", "18",
+                   "--rest-before", "60"],
+        ["--command", "--power-curve", "live"])
+    last = summary["last"]
+    assert abs(last["power_hotel_w"] - 35.0) < 1.0, last
+    assert abs(last["power_scale"] - 0.75) < 0.04, last
+    assert {"AE_HOTEL", "AE_PSCALE"} <= set(record["named"])
+    speeds = record["speeds"]
+    assert {s["seq"] for s in speeds} == {1, 2}, speeds
+    for seq in (1, 2):
+        s = [x for x in speeds if x["seq"] == seq][-1]
+        rest = record["mission"][seq:]
+        want = planned_speed(tmp_path, s["position_ned_m"], rest, power=truth)
+        scenario_curve = planned_speed(tmp_path, s["position_ned_m"], rest)
+        assert abs(want - scenario_curve) > 0.1 * want, (want, scenario_curve)
+        if seq == 1:
+            # One heading so far: the hotel load is known from the rest, the propulsion not
+            # yet (the current along the heading and the propulsion trade off); nearer the
+            # vehicle's own speed than the scenario's curve gives.
+            assert abs(s["speed_mps"] - want) < abs(scenario_curve - want), (s, want)
+        else:
+            # After the turn both are known.
+            assert abs(s["speed_mps"] - want) <= 0.03 * want, (s, want)

@@ -16,13 +16,19 @@
 //! `home_period_s` and at re-plans): the current, the planned speed, range and endurance, the energy left, the energy to go back
 //! to the launch point in the estimated current (the optimal planner's least energy), and the
 //! reserve margin, `E_left - E_home - E_reserve`; a negative margin asks for the return.
+//!
+//! With [`Settings::power_curve`], the power curve is the scenario's with its level learnt
+//! from the telemetry as it runs ([`crate::estimate::power_curve`]: the hotel load at rest,
+//! the propulsion from steady stretches): the power estimator and every plan use it, and a
+//! learnt curve that moves the power at the planned speed by more than 2 % plans again.
 
+use crate::estimate::power_curve::{self, PowerCalibrator};
 use crate::estimate::{CurrentFilter, Cusum};
 use crate::plan::along::{CurrentKind, PathCurrent};
 use crate::plan::optimal::{Optimal, Settings as PlanSettings};
 use crate::plan::path::Path;
 use crate::plan::planner::Planner;
-use crate::plan::power::PowerModel;
+use crate::plan::power::{PowerModel, Rescaled};
 use crate::plan::{Mission, Objective};
 use crate::telemetry::Sample;
 use crate::Vector3;
@@ -57,6 +63,9 @@ pub struct Settings {
     /// Slowest water speed at which a sample says something about the current (m/s): below
     /// it the vehicle is holding station or drifting.
     pub min_speed_mps: f64,
+    /// Learn the power curve's level from the telemetry (hotel load and propulsion factor on
+    /// the scenario's curve) with these settings; `None`: the scenario's curve as it is.
+    pub power_curve: Option<power_curve::Settings>,
 }
 
 impl Default for Settings {
@@ -73,6 +82,7 @@ impl Default for Settings {
             process_noise: 1e-7,
             cusum: (0.5, 20.0),
             min_speed_mps: 0.1,
+            power_curve: None,
         }
     }
 }
@@ -109,6 +119,10 @@ pub struct Report {
     pub home_speed_mps: Option<f64>,
     /// `E_left - E_home - E_reserve` (J).
     pub reserve_margin_j: f64,
+    /// The hotel load learnt from the telemetry (W), when the curve is learnt.
+    pub power_hotel_w: Option<f64>,
+    /// The factor on the scenario's propulsion power learnt, when the curve is learnt.
+    pub power_scale: Option<f64>,
     /// A change of the current was detected at this sample.
     pub change_detected: bool,
     /// The rest of the mission was planned again at this sample.
@@ -154,6 +168,10 @@ pub struct Governor {
     home_plan: Option<(f64, f64, Option<f64>)>,
     /// When the re-plan after a detected change is due (s).
     replan_at_s: Option<f64>,
+    /// The power curve's level learnt, when it is.
+    calibrator: Option<PowerCalibrator>,
+    /// The power at the planned speed on the curve of the last plan (W).
+    plan_power_w: Option<f64>,
 }
 
 /// The planner's settings in flight: no constant-speed baselines (as the outer loop's
@@ -191,7 +209,6 @@ impl Governor {
         settings: Settings,
     ) -> Self {
         Self {
-            mission,
             planner,
             objective,
             waypoints,
@@ -214,6 +231,33 @@ impl Governor {
             now_s: 0.0,
             home_plan: None,
             replan_at_s: None,
+            calibrator: settings
+                .power_curve
+                .map(|c| PowerCalibrator::new(mission.power.as_ref(), c)),
+            plan_power_w: None,
+            mission,
+        }
+    }
+
+    /// The power curve learnt from the telemetry so far, when the governor learns it.
+    pub fn power_fit(&self) -> Option<power_curve::Fit> {
+        self.calibrator.as_ref().map(|c| c.fit())
+    }
+
+    /// The learnt curve (the scenario's with its level from the telemetry), when learning.
+    fn learnt_curve(&self) -> Option<Rescaled<Arc<dyn PowerModel>>> {
+        self.power_fit().map(|f| Rescaled {
+            inner: self.mission.power.clone(),
+            hotel_w: f.hotel_w,
+            scale: f.scale,
+        })
+    }
+
+    /// Total power at water speed `u` on the curve in use (W).
+    fn power_at(&self, u: f64) -> f64 {
+        match self.learnt_curve() {
+            Some(c) => c.power_w(u),
+            None => self.mission.power.power_w(u),
         }
     }
 
@@ -277,11 +321,19 @@ impl Governor {
         let dt = self.last_t_s.map_or(0.0, |t| (s.t_s - t).max(0.0));
         self.last_t_s = Some(s.t_s);
         self.filter.predict(dt);
+        let learnt = match self.calibrator.as_mut() {
+            Some(c) => c.update(s, self.mission.leakage_w, self.mission.power.as_ref()),
+            None => false,
+        };
         // The two scalar measurements, when moving with a heading and a velocity.
-        let power = self.mission.power.as_ref();
         let u = s.water_speed_mps.or_else(|| {
-            s.power_w
-                .map(|p| water_speed_for_power(power, p - self.mission.leakage_w))
+            s.power_w.map(|p| {
+                let p = p - self.mission.leakage_w;
+                match self.learnt_curve() {
+                    Some(c) => water_speed_for_power(&c, p),
+                    None => water_speed_for_power(self.mission.power.as_ref(), p),
+                }
+            })
         });
         let mut change = false;
         if let (Some(h), Some(v), Some(u)) = (s.heading_rad, s.velocity_ned_mps, u) {
@@ -312,6 +364,14 @@ impl Governor {
         let since = s.t_s - self.last_replan_s;
         let est = self.current_ned_mps();
         let moved = (est[0] - self.plan_estimate[0]).hypot(est[1] - self.plan_estimate[1]);
+        // A learnt curve that moved the power at the planned speed by more than 2 %.
+        let relearnt = learnt
+            && match (self.plan_power_w, self.plan) {
+                (Some(p0), Some((u, ..))) if u.is_finite() => {
+                    (self.power_at(u) - p0).abs() > 0.02 * p0.abs()
+                }
+                _ => false,
+            };
         let due = since >= self.settings.replan_period_s
             || moved > self.settings.replan_shift_mps
                 && since >= self.settings.replan_min_interval_s;
@@ -322,7 +382,12 @@ impl Governor {
         // After a detected change the reopened filter needs a few samples: the re-plan waits
         // `replan_delay_s` (as the simulated outer loop's does), and nothing else re-plans
         // meanwhile on an estimate still moving.
-        if change {
+        // A learnt curve that moved is like a change: what the filter learnt along the
+        // heading came through the old curve; it reopens, and the re-plan waits for it.
+        if relearnt {
+            self.filter.reopen();
+        }
+        if change || relearnt {
             self.replan_at_s = Some(s.t_s + self.settings.replan_delay_s);
         }
         let settling = self.replan_at_s.is_some_and(|t| s.t_s < t);
@@ -332,6 +397,11 @@ impl Governor {
                 self.replan_at_s = None;
                 self.last_target = s.mission_seq.or(self.last_target);
                 self.plan = self.replan(p, s.mission_seq, energy_left_j);
+                self.plan_power_w = self
+                    .plan
+                    .map(|(u, ..)| u)
+                    .filter(|u| u.is_finite())
+                    .map(|u| self.power_at(u));
                 self.plan_estimate = est;
                 self.last_replan_s = s.t_s;
                 replanned = true;
@@ -369,6 +439,8 @@ impl Governor {
             energy_home_j,
             home_speed_mps,
             reserve_margin_j: energy_left_j - energy_home_j - self.mission.final_energy_j,
+            power_hotel_w: self.power_fit().map(|f| f.hotel_w),
+            power_scale: self.power_fit().map(|f| f.scale),
             change_detected: change,
             replanned,
         })
@@ -409,9 +481,14 @@ impl Governor {
             }
             Err(_) => PathCurrent::new(CurrentKind::Uniform(estimate)),
         };
+        let power: Arc<dyn PowerModel> = match self.learnt_curve() {
+            Some(c) => Arc::new(c),
+            None => self.mission.power.clone(),
+        };
         Some(Mission {
             path,
             current,
+            power,
             initial_energy_j: energy_j.max(self.mission.final_energy_j + 1e-6),
             ..self.mission.clone()
         })

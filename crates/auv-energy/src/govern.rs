@@ -20,6 +20,16 @@ enum ReserveArg {
     Return,
 }
 
+/// Which power curve the governor uses.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+enum PowerCurveArg {
+    /// The scenario's, as it is.
+    Scenario,
+    /// The scenario's shape with its level (hotel load, propulsion factor) learnt from the
+    /// vehicle's telemetry as it runs: power at rest, steady stretches.
+    Live,
+}
+
 /// Flags of `govern`.
 #[derive(clap::Args, Debug)]
 pub struct GovernArgs {
@@ -54,12 +64,25 @@ pub struct GovernArgs {
     #[arg(long, value_name = "S", requires = "connect",
           value_parser = |s: &str| args::within(s, 0.0, 1e9, "s"))]
     give_up_after: Option<f64>,
+    /// The power curve: the scenario's, or its level learnt from the vehicle's telemetry as it
+    /// runs (`live`: the hotel load at rest, the propulsion from steady stretches).
+    #[arg(long, value_enum, default_value = "scenario")]
+    power_curve: PowerCurveArg,
     /// Write every report (and, live, every event) as a JSON line.
     #[arg(long, value_name = "FILE.jsonl")]
     log: Option<PathBuf>,
     /// Print one JSON object instead of the table (at the end, when live).
     #[arg(long)]
     json: bool,
+}
+
+/// The governor's settings from the flags.
+fn governor_settings(a: &GovernArgs) -> auv_core::govern::Settings {
+    auv_core::govern::Settings {
+        power_curve: (a.power_curve == PowerCurveArg::Live)
+            .then(auv_core::estimate::power_curve::Settings::default),
+        ..auv_core::govern::Settings::default()
+    }
 }
 
 /// Runs `govern`.
@@ -71,7 +94,7 @@ pub fn run(a: GovernArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
     let name = replay.display().to_string();
     let bytes = std::fs::read(replay).map_err(|e| BadInput(format!("{name}: cannot read: {e}")))?;
-    let r = auv_io::govern_report::replay(&sc, &name, &bytes)?;
+    let r = auv_io::govern_report::replay(&sc, &name, &bytes, governor_settings(&a))?;
     if let Some(p) = &a.log {
         let mut text = String::new();
         for rep in &r.reports {
@@ -101,6 +124,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
             ReserveArg::Return => ReserveAction::Return,
         },
         link_timeout_s: a.link_timeout,
+        governor: governor_settings(a),
         ..LiveSettings::default()
     };
     let (duration, give_up) = (a.duration, a.give_up_after);
@@ -283,5 +307,8 @@ fn plan_words(r: &auv_core::govern::Report) -> String {
         } else {
             "-".into()
         },
-    )
+    ) + &match (r.power_hotel_w, r.power_scale) {
+        (Some(h), Some(k)) => format!(", power learnt: hotel {h:.1} W, propulsion x {k:.3}"),
+        _ => String::new(),
+    }
 }

@@ -127,3 +127,42 @@ fn the_governor_estimates_advises_and_asks_for_the_return() {
         stdout(&r)
     );
 }
+
+/// With a scenario whose power curve is wrong (30 + 36 u^3 W, the vehicle draws 20 + 24 u^3),
+/// `--power-curve live` learns the vehicle's from the log (its 30 s at rest and its two legs
+/// on two headings at two speeds): the hotel load within 1 W, the propulsion factor within
+/// 3 % of 24/36, and the current within 0.02 m/s; without the flag the reports carry no learnt
+/// curve.
+#[test]
+fn the_power_curve_is_learnt_from_the_log() {
+    let dir = temp_dir("govern-replay-learn");
+    let p = dir.join("wrong.toml");
+    std::fs::write(
+        &p,
+        "[power]\nhotel_w = 30.0\npropulsion_coefficient = 36.0\nmax_speed_mps = 2.0\n\
+         [battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n\
+         [path]\nstraight_m = 100.0\n[planner]\nmode = \"optimal\"\nobjective = \"min_energy\"\n",
+    )
+    .unwrap();
+    let s = p.display().to_string();
+    let r = govern(&s, &["--json", "--power-curve", "live"]);
+    let j: Value = serde_json::from_slice(&r.stdout).unwrap();
+    let last = &j["last"];
+    assert!((f(&last["power_hotel_w"]) - 20.0).abs() < 1.0, "{last}");
+    assert!(
+        (f(&last["power_scale"]) - 24.0 / 36.0).abs() < 0.03 * 24.0 / 36.0,
+        "{last}"
+    );
+    let c = &last["current_ned_mps"];
+    assert!(
+        (f(&c[0]) - 0.10).abs() < 0.02 && (f(&c[1]) + 0.05).abs() < 0.02,
+        "{last}"
+    );
+    let table = govern(&s, &["--power-curve", "live"]);
+    assert!(stdout(&table).contains("power curve learnt: hotel"));
+    // The scenario's curve as it is: nothing learnt in the reports.
+    let r = govern(&s, &["--json"]);
+    let j: Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(j["last"].get("power_hotel_w").is_none());
+    assert!(!stdout(&govern(&s, &[])).contains("power curve learnt"));
+}

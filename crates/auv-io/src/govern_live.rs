@@ -825,8 +825,11 @@ impl Session {
             ("AE_E_HOME", wh(r.energy_home_j)),
             ("AE_MARGIN", wh(r.reserve_margin_j)),
         ];
+        // The learnt power curve, when the governor learns it (W, and a factor).
+        let learnt = [("AE_HOTEL", r.power_hotel_w), ("AE_PSCALE", r.power_scale)];
+        let learnt = learnt.into_iter().filter_map(|(n, v)| Some((n, v?)));
         let ms = self.last_boot_ms.unwrap_or(0);
-        for (name, v) in values {
+        for (name, v) in values.into_iter().chain(learnt) {
             self.out
                 .push(MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
                     time_boot_ms: ms,

@@ -23,6 +23,10 @@ struct ReportJson {
     home_speed_mps: Option<f64>,
     reserve_margin_j: Option<f64>,
     return_needed: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    power_hotel_w: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    power_scale: Option<f64>,
     change_detected: bool,
     replanned: bool,
 }
@@ -45,6 +49,8 @@ impl From<&Report> for ReportJson {
             home_speed_mps: r.home_speed_mps,
             reserve_margin_j: r.reserve_margin_j.is_finite().then_some(r.reserve_margin_j),
             return_needed: r.return_needed(),
+            power_hotel_w: r.power_hotel_w,
+            power_scale: r.power_scale,
             change_detected: r.change_detected,
             replanned: r.replanned,
         }
@@ -76,10 +82,15 @@ pub struct Replay {
     pub reports: Vec<Report>,
 }
 
-/// Runs the governor of scenario `sc` over the telemetry log `bytes` (named `name`): its
-/// mission is the one the log holds (MISSION_ITEM_INT), else the scenario path's NED
-/// waypoints from the log's first fix.
-pub fn replay(sc: &crate::Scenario, name: &str, bytes: &[u8]) -> Result<Replay, InputError> {
+/// Runs the governor of scenario `sc` with `settings` over the telemetry log `bytes` (named
+/// `name`): its mission is the one the log holds (MISSION_ITEM_INT), else the scenario path's
+/// NED waypoints from the log's first fix.
+pub fn replay(
+    sc: &crate::Scenario,
+    name: &str,
+    bytes: &[u8],
+    settings: Settings,
+) -> Result<Replay, InputError> {
     let log = crate::tlog::read_tlog(name, bytes)?;
     let (samples, vehicle) = crate::tlog::samples(&log).ok_or_else(|| {
         InputError::file(
@@ -113,7 +124,7 @@ pub fn replay(sc: &crate::Scenario, name: &str, bytes: &[u8]) -> Result<Replay, 
         sc.objective,
         waypoints,
         depth_m,
-        Settings::default(),
+        settings,
     );
     if let Some(h) = from_log.as_ref().and_then(|w| w.home_ned_m) {
         g.set_home(h);
@@ -200,6 +211,17 @@ impl Replay {
             Some(ts) => format!("the reserve asks for the return from t = {ts:.1} s\n"),
             None => "the reserve never asks for the return\n".to_string(),
         });
+        if let Some(line) = self.reports.last().and_then(learnt_line) {
+            t.push_str(&line);
+        }
         t
     }
+}
+
+/// The learnt power curve of a report, as one line, when the governor learns it.
+pub fn learnt_line(r: &Report) -> Option<String> {
+    Some(format!(
+        "power curve learnt: hotel {:.1} W, propulsion x {:.3} the scenario's\n",
+        r.power_hotel_w?, r.power_scale?
+    ))
 }
