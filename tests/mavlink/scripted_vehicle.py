@@ -16,6 +16,11 @@ sends to a ground station), and, as ArduSub does:
 - records what it was sent (commands, STATUSTEXT, NAMED_VALUE_FLOAT) in a JSON file, and every
   packet both ways in a telemetry log (.tlog, each packet after its 8-byte time).
 
+With --dvl a Water Linked DVL (component 197, as the BlueOS extension) sends its bottom track
+as VISION_POSITION_DELTA (the position change over 0.5 s in the body frame, confidence 100);
+--nav-velocity-bias N,E adds a bias to the velocity of GLOBAL_POSITION_INT (an autopilot whose
+navigation filter drifts).
+
 With --rest-before S it first sits disarmed at the launch point for S seconds (the thrusters
 off: the battery feeds the hotel load only), as a vehicle does at the surface before a dive.
 
@@ -65,6 +70,8 @@ class Vehicle:
         self.conn = mavutil.mavlink_connection(
             address, source_system=1, source_component=1, dialect="ardupilotmega")
         self.mav = self.conn.mav
+        # The DVL extension's own component (197) on the vehicle's system.
+        self.dvl_mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=197)
         self.tlog = open(a.tlog, "wb") if a.tlog else None
         self.t = 0.0          # vehicle time since launch (s)
         self.boot_t = 0.0     # when it last booted (vehicle time)
@@ -210,10 +217,21 @@ class Vehicle:
             0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION, 2000,
             [int(round(VOLTAGE * 1000))] + [65535] * 9, int(round(i_a * 100)),
             int(self.consumed_mah), int(self.consumed_j / 100.0), -1))
+        bn, be = (float(x) for x in self.a.nav_velocity_bias.split(","))
         self.send(mavlink.MAVLink_global_position_int_message(
             ms, int(round((LAT0 + self.n / MLAT) * 1e7)), int(round((LON0 + self.e / MLON) * 1e7)),
-            -int(self.a.depth * 1000), -int(self.a.depth * 1000), int(round(vn * 100)),
-            int(round(ve * 100)), 0, int(round((math.degrees(yaw) % 360.0) * 100))))
+            -int(self.a.depth * 1000), -int(self.a.depth * 1000), int(round((vn + bn) * 100)),
+            int(round((ve + be) * 100)), 0, int(round((math.degrees(yaw) % 360.0) * 100))))
+        if self.a.dvl:
+            # Body frame: forward along the heading, right; the change over one step.
+            fwd = vn * math.cos(yaw) + ve * math.sin(yaw)
+            right = -vn * math.sin(yaw) + ve * math.cos(yaw)
+            buf = mavlink.MAVLink_vision_position_delta_message(
+                int(self.t * 1e6), int(DT_S * 1e6), [0.0, 0.0, 0.0],
+                [fwd * DT_S, right * DT_S, 0.0], 100.0).pack(self.dvl_mav)
+            self.log(buf)
+            self.conn.write(buf)
+            self.dvl_mav.seq = (self.dvl_mav.seq + 1) % 256
         self.send(mavlink.MAVLink_attitude_message(ms, 0.0, 0.0, yaw, 0.0, 0.0, 0.0))
         self.send(mavlink.MAVLink_vfr_hud_message(
             0.0, math.hypot(vn, ve), int(round(math.degrees(yaw) % 360.0)), int(round(50 * u)),
@@ -295,6 +313,8 @@ def main():
     ap.add_argument("--max-time", type=float, default=3000.0)
     ap.add_argument("--rest-after", type=float, default=10.0)
     ap.add_argument("--rest-before", type=float, default=0.0)
+    ap.add_argument("--dvl", action="store_true")
+    ap.add_argument("--nav-velocity-bias", default="0,0")
     ap.add_argument("--cut-at", type=float)
     ap.add_argument("--cut-for", type=float, default=30.0)
     ap.add_argument("--reboot-at", type=float)

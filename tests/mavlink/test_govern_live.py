@@ -264,3 +264,19 @@ def test_a_power_curve_learnt_live_gives_the_speeds_of_the_vehicles_own(tmp_path
         else:
             # After the turn both are known.
             assert abs(s["speed_mps"] - want) <= 0.03 * want, (s, want)
+
+
+def test_a_dvl_gives_the_current_when_the_navigation_velocity_drifts(tmp_path):
+    """The autopilot's velocity (GLOBAL_POSITION_INT) is biased by (0.15, 0.10) m/s; a DVL
+    (VISION_POSITION_DELTA from component 197, as the BlueOS extension sends it) measures the
+    velocity over ground: the governor estimates the current from it within 0.03 m/s, where
+    without the DVL the bias goes into the estimate."""
+    bias = ["--nav-velocity-bias", "0.15,0.10"]
+    runs = {}
+    for name, dvl in (("dvl", ["--dvl"]), ("nav", [])):
+        (tmp_path / name).mkdir()
+        runs[name] = fly(tmp_path / name, ["--speedup", "50", *dvl, *bias])[1]
+    est = runs["dvl"]["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) < 0.03 and abs(est[1] - CURRENT[1]) < 0.03, est
+    est = runs["nav"]["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) + abs(est[1] - CURRENT[1]) > 0.1, est

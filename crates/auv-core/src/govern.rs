@@ -3,7 +3,8 @@
 //!
 //! Each sample updates a Kalman filter on the horizontal current ([`CurrentFilter`]) with two
 //! scalar measurements: across the heading `n`, `n . v_ground = n . v_c` (kinematics, exact
-//! whatever the water speed); along it, `h . v_ground - u = h . v_c`, the water speed `u` from
+//! whatever the water speed; `v_ground` from a DVL's bottom track when the vehicle has one,
+//! else its navigation estimate); along it, `h . v_ground - u = h . v_c`, the water speed `u` from
 //! the measured battery power through the power curve (the paper's power estimator, eq. 18-21,
 //! inverted on the planner's curve `P(u)`: hotel included) or from a water speed sensor. A
 //! CUSUM on each measurement's normalized innovations detects a change of the current (the
@@ -336,7 +337,7 @@ impl Governor {
             })
         });
         let mut change = false;
-        if let (Some(h), Some(v), Some(u)) = (s.heading_rad, s.velocity_ned_mps, u) {
+        if let (Some(h), Some(v), Some(u)) = (s.heading_rad, s.ground_velocity_ned_mps(), u) {
             if u >= self.settings.min_speed_mps && s.armed.unwrap_or(true) {
                 let (hn, he) = (h.cos(), h.sin());
                 let along = Vector3::new(hn, he, 0.0);

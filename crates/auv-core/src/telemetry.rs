@@ -17,8 +17,11 @@ pub struct Sample {
     pub t_s: f64,
     /// Position `(north, east)` on the plane at the first fix (m).
     pub position_ned_m: Option<[f64; 2]>,
-    /// Velocity over ground `(north, east)` (m/s).
+    /// Velocity over ground `(north, east)` (m/s), the autopilot's navigation estimate.
     pub velocity_ned_mps: Option<[f64; 2]>,
+    /// Velocity over ground `(north, east)` (m/s) measured by a DVL's bottom track (its body
+    /// frame rotated by the attitude), when one reports.
+    pub dvl_velocity_ned_mps: Option<[f64; 2]>,
     /// Heading (rad, from north, clockwise).
     pub heading_rad: Option<f64>,
     /// Speed through the water from a sensor (m/s).
@@ -33,6 +36,14 @@ pub struct Sample {
     pub mission_seq: Option<u16>,
     /// Whether the vehicle is armed.
     pub armed: Option<bool>,
+}
+
+impl Sample {
+    /// The velocity over ground to estimate with: the DVL's, when it reports (a direct
+    /// measurement), else the autopilot's navigation estimate.
+    pub fn ground_velocity_ned_mps(&self) -> Option<[f64; 2]> {
+        self.dvl_velocity_ned_mps.or(self.velocity_ned_mps)
+    }
 }
 
 /// A mission leg as flown: the samples while the vehicle flew to one mission item.
@@ -303,7 +314,7 @@ fn legs(samples: &[Sample]) -> Vec<Leg> {
 /// The median power over rests (speed over ground below 5 cm/s) of at least 10 s.
 fn hotel(samples: &[Sample]) -> Option<f64> {
     let still = |s: &Sample| {
-        s.velocity_ned_mps
+        s.ground_velocity_ned_mps()
             .is_some_and(|v| v[0].hypot(v[1]) < REST_MPS)
             && s.water_speed_mps.is_none_or(|u| u < REST_MPS)
     };
@@ -342,7 +353,10 @@ fn steady_stretches(samples: &[Sample], legs: &[Leg]) -> Vec<Steady> {
                 .filter(|s| s.t_s >= t0 && s.t_s <= t1 && s.mission_seq == Some(leg.seq))
                 .collect();
             let p: Vec<f64> = s.iter().filter_map(|s| s.power_w).collect();
-            let v: Vec<[f64; 2]> = s.iter().filter_map(|s| s.velocity_ned_mps).collect();
+            let v: Vec<[f64; 2]> = s
+                .iter()
+                .filter_map(|s| s.ground_velocity_ned_mps())
+                .collect();
             let h: Vec<f64> = s.iter().filter_map(|s| s.heading_rad).collect();
             if p.len() < 3 || v.len() < 3 || h.len() < 3 {
                 return None;

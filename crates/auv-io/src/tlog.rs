@@ -7,8 +7,11 @@
 //! position report (GLOBAL_POSITION_INT, else LOCAL_POSITION_NED), with the latest of the
 //! others: heading (ATTITUDE, else the position's `hdg`), battery voltage and current
 //! (SYS_STATUS, else BATTERY_STATUS), the energy consumed (BATTERY_STATUS `energy_consumed`),
-//! the mission item (MISSION_CURRENT), arming (HEARTBEAT), and a water speed (VFR_HUD
-//! `airspeed`, when the vehicle reports one above zero; ArduSub reports 0).
+//! the mission item (MISSION_CURRENT), arming (HEARTBEAT), a water speed (VFR_HUD
+//! `airspeed`, when the vehicle reports one above zero; ArduSub reports 0), and a DVL's
+//! velocity over ground (VISION_POSITION_DELTA with a confidence of 50 % or more, its
+//! body-frame position change over its time rotated by ATTITUDE; or VISION_SPEED_ESTIMATE,
+//! NED as MAVLink defines it), kept while it is younger than 2 s.
 
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
@@ -161,7 +164,16 @@ pub struct Tracker {
     last_count: Option<(bool, f64)>,
     voltage_v: Option<f64>,
     home_geo: Option<(f64, f64)>,
+    /// Roll and pitch (rad) from ATTITUDE, for a DVL's body-frame velocity.
+    roll_pitch_rad: (f64, f64),
+    /// When the DVL last gave a velocity (s).
+    dvl_t_s: Option<f64>,
 }
+
+/// A DVL velocity older than this (s) at a position report is left out.
+const DVL_STALE_S: f64 = 2.0;
+/// A VISION_POSITION_DELTA below this confidence (percent) is not a bottom lock.
+const DVL_MIN_CONFIDENCE: f32 = 50.0;
 
 impl Tracker {
     /// A tracker that already knows whether the vehicle sends GLOBAL_POSITION_INT and
@@ -273,6 +285,30 @@ impl Tracker {
             MavMessage::ATTITUDE(a) => {
                 self.attitude = true;
                 cur.heading_rad = Some(a.yaw as f64);
+                self.roll_pitch_rad = (a.roll as f64, a.pitch as f64);
+            }
+            // A DVL's bottom track, as the BlueOS DVL extensions send it to ArduSub: the
+            // position change over `time_delta_usec` in the body frame (forward, right, down).
+            MavMessage::VISION_POSITION_DELTA(d)
+                if d.time_delta_usec > 0 && d.confidence >= DVL_MIN_CONFIDENCE =>
+            {
+                let dt = d.time_delta_usec as f64 * 1e-6;
+                let [x, y, z] = d.position_delta.map(|x| x as f64 / dt);
+                let (roll, pitch) = self.roll_pitch_rad;
+                let yaw = cur.heading_rad.unwrap_or(0.0);
+                let r = auv_core::frames::rotation_body_to_ned(&auv_core::frames::EulerTrig::new(
+                    roll, pitch, yaw,
+                ));
+                let v = r * auv_core::Vector3::new(x, y, z);
+                if v.x.is_finite() && v.y.is_finite() {
+                    cur.dvl_velocity_ned_mps = Some([v.x, v.y]);
+                    self.dvl_t_s = Some(t_s);
+                }
+            }
+            // A velocity over ground in NED, as MAVLink defines VISION_SPEED_ESTIMATE.
+            MavMessage::VISION_SPEED_ESTIMATE(v) if v.x.is_finite() && v.y.is_finite() => {
+                cur.dvl_velocity_ned_mps = Some([v.x as f64, v.y as f64]);
+                self.dvl_t_s = Some(t_s);
             }
             MavMessage::VFR_HUD(v) => {
                 cur.water_speed_mps = (v.airspeed > 0.0).then_some(v.airspeed as f64);
@@ -295,6 +331,9 @@ impl Tracker {
                     .get_or_insert_with(|| LocalTangentPlane::new(lat, lon));
                 let (n, e) = pl.to_ned(lat, lon);
                 cur.t_s = t_s;
+                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
+                    cur.dvl_velocity_ned_mps = None;
+                }
                 cur.position_ned_m = Some([n, e]);
                 cur.velocity_ned_mps = Some([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
                 if g.hdg != u16::MAX && !self.attitude {
@@ -304,6 +343,9 @@ impl Tracker {
             }
             MavMessage::LOCAL_POSITION_NED(l) if !self.global => {
                 cur.t_s = t_s;
+                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
+                    cur.dvl_velocity_ned_mps = None;
+                }
                 cur.position_ned_m = Some([l.x as f64, l.y as f64]);
                 cur.velocity_ned_mps = Some([l.vx as f64, l.vy as f64]);
                 return Some(*cur);
@@ -509,4 +551,65 @@ pub fn mission(log: &Log, system_id: u8) -> Vec<MissionItem> {
         return Vec::new();
     }
     items.into_values().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mavlink::dialects::ardupilotmega::{
+        ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, VISION_POSITION_DELTA_DATA,
+    };
+
+    fn position(ms: u32) -> MavMessage {
+        MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            time_boot_ms: ms,
+            lat: 360_000_000,
+            lon: -1_220_000_000,
+            vx: 50,
+            vy: 0,
+            hdg: u16::MAX,
+            ..Default::default()
+        })
+    }
+
+    fn delta(forward_m: f32, right_m: f32, confidence: f32) -> MavMessage {
+        MavMessage::VISION_POSITION_DELTA(VISION_POSITION_DELTA_DATA {
+            time_delta_usec: 500_000,
+            position_delta: [forward_m, right_m, 0.0],
+            confidence,
+            ..Default::default()
+        })
+    }
+
+    /// A DVL's body-frame position change over its time, rotated by the attitude, is the
+    /// sample's velocity over ground; one below 50 % confidence, or older than 2 s, is not.
+    #[test]
+    fn a_dvl_bottom_track_is_the_velocity_over_ground() {
+        let mut t = Tracker::default();
+        let yaw = std::f32::consts::FRAC_PI_2; // heading east
+        t.update(
+            0.0,
+            &MavMessage::ATTITUDE(ATTITUDE_DATA {
+                yaw,
+                ..Default::default()
+            }),
+        );
+        // 0.5 m forward and 0.1 m to the right in 0.5 s: 1 m/s east, 0.2 m/s south.
+        t.update(0.1, &delta(0.5, 0.1, 100.0));
+        let s = t.update(0.2, &position(200)).unwrap();
+        let v = s.dvl_velocity_ned_mps.unwrap();
+        assert!(
+            (v[0] + 0.2).abs() < 1e-6 && (v[1] - 1.0).abs() < 1e-6,
+            "{v:?}"
+        );
+        assert_eq!(s.ground_velocity_ned_mps(), Some(v));
+        assert_eq!(s.velocity_ned_mps, Some([0.5, 0.0]));
+        // No bottom lock: the last good one until it is 2 s old, then none.
+        t.update(0.3, &delta(9.0, 9.0, 0.0));
+        let s = t.update(1.5, &position(1500)).unwrap();
+        assert_eq!(s.dvl_velocity_ned_mps, Some(v));
+        let s = t.update(2.5, &position(2500)).unwrap();
+        assert_eq!(s.dvl_velocity_ned_mps, None);
+        assert_eq!(s.ground_velocity_ned_mps(), Some([0.5, 0.0]));
+    }
 }

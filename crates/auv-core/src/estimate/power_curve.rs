@@ -281,7 +281,7 @@ impl PowerCalibrator {
 
     fn block_sample(&mut self, s: &Sample, p: f64, curve: &dyn PowerModel) -> bool {
         let st = self.settings;
-        let (Some(h), Some(v)) = (s.heading_rad, s.velocity_ned_mps) else {
+        let (Some(h), Some(v)) = (s.heading_rad, s.ground_velocity_ned_mps()) else {
             self.gathering = None;
             return false;
         };
