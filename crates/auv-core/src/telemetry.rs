@@ -311,12 +311,14 @@ fn legs(samples: &[Sample]) -> Vec<Leg> {
         .collect()
 }
 
-/// The median power over rests (speed over ground below 5 cm/s) of at least 10 s.
+/// The median power over rests of at least 10 s: disarmed (the thrusters off), or at a speed
+/// over ground below 5 cm/s.
 fn hotel(samples: &[Sample]) -> Option<f64> {
     let still = |s: &Sample| {
-        s.ground_velocity_ned_mps()
-            .is_some_and(|v| v[0].hypot(v[1]) < REST_MPS)
-            && s.water_speed_mps.is_none_or(|u| u < REST_MPS)
+        s.armed == Some(false)
+            || s.ground_velocity_ned_mps()
+                .is_some_and(|v| v[0].hypot(v[1]) < REST_MPS)
+                && s.water_speed_mps.is_none_or(|u| u < REST_MPS)
     };
     let mut powers = Vec::new();
     let mut i = 0;
@@ -446,4 +448,33 @@ fn current(steady: &[Steady]) -> (Option<[f64; 2]>, Option<f64>) {
         / steady.len() as f64)
         .sqrt();
     (Some(c), Some(rms))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Disarmed, the thrusters are off: the power is the hotel load even where no position
+    /// (and so no speed) is known, as on a bench or without a position source.
+    #[test]
+    fn disarmed_is_at_rest_without_a_position() {
+        let s: Vec<Sample> = (0..60)
+            .map(|k| Sample {
+                t_s: 0.5 * k as f64,
+                power_w: Some(if k < 40 { 6.5 } else { 80.0 }),
+                armed: Some(k >= 40),
+                ..Sample::default()
+            })
+            .collect();
+        assert_eq!(analyze(&s).hotel_w, Some(6.5));
+        // Armed without a speed known: not a rest.
+        let armed: Vec<Sample> = s
+            .iter()
+            .map(|x| Sample {
+                armed: Some(true),
+                ..*x
+            })
+            .collect();
+        assert_eq!(analyze(&armed).hotel_w, None);
+    }
 }

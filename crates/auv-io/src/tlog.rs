@@ -150,8 +150,10 @@ pub struct Vehicle {
 pub struct Tracker {
     cur: Sample,
     plane: Option<LocalTangentPlane>,
-    /// A GLOBAL_POSITION_INT was seen: LOCAL_POSITION_NED is then left out.
+    /// A GLOBAL_POSITION_INT with a fix was seen: LOCAL_POSITION_NED is then left out.
     global: bool,
+    /// A LOCAL_POSITION_NED was used: GLOBAL_POSITION_INT without a fix then makes no sample.
+    local: bool,
     /// An ATTITUDE was seen: the position's `hdg` is then left out.
     attitude: bool,
     submarine: bool,
@@ -323,6 +325,20 @@ impl Tracker {
                     o.longitude as f64 * 1e-7,
                 ));
             }
+            // No fix: ArduSub without a position source reports (0, 0). A sample without a
+            // position (the energy still counts), unless local positions drive the samples.
+            MavMessage::GLOBAL_POSITION_INT(g) if g.lat == 0 && g.lon == 0 => {
+                if self.local && !self.global {
+                    return None;
+                }
+                cur.t_s = t_s;
+                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
+                    cur.dvl_velocity_ned_mps = None;
+                }
+                cur.position_ned_m = None;
+                cur.velocity_ned_mps = None;
+                return Some(*cur);
+            }
             MavMessage::GLOBAL_POSITION_INT(g) => {
                 self.global = true;
                 let (lat, lon) = (g.lat as f64 * 1e-7, g.lon as f64 * 1e-7);
@@ -342,6 +358,7 @@ impl Tracker {
                 return Some(*cur);
             }
             MavMessage::LOCAL_POSITION_NED(l) if !self.global => {
+                self.local = true;
                 cur.t_s = t_s;
                 if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
                     cur.dvl_velocity_ned_mps = None;
@@ -376,9 +393,10 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
             .any(|p| p.system_id == system_id && f(&p.message))
     };
     let mut tracker = Tracker::new(
-        sent(|m| matches!(m, MavMessage::GLOBAL_POSITION_INT(_))),
+        sent(|m| matches!(m, MavMessage::GLOBAL_POSITION_INT(g) if g.lat != 0 || g.lon != 0)),
         sent(|m| matches!(m, MavMessage::ATTITUDE(_))),
     );
+    tracker.local = !tracker.global && sent(|m| matches!(m, MavMessage::LOCAL_POSITION_NED(_)));
     let t0 = log.packets[0].time_us;
     let out = log
         .packets
@@ -579,6 +597,39 @@ mod tests {
             confidence,
             ..Default::default()
         })
+    }
+
+    /// ArduSub without a position source reports GLOBAL_POSITION_INT at (0, 0): a sample
+    /// without a position (its power still counts), and no plane there; local positions, when
+    /// the vehicle sends them, make the samples instead.
+    #[test]
+    fn a_position_at_zero_zero_is_no_fix() {
+        let no_fix = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            time_boot_ms: 100,
+            hdg: u16::MAX,
+            ..Default::default()
+        });
+        let mut t = Tracker::default();
+        let s = t.update(0.1, &no_fix).unwrap();
+        assert_eq!((s.position_ned_m, s.velocity_ned_mps), (None, None));
+        assert_eq!(t.plane(), None);
+        // A fix later: positions from it.
+        let s = t.update(0.2, &position(200)).unwrap();
+        assert_eq!(s.position_ned_m, Some([0.0, 0.0]));
+        // With local positions driving the samples, a global report without a fix makes none.
+        let mut t = Tracker::default();
+        let local = MavMessage::LOCAL_POSITION_NED(
+            mavlink::dialects::ardupilotmega::LOCAL_POSITION_NED_DATA {
+                x: 3.0,
+                y: 4.0,
+                ..Default::default()
+            },
+        );
+        assert_eq!(
+            t.update(0.1, &local).unwrap().position_ned_m,
+            Some([3.0, 4.0])
+        );
+        assert!(t.update(0.2, &no_fix).is_none());
     }
 
     /// A DVL's body-frame position change over its time, rotated by the attitude, is the
