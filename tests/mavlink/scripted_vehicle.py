@@ -21,6 +21,10 @@ as VISION_POSITION_DELTA (the position change over 0.5 s in the body frame, conf
 --nav-velocity-bias N,E adds a bias to the velocity of GLOBAL_POSITION_INT (an autopilot whose
 navigation filter drifts).
 
+With --stream-on-request it sends only its HEARTBEAT until asked for telemetry
+(REQUEST_DATA_STREAM or MAV_CMD_SET_MESSAGE_INTERVAL), as ArduPilot does on a port whose SRn_
+stream rates are 0.
+
 With --rest-before S it first sits disarmed at the launch point for S seconds (the thrusters
 off: the battery feeds the hotel load only), as a vehicle does at the surface before a dive.
 
@@ -83,8 +87,9 @@ class Vehicle:
         self.seq = 1
         self.mission = [(0.0, 0.0)] + parse_waypoints(a.waypoints)
         self.guided_target = None
+        self.streaming = not a.stream_on_request
         self.done = False
-        self.record = {"commands": [], "statustext": [], "named": {}, "mission_requests": 0,
+        self.record = {"commands": [], "statustext": [], "named": {}, "mission_requests": 0, "stream_requests": 0,
                        "item_requests": 0, "set_mode": [], "position_targets": [],
                        "current_ned_mps": [a.current_n, a.current_e], "mission": self.mission,
                        "speeds": []}
@@ -142,12 +147,19 @@ class Vehicle:
                 self.record["speeds"].append({"t_s": self.t, "speed_mps": self.u,
                                               "position_ned_m": [self.n, self.e], "seq": self.seq})
                 self.ack(m.command)
+            elif m.command == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
+                self.record["stream_requests"] += 1
+                self.streaming = True
+                self.ack(m.command)
             elif m.command == mavlink.MAV_CMD_DO_SET_MODE:
                 self.mode = int(m.param2)
                 self.record["set_mode"].append({"t_s": self.t, "mode": self.mode})
                 self.ack(m.command)
             else:
                 self.ack(m.command, mavlink.MAV_RESULT_UNSUPPORTED)
+        elif kind == "REQUEST_DATA_STREAM":
+            self.record["stream_requests"] += 1
+            self.streaming = True
         elif kind == "SET_POSITION_TARGET_GLOBAL_INT":
             n = (m.lat_int * 1e-7 - LAT0) * MLAT
             e = (m.lon_int * 1e-7 - LON0) * MLON
@@ -211,6 +223,8 @@ class Vehicle:
             self.send(mavlink.MAVLink_heartbeat_message(
                 mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, base, self.mode,
                 mavlink.MAV_STATE_ACTIVE, 3))
+        if not self.streaming:
+            return p, i_a
         self.send(mavlink.MAVLink_sys_status_message(
             0, 0, 0, 500, int(round(VOLTAGE * 1000)), int(round(i_a * 100)), -1, 0, 0, 0, 0, 0, 0))
         self.send(mavlink.MAVLink_battery_status_message(
@@ -314,6 +328,7 @@ def main():
     ap.add_argument("--rest-after", type=float, default=10.0)
     ap.add_argument("--rest-before", type=float, default=0.0)
     ap.add_argument("--dvl", action="store_true")
+    ap.add_argument("--stream-on-request", action="store_true")
     ap.add_argument("--nav-velocity-bias", default="0,0")
     ap.add_argument("--cut-at", type=float)
     ap.add_argument("--cut-for", type=float, default=30.0)

@@ -105,6 +105,8 @@ def governed(tmp_path_factory):
 def test_the_mission_is_downloaded_and_the_current_estimated(governed):
     _, (record, summary, rows, _) = governed
     assert record["mission_requests"] >= 1 and record["item_requests"] >= 3
+    # It streams: the governor never asks for telemetry.
+    assert record["stream_requests"] == 0
     assert summary["waypoints"] == 3 and summary["mission_from"] == "vehicle"
     assert events(rows, "mission")[0]["text"] == "mission read: 3 waypoints"
     est = summary["last"]["current_ned_mps"]
@@ -280,3 +282,15 @@ def test_a_dvl_gives_the_current_when_the_navigation_velocity_drifts(tmp_path):
     assert abs(est[0] - CURRENT[0]) < 0.03 and abs(est[1] - CURRENT[1]) < 0.03, est
     est = runs["nav"]["last"]["current_ned_mps"]
     assert abs(est[0] - CURRENT[0]) + abs(est[1] - CURRENT[1]) > 0.1, est
+
+
+def test_a_vehicle_that_streams_only_when_asked_is_asked(tmp_path):
+    """ArduPilot on a port whose stream rates are 0 sends its HEARTBEAT only: the governor asks
+    for the telemetry it reads (SET_MESSAGE_INTERVAL, REQUEST_DATA_STREAM) and governs."""
+    record, summary, rows, _ = fly(tmp_path, ["--speedup", "50", "--stream-on-request"],
+                                   ["--command"])
+    assert record["stream_requests"] >= 1
+    assert len(events(rows, "streams")) == 1
+    est = summary["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) < 0.05 and abs(est[1] - CURRENT[1]) < 0.05, est
+    assert {s["seq"] for s in record["speeds"]} == {1, 2}

@@ -77,9 +77,17 @@ pub struct LiveSettings {
     pub system_id: u8,
     /// Our component id (MAV_COMP_ID_ONBOARD_COMPUTER by default).
     pub component_id: u8,
+    /// No position report for this long (s, wall clock) once the vehicle is heard: the
+    /// telemetry it needs is asked for (SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM at 2 Hz, as
+    /// a ground station asks at connection), again every `stream_wait_s` while none comes.
+    pub stream_wait_s: f64,
     /// The governor's own settings.
     pub governor: Settings,
 }
+
+/// The messages the governor reads, asked for at 2 Hz when the vehicle does not stream them:
+/// SYS_STATUS, ATTITUDE, GLOBAL_POSITION_INT, MISSION_CURRENT, VFR_HUD, BATTERY_STATUS.
+pub const STREAMED_IDS: [u32; 6] = [1, 30, 33, 42, 74, 147];
 
 impl Default for LiveSettings {
     fn default() -> Self {
@@ -94,6 +102,7 @@ impl Default for LiveSettings {
             mission_check_s: 60.0,
             system_id: 255,
             component_id: 191,
+            stream_wait_s: 3.0,
             governor: Settings::default(),
         }
     }
@@ -187,6 +196,10 @@ pub struct Session {
     events: Vec<Event>,
     reports: Vec<Report>,
     samples: usize,
+    /// When a position report last came, or the vehicle was first heard (wall clock).
+    last_position_rx_s: Option<f64>,
+    /// When the telemetry was last asked for (wall clock), and how often.
+    streams_asked: Option<(f64, u32)>,
 }
 
 fn f32s(x: f64) -> f32 {
@@ -235,6 +248,8 @@ impl Session {
             events: Vec::new(),
             reports: Vec::new(),
             samples: 0,
+            last_position_rx_s: None,
+            streams_asked: None,
         }
     }
 
@@ -335,6 +350,7 @@ impl Session {
         if self.lost_since_s.is_some() {
             return;
         }
+        self.ask_for_streams(now_s);
         // Resends.
         let (retry, retries) = (self.settings.retry_s, self.settings.retries);
         if let Some(p) = self.pending.as_mut() {
@@ -410,6 +426,53 @@ impl Session {
         }
     }
 
+    /// The vehicle is heard but sends no positions (an autopilot that streams only what a
+    /// ground station asks for, as ArduPilot on a port whose SRn_ rates are 0): ask for what
+    /// the governor reads. Telemetry rates only: nothing the vehicle does changes.
+    fn ask_for_streams(&mut self, now_s: f64) {
+        let Some(last) = self.last_position_rx_s else {
+            return;
+        };
+        let wait = self.settings.stream_wait_s;
+        // Something comes (its heartbeat at least): a silent link is lost, not quiet.
+        let hearing = self
+            .last_rx_s
+            .is_some_and(|rx| now_s - rx < self.settings.link_timeout_s.min(2.0));
+        if !hearing
+            || now_s - last < wait
+            || self.streams_asked.is_some_and(|(t, _)| now_s - t < wait)
+        {
+            return;
+        }
+        let n = self.streams_asked.map_or(1, |(_, n)| n + 1);
+        self.streams_asked = Some((now_s, n));
+        if n == 1 {
+            self.event(
+                "streams",
+                format!(
+                    "no position telemetry for {wait:.0} s: asking the vehicle to stream it at 2 Hz"
+                ),
+            );
+        }
+        let (ts, tc) = self.target();
+        for id in STREAMED_IDS {
+            self.out.push(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                target_system: ts,
+                target_component: tc,
+                command: MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+                confirmation: 0,
+                param1: id as f32,
+                param2: 500_000.0,
+                param3: 0.0,
+                param4: 0.0,
+                param5: 0.0,
+                param6: 0.0,
+                param7: 0.0,
+            }));
+        }
+        self.out.push(request_streams(ts, tc));
+    }
+
     fn start_download(&mut self, now_s: f64) {
         let (ts, tc) = self.target();
         self.last_check_s = self.t_s;
@@ -428,6 +491,7 @@ impl Session {
             if let MavMessage::HEARTBEAT(h) = message {
                 if h.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID {
                     self.vehicle = Some((sys, comp));
+                    self.last_position_rx_s = Some(now_s);
                     self.event(
                         "vehicle",
                         format!("vehicle {sys}/{comp}: {:?}, {:?}", h.mavtype, h.autopilot),
@@ -490,6 +554,12 @@ impl Session {
         }
         if stale {
             return;
+        }
+        if matches!(
+            message,
+            MavMessage::GLOBAL_POSITION_INT(_) | MavMessage::LOCAL_POSITION_NED(_)
+        ) {
+            self.last_position_rx_s = Some(now_s);
         }
         match message {
             MavMessage::HEARTBEAT(h) => self.vehicle_mode = Some(h.custom_mode),
@@ -940,6 +1010,19 @@ fn request_list(ts: u8, tc: u8) -> MavMessage {
     })
 }
 
+/// REQUEST_DATA_STREAM of every stream at 2 Hz: superseded by SET_MESSAGE_INTERVAL, still what
+/// ArduPilot's stream groups (SRn_) answer to and what MAVProxy sends.
+#[allow(deprecated)]
+fn request_streams(ts: u8, tc: u8) -> MavMessage {
+    MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        target_system: ts,
+        target_component: tc,
+        req_stream_id: MavDataStream::MAV_DATA_STREAM_ALL,
+        req_message_rate: 2,
+        start_stop: 1,
+    })
+}
+
 #[allow(deprecated)]
 fn request_item_float(ts: u8, tc: u8, seq: u16) -> MavMessage {
     MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
@@ -1173,6 +1256,61 @@ mod tests {
         let (ev, _) = b.run(30.0);
         assert!(kinds(&ev).contains(&"link_back"), "{ev:?}");
         assert!(b.v.speeds.len() > before, "the speed is said again");
+    }
+
+    /// A vehicle that sends only its heartbeat until a ground station asks (ArduPilot on a
+    /// port whose stream rates are 0) is asked for the telemetry, every 3 s while none comes;
+    /// one that streams is never asked.
+    #[test]
+    fn a_vehicle_that_does_not_stream_is_asked_to() {
+        let mut s = session(false, 2e5, 2e4);
+        let heartbeat = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: 3,
+            mavtype: MavType::MAV_TYPE_SUBMARINE,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+            base_mode: MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED,
+            system_status: MavState::MAV_STATE_ACTIVE,
+            mavlink_version: 3,
+        });
+        let mut asked = Vec::new();
+        for k in 0..20 {
+            let now = k as f64 * 0.5;
+            if k % 2 == 0 {
+                s.receive(now, 1, 1, &heartbeat);
+            }
+            s.poll(now);
+            for m in s.take_outgoing() {
+                match m {
+                    MavMessage::COMMAND_LONG(c)
+                        if c.command == MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL =>
+                    {
+                        asked.push((now, c.param1 as u32, c.param2));
+                    }
+                    #[allow(deprecated)]
+                    MavMessage::REQUEST_DATA_STREAM(r) => {
+                        assert_eq!((r.req_message_rate, r.start_stop), (2, 1));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let ev = s.take_events();
+        assert_eq!(
+            kinds(&ev).iter().filter(|k| **k == "streams").count(),
+            1,
+            "{ev:?}"
+        );
+        // At 3 s, then every 3 s: six messages each time, at 2 Hz.
+        let times: Vec<f64> = asked.iter().map(|a| a.0).collect();
+        assert_eq!(times.len(), 6 * 3, "{asked:?}");
+        assert_eq!((times[0], times[6], times[12]), (3.0, 6.0, 9.0));
+        let ids: Vec<u32> = asked[..6].iter().map(|a| a.1).collect();
+        assert_eq!(ids, STREAMED_IDS);
+        assert!(asked.iter().all(|a| a.2 == 500_000.0));
+        // The simulated vehicle streams: nothing asked in 60 s.
+        let mut b = Bench::new(session(false, 2e5, 2e4));
+        let (ev, _) = b.run(60.0);
+        assert!(!kinds(&ev).contains(&"streams"), "{ev:?}");
     }
 
     #[test]
