@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# 64-bit ARM Linux, as on the Raspberry Pi that BlueOS runs on: the binary cross-built for
+# aarch64-unknown-linux-gnu (Debian's aarch64 gcc as the linker; every dependency is Rust, no C
+# library to cross-build), then run under qemu-user on an example plan, a governed replay of
+# the MAVLink fixture and its log analysis: the outputs must be byte for byte those of the
+# x86-64 build; and, live, the aarch64 governor against the pymavlink vehicle.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=never
+
+if ! rustup target list --installed | grep -qx aarch64-unknown-linux-gnu; then
+  echo "-- adding the aarch64-unknown-linux-gnu standard library"
+  rustup target add aarch64-unknown-linux-gnu
+fi
+if ! command -v aarch64-linux-gnu-gcc > /dev/null 2>&1 || ! command -v qemu-aarch64 > /dev/null 2>&1; then
+  echo "-- installing Debian's aarch64 gcc and qemu-user"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc-aarch64-linux-gnu \
+    libc6-dev-arm64-cross qemu-user > /dev/null
+fi
+
+export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc
+# No debug information: the check is that it builds and runs, not a binary to debug.
+CARGO_PROFILE_RELEASE_DEBUG=false cargo build --release -q --target aarch64-unknown-linux-gnu \
+  -p auv-energy --bin auv-energy
+arm=target/aarch64-unknown-linux-gnu/release/auv-energy
+x86=target/release/auv-energy
+file "$arm" | grep -q "ARM aarch64"
+
+cmp_run() {
+  local a b
+  a=$(qemu-aarch64 -L /usr/aarch64-linux-gnu "$arm" "$@")
+  b=$("$x86" "$@")
+  if [ "$a" != "$b" ]; then
+    echo "aarch64 and x86-64 outputs differ: auv-energy $*" >&2
+    diff <(echo "$a") <(echo "$b") | head -20 >&2
+    exit 1
+  fi
+  echo "-- same bytes on aarch64: auv-energy $*"
+}
+cmp_run plan examples/bluerov2-reversing-optimal.toml --json
+cmp_run govern --scenario examples/mavlink/bluerov2-reversing.toml \
+  --replay tests/fixtures/scripted_sub.tlog --json
+cmp_run log tests/fixtures/scripted_sub.tlog --json
+
+# Live: the aarch64 governor under qemu against pymavlink's scripted vehicle (the venv that
+# .ci/python.sh made): the mission downloaded, the current estimated, the planner's speeds
+# commanded.
+venv=target/ci-venv
+if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import pymavlink" 2> /dev/null; then
+  wrapper="$PWD/target/auv-energy-aarch64"
+  printf '#!/bin/sh\nexec qemu-aarch64 -L /usr/aarch64-linux-gnu "%s" "$@"\n' "$PWD/$arm" > "$wrapper"
+  chmod +x "$wrapper"
+  AUV_ENERGY_BIN="$wrapper" "$venv/bin/python" -m pytest -q tests/mavlink \
+    -k "downloaded or commanded_speeds"
+fi
