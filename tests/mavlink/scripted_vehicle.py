@@ -21,6 +21,13 @@ as VISION_POSITION_DELTA (the position change over 0.5 s in the body frame, conf
 --nav-velocity-bias N,E adds a bias to the velocity of GLOBAL_POSITION_INT (an autopilot whose
 navigation filter drifts).
 
+With --servo it is a BlueROV2 Heavy on ArduSub's VECTORED_6DOF frame to the thrust estimator:
+SERVO_OUTPUT_RAW at 2 Hz carries the pulses ArduSub's mixer would send its eight T200s to hold
+the water speed u (the surge damping of the `bluerov2-heavy` preset balanced by the four
+horizontal thrusters, each on the T200's published curve at 16 V; MOT_n_DIRECTION as a
+BlueROV2 Heavy's), and PARAM_REQUEST_READ is answered with PARAM_VALUE (FRAME_CONFIG,
+MOT_n_DIRECTION, SERVOk_FUNCTION, SERVOk_REVERSED).
+
 With --stream-on-request it sends only its HEARTBEAT until asked for telemetry
 (REQUEST_DATA_STREAM or MAV_CMD_SET_MESSAGE_INTERVAL), as ArduPilot does on a port whose SRn_
 stream rates are 0.
@@ -56,6 +63,64 @@ DT_S = 0.5
 
 
 MLAT, MLON = m_per_deg()
+ROOT = Path(__file__).resolve().parent.parent.parent
+# ArduSub's VECTORED_6DOF forward factors (motors 1-8) and a BlueROV2 Heavy's motor directions.
+FORWARD_FACTOR = [-1, -1, 1, 1, 0, 0, 0, 0]
+MOT_DIRECTION = [-1, -1, 1, 1, -1, 1, 1, -1]
+
+
+def t200_at_16v():
+    """(pwm_us, thrust_n) of the published T200 data at 16 V, by pulse width."""
+    rows = []
+    for line in (ROOT / "crates/auv-core/data/t200_performance_2019.csv").read_text().splitlines()[1:]:
+        f = line.split(",")
+        if float(f[0]) == 16.0:
+            rows.append((float(f[1]), float(f[6]) * 9.80665))
+    rows.sort()
+    return rows
+
+
+def interp(rows, x):
+    if x <= rows[0][0]:
+        return rows[0][1]
+    for (x0, y0), (x1, y1) in zip(rows, rows[1:]):
+        if x <= x1:
+            return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    return rows[-1][1]
+
+
+def surge_damping():
+    import tomllib
+    p = tomllib.loads((ROOT / "crates/auv-io/presets/bluerov2-heavy.toml").read_text())
+    return p["linear_damping"][0], p["quadratic_damping"][0]
+
+
+def servo_pulses(u, t200, damping):
+    """The mixer's pulses for steady surge at water speed u: a common forward demand c, each
+    horizontal motor's output f_n c pushing along its factor direction (forward part f_n/sqrt 2)
+    on the T200 at the pulse 1500 + 400 f_n c, the sum balancing the damping; the pulse sent
+    is 1500 + MOT_n_DIRECTION 400 f_n c."""
+    dl, dq = damping
+    x = dl * u + dq * u * abs(u)
+
+    def force(c):
+        return sum(f / math.sqrt(2.0) * interp(t200, 1500.0 + 400.0 * f * c) for f in FORWARD_FACTOR)
+
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if force(mid) < x else (lo, mid)
+    c = 0.5 * (lo + hi)
+    return [int(round(1500.0 + d * 400.0 * f * c)) for f, d in zip(FORWARD_FACTOR, MOT_DIRECTION)]
+
+
+def motor_params():
+    p = {"FRAME_CONFIG": 2.0}
+    for n in range(1, 9):
+        p[f"MOT_{n}_DIRECTION"] = float(MOT_DIRECTION[n - 1])
+        p[f"SERVO{n}_FUNCTION"] = float(32 + n)
+        p[f"SERVO{n}_REVERSED"] = 0.0
+    return p
 
 
 def power_w(u, hotel_w, coefficient):
@@ -88,6 +153,8 @@ class Vehicle:
         self.mission = [(0.0, 0.0)] + parse_waypoints(a.waypoints)
         self.guided_target = None
         self.streaming = not a.stream_on_request
+        if a.servo:
+            self.t200, self.damping = t200_at_16v(), surge_damping()
         self.done = False
         self.record = {"commands": [], "statustext": [], "named": {}, "mission_requests": 0, "stream_requests": 0,
                        "item_requests": 0, "set_mode": [], "position_targets": [],
@@ -157,6 +224,16 @@ class Vehicle:
                 self.ack(m.command)
             else:
                 self.ack(m.command, mavlink.MAV_RESULT_UNSUPPORTED)
+        elif kind == "PARAM_REQUEST_READ" and self.a.servo:
+            name = m.param_id if isinstance(m.param_id, str) else m.param_id.decode()
+            name = name.rstrip("\x00")
+            self.record["param_requests"] = self.record.get("param_requests", 0) + 1
+            params = motor_params()
+            if name in params:
+                names = sorted(params)
+                self.send(mavlink.MAVLink_param_value_message(
+                    name.encode(), params[name], mavlink.MAV_PARAM_TYPE_REAL32, len(names),
+                    names.index(name)))
         elif kind == "REQUEST_DATA_STREAM":
             self.record["stream_requests"] += 1
             self.streaming = True
@@ -251,6 +328,9 @@ class Vehicle:
             0.0, math.hypot(vn, ve), int(round(math.degrees(yaw) % 360.0)), int(round(50 * u)),
             -self.a.depth, 0.0))
         self.send(mavlink.MAVLink_mission_current_message(min(self.seq, len(self.mission) - 1)))
+        if self.a.servo:
+            pulses = servo_pulses(u, self.t200, self.damping) if self.armed() else [1500] * 8
+            self.send(mavlink.MAVLink_servo_output_raw_message(int(self.t * 1e6) % 2**32, 0, *pulses))
         return p, i_a
 
     def run(self):
@@ -298,6 +378,7 @@ class Vehicle:
             k += 1
             if self.done and end_t is None:
                 end_t = self.t
+                self.record["done_t_s"] = self.t
             if end_t is not None and self.t >= end_t + a.rest_after:
                 break
             lag = wall0 + self.t / a.speedup - time.time()
@@ -329,6 +410,7 @@ def main():
     ap.add_argument("--rest-before", type=float, default=0.0)
     ap.add_argument("--dvl", action="store_true")
     ap.add_argument("--stream-on-request", action="store_true")
+    ap.add_argument("--servo", action="store_true")
     ap.add_argument("--nav-velocity-bias", default="0,0")
     ap.add_argument("--cut-at", type=float)
     ap.add_argument("--cut-for", type=float, default=30.0)

@@ -41,15 +41,15 @@ def free_port():
     return port
 
 
-def scenario(tmp, battery_j=200000.0, reserve_j=20000.0):
+def scenario(tmp, battery_j=200000.0, reserve_j=20000.0, extra=""):
     p = tmp / "governed.toml"
     p.write_text(f"{POWER}[battery]\ninitial_energy_j = {battery_j}\n"
-                 f"final_energy_j = {reserve_j}\n{PLANNER}")
+                 f"final_energy_j = {reserve_j}\n{PLANNER}{extra}")
     return p
 
 
 def fly(tmp, vehicle_args=(), govern_args=(), battery_j=200000.0, reserve_j=20000.0,
-        give_up_s=2.0, udp=False):
+        give_up_s=2.0, udp=False, scenario_extra=""):
     """Runs the scripted vehicle and the governor against it; returns (vehicle record, governor
     summary JSON, governor JSON lines, governor stderr)."""
     port = free_port()
@@ -58,7 +58,7 @@ def fly(tmp, vehicle_args=(), govern_args=(), battery_j=200000.0, reserve_j=2000
                str(out), "--tlog", str(tlog), *vehicle_args, *(["--udp"] if udp else [])]
     governor = [BIN, "govern", "--connect",
                 f"udpin:127.0.0.1:{port}" if udp else f"tcp:127.0.0.1:{port}", "--scenario",
-                str(scenario(tmp, battery_j, reserve_j)), "--log", str(lines), "--json",
+                str(scenario(tmp, battery_j, reserve_j, scenario_extra)), "--log", str(lines), "--json",
                 "--give-up-after", str(give_up_s), *govern_args]
     if udp:
         # The governor listens first; the vehicle sends to it.
@@ -294,3 +294,46 @@ def test_a_vehicle_that_streams_only_when_asked_is_asked(tmp_path):
     est = summary["last"]["current_ned_mps"]
     assert abs(est[0] - CURRENT[0]) < 0.05 and abs(est[1] - CURRENT[1]) < 0.05, est
     assert {s["seq"] for s in record["speeds"]} == {1, 2}
+
+
+def test_the_thrust_estimator_reads_the_motor_outputs(tmp_path):
+    """A BlueROV2 Heavy on ArduSub's VECTORED_6DOF frame: the governor asks for its motor
+    parameters (PARAM_REQUEST_READ), and from SERVO_OUTPUT_RAW, through the T200's curve and
+    the frame's geometry balanced by the preset's damping, reads the water speed within 3 % of
+    the vehicle's; so does `govern --replay` of the recorded log."""
+    vehicle = '[vehicle]\npreset = "bluerov2-heavy"\n'
+    record, summary, rows, _ = fly(tmp_path, ["--speedup", "50", "--servo"], ["--command"],
+                                   scenario_extra=vehicle)
+    assert record["param_requests"] >= 25
+    assert summary["thrust_estimator"].startswith("on"), summary["thrust_estimator"]
+    assert events(rows, "thrust")[0]["text"].startswith("thrust estimator on")
+    speeds = record["speeds"]
+    # Reports on each leg while a speed is held: the thrust's speed is the vehicle's.
+    reports = [r for r in rows if "event" not in r]
+    # When the target changes (the vehicle stops a step at each waypoint).
+    turns = [b["t_s"] for a, b in zip(reports, reports[1:]) if a.get("target") != b.get("target")]
+    checked = 0
+    for r in reports:
+        if r.get("thrust_water_speed_mps") is None or any(abs(r["t_s"] - t) < 5.0 for t in turns):
+            continue
+        if r["t_s"] >= record["done_t_s"] - 1.0:
+            continue  # at the end: stopped
+        # The speed the vehicle holds (it takes a new one at once), set 1 s before or more.
+        set_ = [s for s in speeds if s["t_s"] <= r["t_s"]]
+        if not set_ or r["t_s"] - set_[-1]["t_s"] < 1.0:
+            continue
+        u = set_[-1]["speed_mps"]
+        assert abs(r["thrust_water_speed_mps"] - u) <= 0.03 * u, (r, u)
+        checked += 1
+    assert checked >= 20, checked
+    est = summary["last"]["current_ned_mps"]
+    assert abs(est[0] - CURRENT[0]) < 0.05 and abs(est[1] - CURRENT[1]) < 0.05, est
+    # The recorded log, replayed: the same parameters and outputs, the same estimator.
+    p = tmp_path / "replay.toml"
+    p.write_text(f"{POWER}[battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n"
+                 f"{PLANNER}{vehicle}[path]\nstraight_m = 100.0\n")
+    r = subprocess.run([BIN, "govern", "--scenario", str(p), "--replay", str(tmp_path / "run.tlog"),
+                        "--json"], capture_output=True, text=True, check=True)
+    j = json.loads(r.stdout)
+    assert j["thrust_estimator"].startswith("on"), j["thrust_estimator"]
+    assert j["last"]["thrust_water_speed_mps"] is not None

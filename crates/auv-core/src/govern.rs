@@ -23,6 +23,7 @@
 //! the propulsion from steady stretches): the power estimator and every plan use it, and a
 //! learnt curve that moves the power at the planned speed by more than 2 % plans again.
 
+use crate::estimate::motors::MotorThrust;
 use crate::estimate::power_curve::{self, PowerCalibrator};
 use crate::estimate::{CurrentFilter, Cusum};
 use crate::plan::along::{CurrentKind, PathCurrent};
@@ -57,6 +58,8 @@ pub struct Settings {
     pub sigma_cross_mps: f64,
     /// Noise of the along-heading measurement through the power curve (m/s).
     pub sigma_along_mps: f64,
+    /// Noise of the along-heading measurement through the motors' thrust (m/s).
+    pub sigma_thrust_mps: f64,
     /// Random walk of the current (m^2/s^3).
     pub process_noise: f64,
     /// CUSUM allowance and alarm level (see [`Cusum`]).
@@ -80,6 +83,7 @@ impl Default for Settings {
             home_period_s: 30.0,
             sigma_cross_mps: 0.03,
             sigma_along_mps: 0.08,
+            sigma_thrust_mps: 0.08,
             process_noise: 1e-7,
             cusum: (0.5, 20.0),
             min_speed_mps: 0.1,
@@ -103,6 +107,9 @@ pub struct Report {
     pub current_sigma_mps: f64,
     /// The water speed the power says (m/s), when moving.
     pub water_speed_mps: Option<f64>,
+    /// The water speed (surge) the motors' thrust says (m/s), when the governor reads the
+    /// motor outputs.
+    pub thrust_water_speed_mps: Option<f64>,
     /// Battery energy left (J).
     pub energy_left_j: f64,
     /// The planned water speed for now (m/s).
@@ -173,6 +180,8 @@ pub struct Governor {
     calibrator: Option<PowerCalibrator>,
     /// The power at the planned speed on the curve of the last plan (W).
     plan_power_w: Option<f64>,
+    /// The thrust estimator on the motor outputs, when the autopilot's configuration is known.
+    thrust: Option<MotorThrust>,
 }
 
 /// The planner's settings in flight: no constant-speed baselines (as the outer loop's
@@ -236,8 +245,15 @@ impl Governor {
                 .power_curve
                 .map(|c| PowerCalibrator::new(mission.power.as_ref(), c)),
             plan_power_w: None,
+            thrust: None,
             mission,
         }
+    }
+
+    /// Reads the motor outputs too: the thrust estimator ([`MotorThrust`]) adds a measurement
+    /// of the water speed along the heading to each moving sample that carries them.
+    pub fn set_thrust(&mut self, thrust: MotorThrust) {
+        self.thrust = Some(thrust);
     }
 
     /// The power curve learnt from the telemetry so far, when the governor learns it.
@@ -336,7 +352,26 @@ impl Governor {
                 }
             })
         });
+        // The motors' thrust balanced by the damping: the surge through the water.
+        let u_thrust = match (&self.thrust, s.servo_pwm_us, s.voltage_v) {
+            (Some(t), Some(pwm), Some(v)) if s.armed.unwrap_or(true) => {
+                t.water_velocity(&pwm, v).map(|w| w.x)
+            }
+            _ => None,
+        };
         let mut change = false;
+        if let (Some(h), Some(v), Some(u_t)) =
+            (s.heading_rad, s.ground_velocity_ned_mps(), u_thrust)
+        {
+            if u_t >= self.settings.min_speed_mps {
+                let along = Vector3::new(h.cos(), h.sin(), 0.0);
+                self.filter.update_scalar(
+                    along.x * v[0] + along.y * v[1] - u_t,
+                    &along,
+                    self.settings.sigma_thrust_mps.powi(2),
+                );
+            }
+        }
         if let (Some(h), Some(v), Some(u)) = (s.heading_rad, s.ground_velocity_ned_mps(), u) {
             if u >= self.settings.min_speed_mps && s.armed.unwrap_or(true) {
                 let (hn, he) = (h.cos(), h.sin());
@@ -432,6 +467,7 @@ impl Governor {
             current_ned_mps: self.current_ned_mps(),
             current_sigma_mps: self.horizontal_sigma_mps(),
             water_speed_mps: u.filter(|x| *x >= self.settings.min_speed_mps),
+            thrust_water_speed_mps: u_thrust,
             energy_left_j,
             planned_speed_mps: speed.is_finite().then_some(speed),
             planned_range_m: range,

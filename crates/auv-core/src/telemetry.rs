@@ -30,6 +30,10 @@ pub struct Sample {
     pub power_w: Option<f64>,
     /// Battery current (A).
     pub current_a: Option<f64>,
+    /// Battery voltage (V).
+    pub voltage_v: Option<f64>,
+    /// The autopilot's servo outputs 1-8 (pulse widths, us; SERVO_OUTPUT_RAW), when fresh.
+    pub servo_pwm_us: Option<[u16; 8]>,
     /// Energy the autopilot counts as consumed (J).
     pub consumed_j: Option<f64>,
     /// The mission item being flown to.

@@ -114,3 +114,59 @@ fn learning_the_power_curve_does_not_allocate() {
         cal.fit()
     );
 }
+
+/// The thrust estimator on the motor outputs (the T200's curve, the frame's geometry, the
+/// damping balanced) in the governor's tick allocates nothing either.
+#[test]
+fn the_thrust_estimator_in_a_tick_does_not_allocate() {
+    use auv_core::estimate::motors::{MotorParams, MotorThrust, FRAME_VECTORED_6DOF};
+    use auv_core::sim::presets;
+    use auv_core::vehicle::VehicleModel;
+    let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 2e6, 1e5);
+    let mut g = Governor::new(
+        mission,
+        Arc::new(Optimal),
+        Objective::MaxRange,
+        vec![[0.0, 0.0], [10_000.0, 0.0]],
+        0.0,
+        Settings {
+            replan_period_s: f64::INFINITY,
+            replan_shift_mps: f64::INFINITY,
+            publish_period_s: f64::INFINITY,
+            cusum: (2.0, f64::INFINITY),
+            ..Settings::default()
+        },
+    );
+    let model = VehicleModel::new(presets::params("bluerov2-heavy").unwrap()).unwrap();
+    let params = MotorParams {
+        frame: FRAME_VECTORED_6DOF,
+        direction: [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, -1.0],
+        servo_function: std::array::from_fn(|k| 33 + k as u16),
+        servo_reversed: [false; 8],
+    };
+    g.set_thrust(MotorThrust::new(model, &presets::bluerov2_heavy_thrusters(), params).unwrap());
+    let sample = |k: usize| Sample {
+        t_s: k as f64 * 0.2,
+        position_ned_m: Some([1.1 * k as f64 * 0.2, 0.0]),
+        velocity_ned_mps: Some([1.1, 0.02]),
+        heading_rad: Some(0.01),
+        power_w: Some(44.0),
+        voltage_v: Some(16.0),
+        // A forward demand: each horizontal motor's output times its direction, 1620 us.
+        servo_pwm_us: Some([1620, 1620, 1620, 1620, 1500, 1500, 1500, 1500]),
+        mission_seq: Some(1),
+        armed: Some(true),
+        ..Sample::default()
+    };
+    let first = g.tick(&sample(0)).unwrap();
+    assert!(first.thrust_water_speed_mps.unwrap() > 0.3, "{first:?}");
+    let before = allocations();
+    for k in 1..5000 {
+        assert!(g.tick(&sample(k)).is_none());
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "the thrust estimator's ticks allocated"
+    );
+}

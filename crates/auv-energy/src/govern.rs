@@ -169,6 +169,14 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         fallback,
         settings,
     );
+    // The thrust estimator on the motor outputs, when the scenario's vehicle has thrusters to
+    // match the autopilot's motors to.
+    if sc.vehicle.as_ref().is_some_and(|v| v.thrusters.is_some()) {
+        let scn = sc.clone();
+        session = session.with_thrust(Box::new(move |p| {
+            auv_io::govern_report::thrust_estimator(&scn, p)
+        }));
+    }
     // On the scenario's plane when its path is geographic: its forecast and path are then
     // where the vehicle is (else on the first fix's).
     if let Some((lat, lon)) = sc.origin_geo {
@@ -263,6 +271,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         waypoints: session.waypoints().map_or(0, |w| w.ned_m.len()),
         mission_from: "vehicle",
         reports,
+        thrust_estimator: session.thrust_state().map(str::to_string),
     };
     if a.json {
         return emit(&format!("{}\n", run.json(addr)));

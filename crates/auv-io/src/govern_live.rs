@@ -38,6 +38,7 @@
 
 use crate::tlog::{MissionItem, Tracker, Waypoints};
 use auv_core::current::grid::LocalTangentPlane;
+use auv_core::estimate::motors::{MotorParams, MotorThrust};
 use auv_core::govern::{Governor, Report, Settings};
 use auv_core::plan::planner::Planner;
 use auv_core::plan::{Mission, Objective};
@@ -200,7 +201,22 @@ pub struct Session {
     last_position_rx_s: Option<f64>,
     /// When the telemetry was last asked for (wall clock), and how often.
     streams_asked: Option<(f64, u32)>,
+    /// Builds the thrust estimator from the autopilot's motor parameters (the scenario's
+    /// vehicle), when the session reads the motor outputs.
+    thrust_builder: Option<ThrustBuilder>,
+    /// The thrust estimator, once built (given to the governor when there is one).
+    thrust: Option<MotorThrust>,
+    /// On (what it reads) or why it is off, once decided.
+    thrust_state: Option<String>,
+    /// When the motor parameters were last asked for (wall clock), and how often.
+    params_asked: Option<(f64, u32)>,
 }
+
+/// Builds a thrust estimator from the autopilot's motor parameters, or says why not.
+pub type ThrustBuilder = Box<dyn Fn(&MotorParams) -> Result<MotorThrust, String> + Send>;
+
+/// Motor parameters asked for this many times (every 5 s) before the thrust estimator is off.
+const PARAM_TRIES: u32 = 3;
 
 fn f32s(x: f64) -> f32 {
     x as f32
@@ -250,7 +266,74 @@ impl Session {
             samples: 0,
             last_position_rx_s: None,
             streams_asked: None,
+            thrust_builder: None,
+            thrust: None,
+            thrust_state: None,
+            params_asked: None,
         }
+    }
+
+    /// Reads the motor outputs too: asks the autopilot for its motor parameters
+    /// (PARAM_REQUEST_READ of [`crate::tlog::motor_param_names`], read-only) and, when they
+    /// come, gives the governor the thrust estimator `builder` makes of them.
+    pub fn with_thrust(mut self, builder: ThrustBuilder) -> Self {
+        self.thrust_builder = Some(builder);
+        self
+    }
+
+    /// The thrust estimator: on (what it reads), or why it is off, once decided.
+    pub fn thrust_state(&self) -> Option<&str> {
+        self.thrust_state.as_deref()
+    }
+
+    /// Asks for the motor parameters not heard yet, every 5 s, [`PARAM_TRIES`] times; then
+    /// decides with what came.
+    fn ask_for_params(&mut self, now_s: f64) {
+        if self.thrust_builder.is_none() || self.thrust_state.is_some() || self.vehicle.is_none() {
+            return;
+        }
+        if self.params_asked.is_some_and(|(t, _)| now_s - t < 5.0) {
+            return;
+        }
+        let n = self.params_asked.map_or(1, |(_, n)| n + 1);
+        if n > PARAM_TRIES {
+            self.decide_thrust();
+            return;
+        }
+        self.params_asked = Some((now_s, n));
+        let (ts, tc) = self.target();
+        for name in self.tracker.missing_motor_params() {
+            self.out
+                .push(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+                    param_index: -1,
+                    target_system: ts,
+                    target_component: tc,
+                    param_id: name.as_str().into(),
+                }));
+        }
+    }
+
+    /// The thrust estimator from the parameters heard: on, or off and why (said once).
+    fn decide_thrust(&mut self) {
+        let Some(build) = self.thrust_builder.as_ref() else {
+            return;
+        };
+        let state = match self.tracker.motor_params() {
+            None => Err("off: the autopilot did not say FRAME_CONFIG and MOT_n_DIRECTION".into()),
+            Some(p) => build(&p),
+        };
+        let text = match state {
+            Ok(t) => {
+                if let Some(g) = self.governor.as_mut() {
+                    g.set_thrust(t.clone());
+                }
+                self.thrust = Some(t);
+                crate::govern_report::THRUST_ON.to_string()
+            }
+            Err(why) => why,
+        };
+        self.event("thrust", format!("thrust estimator {text}"));
+        self.thrust_state = Some(text);
     }
 
     /// Positions on `plane` (the scenario's path's, `Scenario::origin_geo`) instead of the
@@ -351,6 +434,7 @@ impl Session {
             return;
         }
         self.ask_for_streams(now_s);
+        self.ask_for_params(now_s);
         // Resends.
         let (retry, retries) = (self.settings.retry_s, self.settings.retries);
         if let Some(p) = self.pending.as_mut() {
@@ -571,7 +655,15 @@ impl Session {
             _ => {}
         }
         let t = self.t_s;
-        if let Some(s) = self.tracker.update(t, message) {
+        let sample = self.tracker.update(t, message);
+        if matches!(message, MavMessage::PARAM_VALUE(_))
+            && self.thrust_builder.is_some()
+            && self.thrust_state.is_none()
+            && self.tracker.missing_motor_params().is_empty()
+        {
+            self.decide_thrust();
+        }
+        if let Some(s) = sample {
             self.on_sample(s);
         }
     }
@@ -727,6 +819,9 @@ impl Session {
                 );
                 if let Some(h) = w.home_ned_m {
                     g.set_home(h);
+                }
+                if let Some(t) = &self.thrust {
+                    g.set_thrust(t.clone());
                 }
                 self.governor = Some(g);
             }

@@ -3,7 +3,9 @@
 
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
+use auv_core::estimate::motors::{MotorParams, MotorThrust};
 use auv_core::govern::{Governor, Report, Settings};
+use auv_core::vehicle::VehicleModel;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -14,6 +16,8 @@ struct ReportJson {
     current_ned_mps: [f64; 2],
     current_sigma_mps: f64,
     water_speed_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    thrust_water_speed_mps: Option<f64>,
     energy_left_j: f64,
     planned_speed_mps: Option<f64>,
     planned_range_m: f64,
@@ -40,6 +44,7 @@ impl From<&Report> for ReportJson {
             current_ned_mps: r.current_ned_mps,
             current_sigma_mps: r.current_sigma_mps,
             water_speed_mps: r.water_speed_mps,
+            thrust_water_speed_mps: r.thrust_water_speed_mps,
             energy_left_j: r.energy_left_j,
             planned_speed_mps: r.planned_speed_mps,
             planned_range_m: r.planned_range_m,
@@ -66,6 +71,8 @@ struct SummaryJson {
     replans: usize,
     changes_detected: usize,
     first_return_needed_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    thrust_estimator: Option<String>,
     last: Option<ReportJson>,
     replan_reports: Vec<ReportJson>,
 }
@@ -80,7 +87,28 @@ pub struct Replay {
     pub mission_from: &'static str,
     /// Every report, in order.
     pub reports: Vec<Report>,
+    /// The thrust estimator on the motor outputs: on (what it reads), or why it is off, when
+    /// the autopilot's motor parameters were heard.
+    pub thrust_estimator: Option<String>,
 }
+
+/// The thrust estimator for a vehicle of the scenario's `[vehicle]` (eight thrusters) under
+/// the autopilot's motor parameters `params`, or why there is none.
+pub fn thrust_estimator(sc: &crate::Scenario, params: &MotorParams) -> Result<MotorThrust, String> {
+    let v = sc
+        .vehicle
+        .as_ref()
+        .ok_or("off: the scenario names no [vehicle] to balance the thrust with")?;
+    let thrusters = v
+        .thrusters
+        .as_ref()
+        .ok_or("off: the scenario's vehicle has no [[thrusters]]")?;
+    let model = VehicleModel::new(v.params.clone()).map_err(|e| format!("off: {}", e.reason))?;
+    MotorThrust::new(model, thrusters, *params).map_err(|e| format!("off: {e}"))
+}
+
+/// What the summary says of a thrust estimator that is on.
+pub const THRUST_ON: &str = "on: the motor outputs (SERVO_OUTPUT_RAW) of a VECTORED_6DOF frame";
 
 /// Runs the governor of scenario `sc` with `settings` over the telemetry log `bytes` (named
 /// `name`): its mission is the one the log holds (MISSION_ITEM_INT), else the scenario path's
@@ -129,6 +157,15 @@ pub fn replay(
     if let Some(h) = from_log.as_ref().and_then(|w| w.home_ned_m) {
         g.set_home(h);
     }
+    let thrust = vehicle
+        .motor_params
+        .map(|p| match thrust_estimator(sc, &p) {
+            Ok(t) => {
+                g.set_thrust(t);
+                THRUST_ON.to_string()
+            }
+            Err(why) => why,
+        });
     // The log's mission items to the governor's waypoints.
     let samples: Vec<_> = samples
         .into_iter()
@@ -145,6 +182,7 @@ pub fn replay(
         waypoints: n,
         mission_from,
         reports,
+        thrust_estimator: thrust,
     })
 }
 
@@ -167,6 +205,7 @@ impl Replay {
                 .iter()
                 .find(|r| r.return_needed())
                 .map(|r| r.t_s),
+            thrust_estimator: self.thrust_estimator.clone(),
             last: self.reports.last().map(ReportJson::from),
             replan_reports: self
                 .reports
@@ -213,6 +252,9 @@ impl Replay {
         });
         if let Some(line) = self.reports.last().and_then(learnt_line) {
             t.push_str(&line);
+        }
+        if let Some(te) = &self.thrust_estimator {
+            t.push_str(&format!("thrust estimator {te}\n"));
         }
         t
     }

@@ -15,6 +15,7 @@
 
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
+use auv_core::estimate::motors::MotorParams;
 use auv_core::telemetry::Sample;
 use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavMessage, MavModeFlag, MavType};
 use mavlink::{MavlinkVersion, Message};
@@ -142,6 +143,8 @@ pub struct Vehicle {
     /// The first position fix `(lat, lon)` (deg): the plane's origin; `None` for local
     /// positions only.
     pub origin_geo: Option<(f64, f64)>,
+    /// Its motor configuration, when the log holds its parameters (PARAM_VALUE).
+    pub motor_params: Option<MotorParams>,
 }
 
 /// Builds [`Sample`]s from one vehicle's messages as they come (a log's, or a live link's):
@@ -170,6 +173,105 @@ pub struct Tracker {
     roll_pitch_rad: (f64, f64),
     /// When the DVL last gave a velocity (s).
     dvl_t_s: Option<f64>,
+    /// When the servo outputs last came (s).
+    servo_t_s: Option<f64>,
+    /// The motor configuration parameters heard (PARAM_VALUE).
+    motor_params: MotorParamsHeard,
+}
+
+/// The motor parameters heard so far: `FRAME_CONFIG`, `MOT_n_DIRECTION`, `SERVOk_FUNCTION`,
+/// `SERVOk_REVERSED` (n, k = 1-8).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct MotorParamsHeard {
+    frame: Option<f32>,
+    direction: [Option<f32>; 8],
+    function: [Option<f32>; 8],
+    reversed: [Option<f32>; 8],
+}
+
+/// The parameters the thrust estimator reads, by name: `FRAME_CONFIG`, `MOT_1_DIRECTION` ..
+/// `MOT_8_DIRECTION`, `SERVO1_FUNCTION` .. `SERVO8_FUNCTION`, `SERVO1_REVERSED` ..
+/// `SERVO8_REVERSED`.
+pub fn motor_param_names() -> Vec<String> {
+    let mut v = vec!["FRAME_CONFIG".to_string()];
+    v.extend((1..=8).map(|n| format!("MOT_{n}_DIRECTION")));
+    v.extend((1..=8).map(|k| format!("SERVO{k}_FUNCTION")));
+    v.extend((1..=8).map(|k| format!("SERVO{k}_REVERSED")));
+    v
+}
+
+impl MotorParamsHeard {
+    fn hear(&mut self, name: &str, value: f32) {
+        let idx = |s: &str| s.parse::<usize>().ok().filter(|n| (1..=8).contains(n));
+        if name == "FRAME_CONFIG" {
+            self.frame = Some(value);
+        } else if let Some(n) = name
+            .strip_prefix("MOT_")
+            .and_then(|r| r.strip_suffix("_DIRECTION"))
+            .and_then(idx)
+        {
+            self.direction[n - 1] = Some(value);
+        } else if let Some(rest) = name.strip_prefix("SERVO") {
+            if let Some(k) = rest.strip_suffix("_FUNCTION").and_then(idx) {
+                self.function[k - 1] = Some(value);
+            } else if let Some(k) = rest.strip_suffix("_REVERSED").and_then(idx) {
+                self.reversed[k - 1] = Some(value);
+            }
+        }
+    }
+
+    /// The configuration, once the frame and every motor's direction are known (servo
+    /// functions default to ArduSub's: output k drives motor k; not reversed).
+    fn params(&self) -> Option<MotorParams> {
+        let frame = self.frame?;
+        let mut direction = [1.0; 8];
+        for (d, h) in direction.iter_mut().zip(&self.direction) {
+            *d = if (*h)? < 0.0 { -1.0 } else { 1.0 };
+        }
+        Some(MotorParams {
+            frame: frame as u8,
+            direction,
+            servo_function: std::array::from_fn(|k| {
+                self.function[k].map_or(33 + k as u16, |f| f as u16)
+            }),
+            servo_reversed: std::array::from_fn(|k| self.reversed[k].is_some_and(|r| r != 0.0)),
+        })
+    }
+
+    fn missing(&self) -> Vec<String> {
+        let names = motor_param_names();
+        let have: Vec<bool> = std::iter::once(self.frame.is_some())
+            .chain(self.direction.iter().map(|x| x.is_some()))
+            .chain(self.function.iter().map(|x| x.is_some()))
+            .chain(self.reversed.iter().map(|x| x.is_some()))
+            .collect();
+        names
+            .into_iter()
+            .zip(have)
+            .filter_map(|(n, h)| (!h).then_some(n))
+            .collect()
+    }
+}
+
+/// Servo outputs older than this (s) at a position report are left out.
+const SERVO_STALE_S: f64 = 2.0;
+
+/// At a position report at `t_s`: a DVL velocity or servo outputs too old left out (last
+/// heard at `dvl_t_s`, `servo_t_s`), the battery voltage in.
+fn freshen(
+    cur: &mut Sample,
+    dvl_t_s: Option<f64>,
+    servo_t_s: Option<f64>,
+    voltage_v: Option<f64>,
+    t_s: f64,
+) {
+    if dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
+        cur.dvl_velocity_ned_mps = None;
+    }
+    if servo_t_s.is_none_or(|d| t_s - d > SERVO_STALE_S) {
+        cur.servo_pwm_us = None;
+    }
+    cur.voltage_v = voltage_v;
 }
 
 /// A DVL velocity older than this (s) at a position report is left out.
@@ -216,6 +318,16 @@ impl Tracker {
     /// GPS_GLOBAL_ORIGIN when that came first: a vehicle with local positions only).
     pub fn plane(&self) -> Option<LocalTangentPlane> {
         self.plane
+    }
+
+    /// The autopilot's motor configuration, once its parameters (PARAM_VALUE) said it.
+    pub fn motor_params(&self) -> Option<MotorParams> {
+        self.motor_params.params()
+    }
+
+    /// The motor parameters not heard yet (names), for a live link to ask for.
+    pub fn missing_motor_params(&self) -> Vec<String> {
+        self.motor_params.missing()
     }
 
     /// The latest sample's fields (those not yet in a sample too).
@@ -316,6 +428,24 @@ impl Tracker {
                 cur.water_speed_mps = (v.airspeed > 0.0).then_some(v.airspeed as f64);
             }
             MavMessage::MISSION_CURRENT(m) => cur.mission_seq = Some(m.seq),
+            MavMessage::SERVO_OUTPUT_RAW(o) if o.port == 0 => {
+                cur.servo_pwm_us = Some([
+                    o.servo1_raw,
+                    o.servo2_raw,
+                    o.servo3_raw,
+                    o.servo4_raw,
+                    o.servo5_raw,
+                    o.servo6_raw,
+                    o.servo7_raw,
+                    o.servo8_raw,
+                ]);
+                self.servo_t_s = Some(t_s);
+            }
+            MavMessage::PARAM_VALUE(p) => {
+                if let Ok(name) = p.param_id.to_str() {
+                    self.motor_params.hear(name, p.param_value);
+                }
+            }
             MavMessage::HOME_POSITION(h) => {
                 self.home_geo = Some((h.latitude as f64 * 1e-7, h.longitude as f64 * 1e-7));
             }
@@ -332,9 +462,7 @@ impl Tracker {
                     return None;
                 }
                 cur.t_s = t_s;
-                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
-                    cur.dvl_velocity_ned_mps = None;
-                }
+                freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
                 cur.position_ned_m = None;
                 cur.velocity_ned_mps = None;
                 return Some(*cur);
@@ -347,9 +475,7 @@ impl Tracker {
                     .get_or_insert_with(|| LocalTangentPlane::new(lat, lon));
                 let (n, e) = pl.to_ned(lat, lon);
                 cur.t_s = t_s;
-                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
-                    cur.dvl_velocity_ned_mps = None;
-                }
+                freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
                 cur.position_ned_m = Some([n, e]);
                 cur.velocity_ned_mps = Some([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
                 if g.hdg != u16::MAX && !self.attitude {
@@ -360,9 +486,7 @@ impl Tracker {
             MavMessage::LOCAL_POSITION_NED(l) if !self.global => {
                 self.local = true;
                 cur.t_s = t_s;
-                if self.dvl_t_s.is_none_or(|d| t_s - d > DVL_STALE_S) {
-                    cur.dvl_velocity_ned_mps = None;
-                }
+                freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
                 cur.position_ned_m = Some([l.x as f64, l.y as f64]);
                 cur.velocity_ned_mps = Some([l.vx as f64, l.vy as f64]);
                 return Some(*cur);
@@ -413,6 +537,7 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
             system_id,
             submarine: tracker.submarine(),
             origin_geo: tracker.origin_geo(),
+            motor_params: tracker.motor_params(),
         },
     ))
 }

@@ -276,9 +276,102 @@ pub fn t200() -> ThrusterModel {
     ThrusterModel::from_bollard(&pts).expect("the shipped T200 data are valid")
 }
 
+/// Thrust (N) against the PWM pulse width (us) a thruster's ESC is given, at the supply
+/// voltage: the published T200 data ([`T200_CSV`]), linear in the pulse width along each
+/// measured voltage (1100-1900 us, 1500 stopped, the dead band as measured), then linear
+/// between voltages (clamped to the measured 10-20 V). What an autopilot's SERVO_OUTPUT_RAW
+/// says of each thruster's force.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PwmCurve {
+    /// Per supply voltage (increasing): pulse widths (increasing) and thrusts (N).
+    curves: Vec<(f64, Vec<f64>, Vec<f64>)>,
+}
+
+impl PwmCurve {
+    /// The T200's.
+    pub fn t200() -> Self {
+        let mut curves: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+        for line in T200_CSV.lines().skip(1) {
+            let f: Vec<f64> = line
+                .split(',')
+                .filter_map(|x| x.trim().parse().ok())
+                .collect();
+            if f.len() != 8 {
+                continue;
+            }
+            let (v, pwm, thrust) = (f[0], f[1], f[6] * 9.80665);
+            match curves.iter_mut().find(|c| c.0 == v) {
+                Some(c) => {
+                    c.1.push(pwm);
+                    c.2.push(thrust);
+                }
+                None => curves.push((v, vec![pwm], vec![thrust])),
+            }
+        }
+        for c in &mut curves {
+            let mut rows: Vec<(f64, f64)> = c.1.iter().copied().zip(c.2.iter().copied()).collect();
+            rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+            rows.dedup_by(|a, b| a.0 == b.0);
+            c.1 = rows.iter().map(|r| r.0).collect();
+            c.2 = rows.iter().map(|r| r.1).collect();
+        }
+        curves.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Self { curves }
+    }
+
+    fn at_voltage(pwm: &[f64], thrust: &[f64], us: f64) -> f64 {
+        let n = pwm.len();
+        if us <= pwm[0] {
+            return thrust[0];
+        }
+        if us >= pwm[n - 1] {
+            return thrust[n - 1];
+        }
+        let i = pwm.partition_point(|p| *p <= us).clamp(1, n - 1);
+        let w = (us - pwm[i - 1]) / (pwm[i] - pwm[i - 1]);
+        thrust[i - 1] + w * (thrust[i] - thrust[i - 1])
+    }
+
+    /// The thrust (N, negative in reverse) at pulse width `pwm_us` and supply `voltage_v`.
+    pub fn thrust_n(&self, pwm_us: f64, voltage_v: f64) -> f64 {
+        let c = &self.curves;
+        let v = voltage_v.clamp(c[0].0, c[c.len() - 1].0);
+        let j = c.partition_point(|x| x.0 <= v).clamp(1, c.len() - 1);
+        let (a, b) = (&c[j - 1], &c[j]);
+        let fa = Self::at_voltage(&a.1, &a.2, pwm_us);
+        let fb = Self::at_voltage(&b.1, &b.2, pwm_us);
+        fa + (v - a.0) / (b.0 - a.0) * (fb - fa)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The published figures: stopped at 1500 us, about 5.25 kgf forward and 4.1 kgf in
+    /// reverse at 16 V, more at 20 V; between voltages, between their thrusts.
+    #[test]
+    fn the_t200_pwm_curve_is_the_published_one() {
+        let c = PwmCurve::t200();
+        assert_eq!(c.thrust_n(1500.0, 16.0), 0.0);
+        let fwd = c.thrust_n(1900.0, 16.0) / 9.80665;
+        let rev = c.thrust_n(1100.0, 16.0) / 9.80665;
+        assert!(
+            (fwd - 5.25).abs() < 0.2 && (rev + 4.1).abs() < 0.2,
+            "{fwd} {rev}"
+        );
+        assert!(c.thrust_n(1900.0, 20.0) > c.thrust_n(1900.0, 16.0));
+        let mid = c.thrust_n(1700.0, 15.0);
+        let (lo, hi) = (c.thrust_n(1700.0, 14.0), c.thrust_n(1700.0, 16.0));
+        assert!(lo.min(hi) <= mid && mid <= lo.max(hi));
+        // Monotone in the pulse width.
+        let mut last = f64::NEG_INFINITY;
+        for us in (1100..=1900).step_by(10) {
+            let f = c.thrust_n(us as f64, 16.0);
+            assert!(f >= last - 0.3, "{us}: {f} after {last}");
+            last = f;
+        }
+    }
 
     fn pts() -> Vec<BollardPoint> {
         let mut v = Vec::new();

@@ -19,6 +19,7 @@
 //! normalized innovations ([`Cusum`]) flags a change of current, after which the filter's
 //! covariance is reopened so the estimate follows the new current quickly.
 
+pub mod motors;
 pub mod power_curve;
 
 use crate::frames::EulerTrig;
