@@ -18,6 +18,10 @@
 //! to the launch point in the estimated current (the optimal planner's least energy), and the
 //! reserve margin, `E_left - E_home - E_reserve`; a negative margin asks for the return.
 //!
+//! With [`Governor::set_thrust`], the motor outputs a sample carries (an ArduSub vehicle's
+//! SERVO_OUTPUT_RAW) add a third measurement along the heading: the surge through the water
+//! their thrust balances ([`crate::estimate::motors`], the paper's thrust estimator).
+//!
 //! With [`Settings::power_curve`], the power curve is the scenario's with its level learnt
 //! from the telemetry as it runs ([`crate::estimate::power_curve`]: the hotel load at rest,
 //! the propulsion from steady stretches): the power estimator and every plan use it, and a
