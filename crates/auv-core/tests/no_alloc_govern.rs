@@ -16,10 +16,11 @@ use counting_alloc::allocations;
 mod missions;
 use missions::cubic_mission;
 
-#[test]
-fn a_governor_tick_does_not_allocate() {
+/// A governor that never re-plans or reports after its first tick: 10 km east, no periodic
+/// re-plan, no publishing, no change detection (a re-plan follows a change).
+fn quiet_governor() -> Governor {
     let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 2e6, 1e5);
-    let mut g = Governor::new(
+    Governor::new(
         mission,
         Arc::new(Optimal),
         Objective::MaxRange,
@@ -29,11 +30,15 @@ fn a_governor_tick_does_not_allocate() {
             replan_period_s: f64::INFINITY,
             replan_shift_mps: f64::INFINITY,
             publish_period_s: f64::INFINITY,
-            // No change detection either in this run: a re-plan follows a change.
             cusum: (2.0, f64::INFINITY),
             ..Settings::default()
         },
-    );
+    )
+}
+
+#[test]
+fn a_governor_tick_does_not_allocate() {
+    let mut g = quiet_governor();
     let sample = |k: usize| Sample {
         t_s: k as f64 * 0.2,
         position_ned_m: Some([1.1 * k as f64 * 0.2, 0.0]),
@@ -122,21 +127,7 @@ fn the_thrust_estimator_in_a_tick_does_not_allocate() {
     use auv_core::estimate::motors::{MotorParams, MotorThrust, FRAME_VECTORED_6DOF};
     use auv_core::sim::presets;
     use auv_core::vehicle::VehicleModel;
-    let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 2e6, 1e5);
-    let mut g = Governor::new(
-        mission,
-        Arc::new(Optimal),
-        Objective::MaxRange,
-        vec![[0.0, 0.0], [10_000.0, 0.0]],
-        0.0,
-        Settings {
-            replan_period_s: f64::INFINITY,
-            replan_shift_mps: f64::INFINITY,
-            publish_period_s: f64::INFINITY,
-            cusum: (2.0, f64::INFINITY),
-            ..Settings::default()
-        },
-    );
+    let mut g = quiet_governor();
     let model = VehicleModel::new(presets::params("bluerov2-heavy").unwrap()).unwrap();
     let params = MotorParams {
         frame: FRAME_VECTORED_6DOF,

@@ -590,6 +590,25 @@ mod tests {
         }
     }
 
+    /// The vehicle of the tests that learn: 35 + 36 u^3 W (the scenario says 20 + 24 u^3).
+    const SURVEYOR: Cubic = Cubic {
+        hotel_w: 35.0,
+        coefficient: 36.0,
+        max_speed_mps: 2.0,
+    };
+
+    /// Two minutes at rest, then 10 minutes at 0.9 m/s on each of two headings in the current
+    /// (0.15, -0.1) m/s.
+    fn survey(cal: &mut PowerCalibrator) {
+        fly(
+            cal,
+            SURVEYOR,
+            [0.15, -0.1],
+            120.0,
+            &[(0.3, 0.9, 600.0), (2.0, 0.9, 600.0)],
+        );
+    }
+
     #[test]
     fn without_telemetry_the_fit_is_the_scenarios_curve() {
         let cal = PowerCalibrator::new(&CURVE, Settings::default());
@@ -601,19 +620,9 @@ mod tests {
     /// Rest gives the hotel load; two headings give the current, and then the propulsion.
     #[test]
     fn rest_and_two_headings_give_the_hotel_the_scale_and_the_current() {
-        let truth = Cubic {
-            hotel_w: 35.0,
-            coefficient: 36.0,
-            max_speed_mps: 2.0,
-        };
+        let truth = SURVEYOR;
         let mut cal = PowerCalibrator::new(&CURVE, Settings::default());
-        fly(
-            &mut cal,
-            truth,
-            [0.15, -0.1],
-            120.0,
-            &[(0.3, 0.9, 600.0), (2.0, 0.9, 600.0)],
-        );
+        survey(&mut cal);
         let f = cal.fit();
         assert!((f.hotel_w - 35.0).abs() < 0.5, "{f:?}");
         assert!((f.scale - 1.5).abs() < 0.02, "{f:?}");
@@ -756,19 +765,8 @@ mod tests {
     /// of the new current starts over, the hotel load and scale do not.
     #[test]
     fn a_change_of_current_keeps_the_vehicles_constants() {
-        let truth = Cubic {
-            hotel_w: 35.0,
-            coefficient: 36.0,
-            max_speed_mps: 2.0,
-        };
         let mut cal = PowerCalibrator::new(&CURVE, Settings::default());
-        fly(
-            &mut cal,
-            truth,
-            [0.15, -0.1],
-            120.0,
-            &[(0.3, 0.9, 600.0), (2.0, 0.9, 600.0)],
-        );
+        survey(&mut cal);
         let before = cal.fit();
         cal.current_changed(&CURVE);
         let after = cal.fit();

@@ -16,7 +16,7 @@
 use super::choose::reversed;
 use super::optimal::Settings;
 use super::planner::Planner;
-use super::power::PowerModel;
+use super::power::Rescaled;
 use super::{Mission, Objective};
 use std::sync::Arc;
 
@@ -125,47 +125,16 @@ pub fn blocks(combos: &[Combination], min_len: usize) -> Vec<std::ops::Range<usi
     out
 }
 
-/// A power curve with another hotel load: `P(u) - P_hotel + hotel_w`.
-#[derive(Clone)]
-pub struct WithHotel {
-    /// The curve.
-    pub inner: Arc<dyn PowerModel>,
-    /// The hotel load in its place (W).
-    pub hotel_w: f64,
-}
-
-impl PowerModel for WithHotel {
-    fn power_w(&self, u: f64) -> f64 {
-        self.inner.power_w(u) - self.inner.hotel_w() + self.hotel_w
-    }
-    fn max_speed_mps(&self) -> f64 {
-        self.inner.max_speed_mps()
-    }
-    fn min_speed_mps(&self) -> f64 {
-        self.inner.min_speed_mps()
-    }
-    fn hotel_w(&self) -> f64 {
-        self.hotel_w
-    }
-    fn cubic_coefficient(&self) -> Option<f64> {
-        self.inner.cubic_coefficient()
-    }
-    fn slope_w_per_mps(&self, u: f64) -> f64 {
-        self.inner.slope_w_per_mps(u)
-    }
-    fn curvature(&self, u: f64) -> f64 {
-        self.inner.curvature(u)
-    }
-}
-
 /// The mission of combination `c`, from each vehicle's members' missions.
 pub fn mission_of(members: &[Vec<Mission>], c: &Combination) -> Mission {
     let mut m = members[c.vehicle][c.member].clone();
     m.current.launch_time_s += c.launch_s;
     if let Some(h) = c.hotel_w {
-        m.power = Arc::new(WithHotel {
+        // Another hotel load: `P(u) - P(0) + hotel_w`.
+        m.power = Arc::new(Rescaled {
             inner: m.power.clone(),
             hotel_w: h,
+            scale: 1.0,
         });
     }
     match c.direction {
