@@ -67,6 +67,48 @@ fn tick(bencher: divan::Bencher) {
     });
 }
 
+/// The same tick with the thrust estimator reading a BlueROV2 Heavy's motor outputs (the
+/// T200's curve for each of eight motors, the damping balanced) and the power curve learnt.
+#[divan::bench]
+fn tick_with_thrust_and_learning(bencher: divan::Bencher) {
+    use auv_core::estimate::motors::{MotorParams, MotorThrust, FRAME_VECTORED_6DOF};
+    use auv_core::sim::presets;
+    use auv_core::vehicle::VehicleModel;
+    let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 5e6, 5e5);
+    let mut g = Governor::new(
+        mission,
+        Arc::new(Optimal),
+        Objective::MinEnergy { deadline_s: None },
+        vec![[0.0, 0.0], [15_000.0, 0.0]],
+        5.0,
+        Settings {
+            replan_period_s: f64::INFINITY,
+            publish_period_s: f64::INFINITY,
+            power_curve: Some(auv_core::estimate::power_curve::Settings::default()),
+            ..Settings::default()
+        },
+    );
+    let model = VehicleModel::new(presets::params("bluerov2-heavy").unwrap()).unwrap();
+    let params = MotorParams {
+        frame: FRAME_VECTORED_6DOF,
+        direction: [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, -1.0],
+        servo_function: std::array::from_fn(|k| 33 + k as u16),
+        servo_reversed: [false; 8],
+    };
+    g.set_thrust(MotorThrust::new(model, &presets::bluerov2_heavy_thrusters(), params).unwrap());
+    let with_motors = |k: usize| Sample {
+        voltage_v: Some(16.0),
+        servo_pwm_us: Some([1620, 1620, 1620, 1620, 1500, 1500, 1500, 1500]),
+        ..sample(k)
+    };
+    let _ = g.tick(&with_motors(0));
+    let mut k = 1;
+    bencher.bench_local(|| {
+        k += 1;
+        black_box(g.tick(black_box(&with_motors(k))))
+    });
+}
+
 /// A tick that re-plans the 50 km mission in the estimated current.
 #[divan::bench]
 fn replan_50_km(bencher: divan::Bencher) {
