@@ -12,6 +12,8 @@ use std::sync::Arc;
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::allocations;
+#[path = "../../../tests/support/heavy_motors.rs"]
+mod heavy_motors;
 #[path = "../../../tests/support/missions.rs"]
 mod missions;
 use missions::cubic_mission;
@@ -124,18 +126,8 @@ fn learning_the_power_curve_does_not_allocate() {
 /// damping balanced) in the governor's tick allocates nothing either.
 #[test]
 fn the_thrust_estimator_in_a_tick_does_not_allocate() {
-    use auv_core::estimate::motors::{MotorParams, MotorThrust, FRAME_VECTORED_6DOF};
-    use auv_core::sim::presets;
-    use auv_core::vehicle::VehicleModel;
     let mut g = quiet_governor();
-    let model = VehicleModel::new(presets::params("bluerov2-heavy").unwrap()).unwrap();
-    let params = MotorParams {
-        frame: FRAME_VECTORED_6DOF,
-        direction: [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, -1.0],
-        servo_function: std::array::from_fn(|k| 33 + k as u16),
-        servo_reversed: [false; 8],
-    };
-    g.set_thrust(MotorThrust::new(model, &presets::bluerov2_heavy_thrusters(), params).unwrap());
+    g.set_thrust(heavy_motors::heavy_thrust());
     let sample = |k: usize| Sample {
         t_s: k as f64 * 0.2,
         position_ned_m: Some([1.1 * k as f64 * 0.2, 0.0]),
@@ -143,8 +135,7 @@ fn the_thrust_estimator_in_a_tick_does_not_allocate() {
         heading_rad: Some(0.01),
         power_w: Some(44.0),
         voltage_v: Some(16.0),
-        // A forward demand: each horizontal motor's output times its direction, 1620 us.
-        servo_pwm_us: Some([1620, 1620, 1620, 1620, 1500, 1500, 1500, 1500]),
+        servo_pwm_us: Some(heavy_motors::FORWARD_PULSES),
         mission_seq: Some(1),
         armed: Some(true),
         ..Sample::default()

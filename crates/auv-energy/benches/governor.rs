@@ -10,6 +10,8 @@ use auv_core::telemetry::Sample;
 use auv_core::Vector3;
 use divan::black_box;
 use std::sync::Arc;
+#[path = "../../../tests/support/heavy_motors.rs"]
+mod heavy_motors;
 #[path = "../../../tests/support/missions.rs"]
 mod missions;
 use missions::cubic_mission;
@@ -71,9 +73,6 @@ fn tick(bencher: divan::Bencher) {
 /// T200's curve for each of eight motors, the damping balanced) and the power curve learnt.
 #[divan::bench]
 fn tick_with_thrust_and_learning(bencher: divan::Bencher) {
-    use auv_core::estimate::motors::{MotorParams, MotorThrust, FRAME_VECTORED_6DOF};
-    use auv_core::sim::presets;
-    use auv_core::vehicle::VehicleModel;
     let mission = cubic_mission(CurrentKind::Uniform(Vector3::zeros()), 5e6, 5e5);
     let mut g = Governor::new(
         mission,
@@ -88,17 +87,10 @@ fn tick_with_thrust_and_learning(bencher: divan::Bencher) {
             ..Settings::default()
         },
     );
-    let model = VehicleModel::new(presets::params("bluerov2-heavy").unwrap()).unwrap();
-    let params = MotorParams {
-        frame: FRAME_VECTORED_6DOF,
-        direction: [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, -1.0],
-        servo_function: std::array::from_fn(|k| 33 + k as u16),
-        servo_reversed: [false; 8],
-    };
-    g.set_thrust(MotorThrust::new(model, &presets::bluerov2_heavy_thrusters(), params).unwrap());
+    g.set_thrust(heavy_motors::heavy_thrust());
     let with_motors = |k: usize| Sample {
         voltage_v: Some(16.0),
-        servo_pwm_us: Some([1620, 1620, 1620, 1620, 1500, 1500, 1500, 1500]),
+        servo_pwm_us: Some(heavy_motors::FORWARD_PULSES),
         ..sample(k)
     };
     let _ = g.tick(&with_motors(0));
