@@ -374,11 +374,9 @@ fn steady_stretches(samples: &[Sample], legs: &[Leg]) -> Vec<Steady> {
             );
             let hm = hs.atan2(hc);
             let steady_power = p.iter().all(|x| (x - pm).abs() <= 0.05 * pm.abs());
-            let steady_heading = h.iter().all(|a| {
-                let d = (a - hm + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
-                    - std::f64::consts::PI;
-                d.abs() <= 5f64.to_radians()
-            });
+            let steady_heading = h
+                .iter()
+                .all(|a| crate::control::tracking::wrap_angle(a - hm).abs() <= 5f64.to_radians());
             if !(steady_power && steady_heading) {
                 return None;
             }

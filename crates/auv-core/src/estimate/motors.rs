@@ -88,13 +88,13 @@ impl MotorThrust {
         if params.frame != FRAME_VECTORED_6DOF {
             return Err(MotorError::Frame(params.frame));
         }
-        let mut used = [false; 64];
+        let mut used = vec![false; thrusters.len()];
         let mut motors = [(0, Vector3::zeros(), Vector3::zeros()); 8];
         for (n, f) in VECTORED_6DOF.iter().enumerate() {
             let d = Vector3::new(f[4], f[5], -f[3]).normalize();
             let found = thrusters.iter().enumerate().find_map(|(j, t)| {
                 let dot = d.dot(&t.direction.normalize());
-                if used.get(j).copied().unwrap_or(true) || dot.abs() < 0.9 {
+                if used[j] || dot.abs() < 0.9 {
                     return None;
                 }
                 let force = t.direction.normalize() * dot.signum();

@@ -33,6 +33,7 @@
 //! vehicle's constants keep what every block said while the current is free to change; memory
 //! is fixed (at most [`MAX_BLOCKS`] blocks), and a sample allocates nothing.
 
+use crate::control::tracking::wrap_angle;
 use crate::plan::power::PowerModel;
 use crate::telemetry::Sample;
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
@@ -176,17 +177,6 @@ pub struct PowerCalibrator {
     cov: Matrix4<f64>,
 }
 
-/// Wraps an angle to `(-pi, pi]`.
-fn wrap(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let r = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
-    if r <= -std::f64::consts::PI {
-        r + two_pi
-    } else {
-        r
-    }
-}
-
 impl PowerCalibrator {
     /// A learner of the level of `curve` (the scenario's, leakage not included).
     pub fn new(curve: &dyn PowerModel, settings: Settings) -> Self {
@@ -310,7 +300,7 @@ impl PowerCalibrator {
                 if g.seq == s.mission_seq
                     && s.t_s >= g.t_last_s
                     && s.t_s - g.t_last_s <= st.max_gap_s
-                    && wrap(h - g.heading0_rad).abs() <= st.heading_tolerance_rad =>
+                    && wrap_angle(h - g.heading0_rad).abs() <= st.heading_tolerance_rad =>
             {
                 g
             }
