@@ -274,7 +274,7 @@ impl Session {
     }
 
     /// Reads the motor outputs too: asks the autopilot for its motor parameters
-    /// (PARAM_REQUEST_READ of [`crate::tlog::motor_param_names`], read-only) and, when they
+    /// (PARAM_REQUEST_READ of [`crate::tlog::MOTOR_PARAM_NAMES`], read-only) and, when they
     /// come, gives the governor the thrust estimator `builder` makes of them.
     pub fn with_thrust(mut self, builder: ThrustBuilder) -> Self {
         self.thrust_builder = Some(builder);
@@ -308,7 +308,7 @@ impl Session {
                     param_index: -1,
                     target_system: ts,
                     target_component: tc,
-                    param_id: name.as_str().into(),
+                    param_id: name.into(),
                 }));
         }
     }

@@ -179,76 +179,70 @@ pub struct Tracker {
     motor_params: MotorParamsHeard,
 }
 
-/// The motor parameters heard so far: `FRAME_CONFIG`, `MOT_n_DIRECTION`, `SERVOk_FUNCTION`,
-/// `SERVOk_REVERSED` (n, k = 1-8).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct MotorParamsHeard {
-    frame: Option<f32>,
-    direction: [Option<f32>; 8],
-    function: [Option<f32>; 8],
-    reversed: [Option<f32>; 8],
-}
+/// The parameters the thrust estimator reads, by name, in the order [`MotorParamsHeard`]
+/// keeps them: `FRAME_CONFIG`, `MOT_1_DIRECTION` .. `MOT_8_DIRECTION`, `SERVO1_FUNCTION` ..
+/// `SERVO8_FUNCTION`, `SERVO1_REVERSED` .. `SERVO8_REVERSED`.
+pub const MOTOR_PARAM_NAMES: [&str; 25] = [
+    "FRAME_CONFIG",
+    "MOT_1_DIRECTION",
+    "MOT_2_DIRECTION",
+    "MOT_3_DIRECTION",
+    "MOT_4_DIRECTION",
+    "MOT_5_DIRECTION",
+    "MOT_6_DIRECTION",
+    "MOT_7_DIRECTION",
+    "MOT_8_DIRECTION",
+    "SERVO1_FUNCTION",
+    "SERVO2_FUNCTION",
+    "SERVO3_FUNCTION",
+    "SERVO4_FUNCTION",
+    "SERVO5_FUNCTION",
+    "SERVO6_FUNCTION",
+    "SERVO7_FUNCTION",
+    "SERVO8_FUNCTION",
+    "SERVO1_REVERSED",
+    "SERVO2_REVERSED",
+    "SERVO3_REVERSED",
+    "SERVO4_REVERSED",
+    "SERVO5_REVERSED",
+    "SERVO6_REVERSED",
+    "SERVO7_REVERSED",
+    "SERVO8_REVERSED",
+];
 
-/// The parameters the thrust estimator reads, by name: `FRAME_CONFIG`, `MOT_1_DIRECTION` ..
-/// `MOT_8_DIRECTION`, `SERVO1_FUNCTION` .. `SERVO8_FUNCTION`, `SERVO1_REVERSED` ..
-/// `SERVO8_REVERSED`.
-pub fn motor_param_names() -> Vec<String> {
-    let mut v = vec!["FRAME_CONFIG".to_string()];
-    v.extend((1..=8).map(|n| format!("MOT_{n}_DIRECTION")));
-    v.extend((1..=8).map(|k| format!("SERVO{k}_FUNCTION")));
-    v.extend((1..=8).map(|k| format!("SERVO{k}_REVERSED")));
-    v
-}
+/// The values of [`MOTOR_PARAM_NAMES`] heard so far (PARAM_VALUE), in its order.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct MotorParamsHeard([Option<f32>; 25]);
 
 impl MotorParamsHeard {
     fn hear(&mut self, name: &str, value: f32) {
-        let idx = |s: &str| s.parse::<usize>().ok().filter(|n| (1..=8).contains(n));
-        if name == "FRAME_CONFIG" {
-            self.frame = Some(value);
-        } else if let Some(n) = name
-            .strip_prefix("MOT_")
-            .and_then(|r| r.strip_suffix("_DIRECTION"))
-            .and_then(idx)
-        {
-            self.direction[n - 1] = Some(value);
-        } else if let Some(rest) = name.strip_prefix("SERVO") {
-            if let Some(k) = rest.strip_suffix("_FUNCTION").and_then(idx) {
-                self.function[k - 1] = Some(value);
-            } else if let Some(k) = rest.strip_suffix("_REVERSED").and_then(idx) {
-                self.reversed[k - 1] = Some(value);
-            }
+        if let Some(i) = MOTOR_PARAM_NAMES.iter().position(|n| *n == name) {
+            self.0[i] = Some(value);
         }
     }
 
     /// The configuration, once the frame and every motor's direction are known (servo
     /// functions default to ArduSub's: output k drives motor k; not reversed).
     fn params(&self) -> Option<MotorParams> {
-        let frame = self.frame?;
+        let h = &self.0;
+        let frame = h[0]?;
         let mut direction = [1.0; 8];
-        for (d, h) in direction.iter_mut().zip(&self.direction) {
-            *d = if (*h)? < 0.0 { -1.0 } else { 1.0 };
+        for (d, v) in direction.iter_mut().zip(&h[1..9]) {
+            *d = if (*v)? < 0.0 { -1.0 } else { 1.0 };
         }
         Some(MotorParams {
             frame: frame as u8,
             direction,
-            servo_function: std::array::from_fn(|k| {
-                self.function[k].map_or(33 + k as u16, |f| f as u16)
-            }),
-            servo_reversed: std::array::from_fn(|k| self.reversed[k].is_some_and(|r| r != 0.0)),
+            servo_function: std::array::from_fn(|k| h[9 + k].map_or(33 + k as u16, |f| f as u16)),
+            servo_reversed: std::array::from_fn(|k| h[17 + k].is_some_and(|r| r != 0.0)),
         })
     }
 
-    fn missing(&self) -> Vec<String> {
-        let names = motor_param_names();
-        let have: Vec<bool> = std::iter::once(self.frame.is_some())
-            .chain(self.direction.iter().map(|x| x.is_some()))
-            .chain(self.function.iter().map(|x| x.is_some()))
-            .chain(self.reversed.iter().map(|x| x.is_some()))
-            .collect();
-        names
-            .into_iter()
-            .zip(have)
-            .filter_map(|(n, h)| (!h).then_some(n))
+    fn missing(&self) -> Vec<&'static str> {
+        MOTOR_PARAM_NAMES
+            .iter()
+            .zip(&self.0)
+            .filter_map(|(n, v)| v.is_none().then_some(*n))
             .collect()
     }
 }
@@ -326,7 +320,7 @@ impl Tracker {
     }
 
     /// The motor parameters not heard yet (names), for a live link to ask for.
-    pub fn missing_motor_params(&self) -> Vec<String> {
+    pub fn missing_motor_params(&self) -> Vec<&'static str> {
         self.motor_params.missing()
     }
 
@@ -722,6 +716,37 @@ mod tests {
             confidence,
             ..Default::default()
         })
+    }
+
+    /// The motor configuration from PARAM_VALUE: none until the frame and the eight
+    /// directions are heard; servo functions and reversal default to ArduSub's.
+    #[test]
+    fn motor_parameters_are_heard_by_name() {
+        let param = |name: &str, value: f32| {
+            MavMessage::PARAM_VALUE(mavlink::dialects::ardupilotmega::PARAM_VALUE_DATA {
+                param_value: value,
+                param_id: name.into(),
+                ..Default::default()
+            })
+        };
+        let mut t = Tracker::default();
+        assert_eq!(t.missing_motor_params().len(), 25);
+        t.update(0.0, &param("FRAME_CONFIG", 2.0));
+        t.update(0.0, &param("SERVO3_REVERSED", 1.0));
+        t.update(0.0, &param("MOT_9_DIRECTION", -1.0)); // not one of the eight
+        for n in 1..=7 {
+            t.update(0.0, &param(&format!("MOT_{n}_DIRECTION"), -1.0));
+        }
+        assert_eq!(t.motor_params(), None);
+        t.update(0.0, &param("MOT_8_DIRECTION", 1.0));
+        let p = t.motor_params().unwrap();
+        assert_eq!(p.frame, 2);
+        assert_eq!(p.direction, [-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, 1.0]);
+        assert_eq!(p.servo_function, std::array::from_fn(|k| 33 + k as u16));
+        assert_eq!(p.servo_reversed, std::array::from_fn(|k| k == 2));
+        let missing = t.missing_motor_params();
+        assert_eq!(missing.len(), 15);
+        assert!(missing.contains(&"SERVO1_FUNCTION") && !missing.contains(&"SERVO3_REVERSED"));
     }
 
     /// ArduSub without a position source reports GLOBAL_POSITION_INT at (0, 0): a sample
