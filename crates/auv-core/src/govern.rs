@@ -274,12 +274,17 @@ impl Governor {
         })
     }
 
+    /// `f` of the power curve in use: the learnt one when learning, else the scenario's.
+    fn with_curve<R>(&self, f: impl FnOnce(&dyn PowerModel) -> R) -> R {
+        match self.learnt_curve() {
+            Some(c) => f(&c),
+            None => f(self.mission.power.as_ref()),
+        }
+    }
+
     /// Total power at water speed `u` on the curve in use (W).
     fn power_at(&self, u: f64) -> f64 {
-        match self.learnt_curve() {
-            Some(c) => c.power_w(u),
-            None => self.mission.power.power_w(u),
-        }
+        self.with_curve(|c| c.power_w(u))
     }
 
     /// Replaces the mission's waypoints (a mission changed on the vehicle, or read again after
@@ -348,13 +353,8 @@ impl Governor {
         };
         // The two scalar measurements, when moving with a heading and a velocity.
         let u = s.water_speed_mps.or_else(|| {
-            s.power_w.map(|p| {
-                let p = p - self.mission.leakage_w;
-                match self.learnt_curve() {
-                    Some(c) => water_speed_for_power(&c, p),
-                    None => water_speed_for_power(self.mission.power.as_ref(), p),
-                }
-            })
+            s.power_w
+                .map(|p| self.with_curve(|c| water_speed_for_power(c, p - self.mission.leakage_w)))
         });
         // The motors' thrust balanced by the damping: the surge through the water.
         let u_thrust = match (&self.thrust, s.servo_pwm_us, s.voltage_v) {
@@ -364,31 +364,23 @@ impl Governor {
             _ => None,
         };
         let mut change = false;
-        if let (Some(h), Some(v), Some(u_t)) =
-            (s.heading_rad, s.ground_velocity_ned_mps(), u_thrust)
-        {
-            if u_t >= self.settings.min_speed_mps {
-                let along = Vector3::new(h.cos(), h.sin(), 0.0);
-                self.filter.update_scalar(
-                    along.x * v[0] + along.y * v[1] - u_t,
-                    &along,
-                    self.settings.sigma_thrust_mps.powi(2),
-                );
+        if let (Some(h), Some(v)) = (s.heading_rad, s.ground_velocity_ned_mps()) {
+            let min = self.settings.min_speed_mps;
+            let (hn, he) = (h.cos(), h.sin());
+            let along = Vector3::new(hn, he, 0.0);
+            let v_along = along.x * v[0] + along.y * v[1];
+            if let Some(u_t) = u_thrust.filter(|u| *u >= min) {
+                let st = self.settings.sigma_thrust_mps.powi(2);
+                self.filter.update_scalar(v_along - u_t, &along, st);
             }
-        }
-        if let (Some(h), Some(v), Some(u)) = (s.heading_rad, s.ground_velocity_ned_mps(), u) {
-            if u >= self.settings.min_speed_mps && s.armed.unwrap_or(true) {
-                let (hn, he) = (h.cos(), h.sin());
-                let along = Vector3::new(hn, he, 0.0);
+            if let Some(u) = u.filter(|u| *u >= min && s.armed.unwrap_or(true)) {
                 let cross = Vector3::new(-he, hn, 0.0);
                 let sc = self.settings.sigma_cross_mps.powi(2);
                 let sa = self.settings.sigma_along_mps.powi(2);
                 let nis_c = self
                     .filter
                     .update_scalar(cross.x * v[0] + cross.y * v[1], &cross, sc);
-                let nis_a =
-                    self.filter
-                        .update_scalar(along.x * v[0] + along.y * v[1] - u, &along, sa);
+                let nis_a = self.filter.update_scalar(v_along - u, &along, sa);
                 let alarm_c = self.cusum_cross.update(nis_c, 1.0);
                 let alarm_a = self.cusum_along.update(nis_a, 1.0);
                 if alarm_c || alarm_a {
@@ -464,6 +456,7 @@ impl Governor {
         }
         let (_, energy_home_j, home_speed_mps) = self.home_plan.unwrap_or((0.0, 0.0, None));
         let (speed, range, endurance, reaches) = self.plan.unwrap_or((f64::NAN, 0.0, 0.0, false));
+        let fit = self.power_fit();
         Some(Report {
             t_s: s.t_s,
             position_ned_m: s.position_ned_m,
@@ -480,8 +473,8 @@ impl Governor {
             energy_home_j,
             home_speed_mps,
             reserve_margin_j: energy_left_j - energy_home_j - self.mission.final_energy_j,
-            power_hotel_w: self.power_fit().map(|f| f.hotel_w),
-            power_scale: self.power_fit().map(|f| f.scale),
+            power_hotel_w: fit.map(|f| f.hotel_w),
+            power_scale: fit.map(|f| f.scale),
             change_detected: change,
             replanned,
         })
