@@ -166,3 +166,26 @@ fn the_power_curve_is_learnt_from_the_log() {
     assert!(j["last"].get("power_hotel_w").is_none());
     assert!(!stdout(&govern(&s, &[])).contains("power curve learnt"));
 }
+
+/// A `--power-curve` that is neither `scenario` nor `live` is bad input (exit 2), naming the
+/// flag and the values it takes.
+#[test]
+fn an_unknown_power_curve_is_bad_input() {
+    let tlog = repo("tests/fixtures/scripted_sub.tlog");
+    let s = repo("examples/mavlink/bluerov2-reversing.toml");
+    let r = run(&[
+        "govern",
+        "--scenario",
+        s.to_str().unwrap(),
+        "--replay",
+        tlog.to_str().unwrap(),
+        "--power-curve",
+        "fitted",
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    let e = stderr(&r);
+    assert!(
+        e.contains("--power-curve") && e.contains("scenario, live"),
+        "{e}"
+    );
+}
