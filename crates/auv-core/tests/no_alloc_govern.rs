@@ -38,10 +38,9 @@ fn quiet_governor() -> Governor {
     )
 }
 
-#[test]
-fn a_governor_tick_does_not_allocate() {
-    let mut g = quiet_governor();
-    let sample = |k: usize| Sample {
+/// Sample `k` (at 5 Hz) of a vehicle cruising east at 1.1 m/s over ground on 44 W.
+fn cruising(k: usize) -> Sample {
+    Sample {
         t_s: k as f64 * 0.2,
         position_ned_m: Some([1.1 * k as f64 * 0.2, 0.0]),
         velocity_ned_mps: Some([1.1, 0.02]),
@@ -51,7 +50,13 @@ fn a_governor_tick_does_not_allocate() {
         mission_seq: Some(1),
         armed: Some(true),
         ..Sample::default()
-    };
+    }
+}
+
+#[test]
+fn a_governor_tick_does_not_allocate() {
+    let mut g = quiet_governor();
+    let sample = cruising;
     // The first tick plans (and allocates); the rest must not.
     assert!(g.tick(&sample(0)).is_some());
     let before = allocations();
@@ -129,16 +134,9 @@ fn the_thrust_estimator_in_a_tick_does_not_allocate() {
     let mut g = quiet_governor();
     g.set_thrust(heavy_motors::heavy_thrust());
     let sample = |k: usize| Sample {
-        t_s: k as f64 * 0.2,
-        position_ned_m: Some([1.1 * k as f64 * 0.2, 0.0]),
-        velocity_ned_mps: Some([1.1, 0.02]),
-        heading_rad: Some(0.01),
-        power_w: Some(44.0),
         voltage_v: Some(16.0),
         servo_pwm_us: Some(heavy_motors::FORWARD_PULSES),
-        mission_seq: Some(1),
-        armed: Some(true),
-        ..Sample::default()
+        ..cruising(k)
     };
     let first = g.tick(&sample(0)).unwrap();
     assert!(first.thrust_water_speed_mps.unwrap() > 0.3, "{first:?}");
