@@ -179,7 +179,7 @@ pub struct Tracker {
     motor_params: MotorParamsHeard,
 }
 
-/// The parameters the thrust estimator reads, by name, in the order [`MotorParamsHeard`]
+/// The parameters the thrust estimator reads, by name, in the order the tracker
 /// keeps them: `FRAME_CONFIG`, `MOT_1_DIRECTION` .. `MOT_8_DIRECTION`, `SERVO1_FUNCTION` ..
 /// `SERVO8_FUNCTION`, `SERVO1_REVERSED` .. `SERVO8_REVERSED`.
 pub const MOTOR_PARAM_NAMES: [&str; 25] = [
