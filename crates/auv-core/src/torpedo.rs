@@ -109,6 +109,8 @@ pub struct Remus100 {
     /// `1 / (pi e AR)` (Oswald efficiency 0.7) of the hull as a wing of span `D`.
     cl_alpha: f64,
     induced_drag: f64,
+    /// The entries of `M_RB` and `M_RB + M_A` that [`Self::coriolis`] multiplies.
+    coriolis_k: [f64; 12],
     /// Linear damping at zero speed (surge and sway then scaled by `exp(-3 U_r)`).
     damping0: Vector6,
     /// Prefix sums over the cross-flow stations of `x_i^j`, `j = 0..3`: `[m][j]` sums the
@@ -132,23 +134,10 @@ pub struct Remus100 {
     pub propeller_time_constant_s: f64,
 }
 
-/// `A x` for a 6x6 `A` whose only off-diagonal entries couple surge with pitch (0, 4) and
-/// sway with roll (1, 3), as the mass matrices of a body whose centre of gravity lies below
-/// its origin (`r_g = (0, 0, z_g)`) do: the same sums as the dense product, without its zero
-/// terms.
-#[inline]
-fn apply_coupled(a: &Matrix6, x: &Vector6) -> Vector6 {
-    Vector6::new(
-        a[(0, 0)] * x[0] + a[(0, 4)] * x[4],
-        a[(1, 1)] * x[1] + a[(1, 3)] * x[3],
-        a[(2, 2)] * x[2],
-        a[(3, 1)] * x[1] + a[(3, 3)] * x[3],
-        a[(4, 0)] * x[0] + a[(4, 4)] * x[4],
-        a[(5, 5)] * x[5],
-    )
-}
-
-/// Whether `a` has only the entries [`apply_coupled`] uses.
+/// Whether `a`'s only off-diagonal entries couple surge with pitch (0, 4) and sway with roll
+/// (1, 3), as the mass matrices of a body whose centre of gravity lies below its origin
+/// (`r_g = (0, 0, z_g)`) do: the products of [`Remus100::coriolis`] and the derivative skip
+/// the other entries.
 fn is_coupled(a: &Matrix6) -> bool {
     (0..6).all(|i| {
         (0..6).all(|j| {
@@ -251,7 +240,23 @@ impl Remus100 {
         }
         let cy_2d = hoerner(diameter / (2.0 * diameter));
         let (weight, buoyancy) = (weight, weight);
+        let (rb, ma) = (&m_rb, &m_a);
+        let coriolis_k = [
+            rb[(0, 0)],
+            rb[(0, 4)],
+            rb[(1, 1)],
+            rb[(1, 3)],
+            rb[(2, 2)],
+            rb[(1, 1)] + ma[(1, 1)],
+            rb[(2, 2)] + ma[(2, 2)],
+            rb[(3, 1)],
+            rb[(3, 3)] + ma[(3, 3)],
+            rb[(4, 0)],
+            rb[(4, 4)] + ma[(4, 4)],
+            rb[(5, 5)] + ma[(5, 5)],
+        ];
         Self {
+            coriolis_k,
             strip_sums,
             strips_per_m: 20.0 / length,
             cross_flow_k: 0.5 * RHO_KGPM3 * diameter * cy_2d * (length / 20.0),
@@ -392,19 +397,18 @@ impl Remus100 {
         let tau = self.actuator_force_at(u_rh2, u_rv2, speed, &s);
         let decay = (-3.0 * u_r).exp();
         let d = &self.damping0;
-        let c_rb = self.coriolis_rigid_body(&nu_r);
-        let c_a = self.coriolis_added_mass(&nu_r);
+        let c = self.coriolis(&nu_r);
         let r = &self.restoring_k;
         let (sth, cth, sphi, cphi) = (e.sth, e.cth, e.sphi, e.cphi);
         let (csp, ccp) = (cth * sphi, cth * cphi);
         // `tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g`.
         let sum = [
-            tau[0] + lift_drag.0 - c_rb[0] - c_a[0] - d[0] * decay * ur - r[0] * sth,
-            tau[1] + cross_flow.0 - c_rb[1] - c_a[1] - d[1] * decay * vr + r[0] * csp,
-            tau[2] + lift_drag.1 - c_rb[2] - c_a[2] - d[2] * wr + r[0] * ccp,
-            tau[3] - c_rb[3] - c_a[3] - d[3] * nu_r[3] + r[1] * ccp - r[2] * csp,
-            tau[4] - c_rb[4] - c_a[4] - d[4] * nu_r[4] - r[2] * sth - r[3] * ccp,
-            tau[5] + cross_flow.1 - c_rb[5] - c_a[5] - d[5] * nu_r[5] + r[3] * csp + r[1] * sth,
+            tau[0] + lift_drag.0 - c[0] - d[0] * decay * ur - r[0] * sth,
+            tau[1] + cross_flow.0 - c[1] - d[1] * decay * vr + r[0] * csp,
+            tau[2] + lift_drag.1 - c[2] - d[2] * wr + r[0] * ccp,
+            tau[3] - c[3] - d[3] * nu_r[3] + r[1] * ccp - r[2] * csp,
+            tau[4] - c[4] - d[4] * nu_r[4] - r[2] * sth - r[3] * ccp,
+            tau[5] + cross_flow.1 - c[5] - d[5] * nu_r[5] + r[3] * csp + r[1] * sth,
         ];
         let mi = &self.m_inv;
         let nu_dot = Vector6::new(
@@ -528,37 +532,35 @@ impl Remus100 {
         }
     }
 
-    /// `C_RB(nu) nu` from `M_RB` (Fossen 2021, eq. 3.46 times `nu`): with
-    /// `[d1; d2] = M_RB nu`, `[-(d1 x nu2); -(d1 x nu1) - (d2 x nu2)]`.
-    fn coriolis_rigid_body(&self, nu: &Vector6) -> Vector6 {
-        let d = apply_coupled(&self.m_rb, nu);
-        let (d1, d2) = (
-            Vector3::new(d[0], d[1], d[2]),
-            Vector3::new(d[3], d[4], d[5]),
-        );
-        let (n1, n2) = (
-            Vector3::new(nu[0], nu[1], nu[2]),
-            Vector3::new(nu[3], nu[4], nu[5]),
-        );
-        let lin = -d1.cross(&n2);
-        let ang = -d1.cross(&n1) - d2.cross(&n2);
-        Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-    }
-
-    /// `C_A(nu) nu` with the entries the reference zeroes (the pitch and yaw Munk terms:
-    /// `C_A[4][0], [0][4], [4][2], [2][4], [5][0], [0][5], [5][1], [1][5]`) left out: with
-    /// `a = A11 nu1`, `b = A22 nu2` (diagonal `M_A`), the entries that remain.
-    fn coriolis_added_mass(&self, nu: &Vector6) -> Vector6 {
-        let ma = &self.m_a;
-        let a = Vector3::new(ma[(0, 0)] * nu[0], ma[(1, 1)] * nu[1], ma[(2, 2)] * nu[2]);
-        let b = Vector3::new(ma[(3, 3)] * nu[3], ma[(4, 4)] * nu[4], ma[(5, 5)] * nu[5]);
+    /// `C_RB(nu) nu + C_A(nu) nu`, the rigid body's from `M_RB` and the added mass's with the
+    /// entries the reference zeroes (the pitch and yaw Munk terms:
+    /// `C_A[4][0], [0][4], [4][2], [2][4], [5][0], [0][5], [5][1], [1][5]`) left out.
+    ///
+    /// Fossen (2021) eq. 3.46 times `nu`: with `[d1; d2] = M nu`, `C(nu) nu` is
+    /// `[-(d1 x nu2); -(d1 x nu1) - (d2 x nu2)]`. `M_RB` couples surge with pitch and sway
+    /// with roll only (`r_g = (0, 0, z_g)`) and `M_A` is diagonal, so the two sums are written
+    /// out together and the entries of `M_RB + M_A` that meet the same velocity are added
+    /// once (in [`Self::new`]): `e` are rows of `M_RB nu`, `f` rows of `(M_RB + M_A) nu`
+    /// where both terms are kept.
+    #[inline]
+    fn coriolis(&self, nu: &Vector6) -> Vector6 {
+        let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+        let k = &self.coriolis_k;
+        let e0 = k[0] * u + k[1] * q;
+        let e1 = k[2] * v + k[3] * p;
+        let e2 = k[4] * w;
+        let f1 = k[5] * v + k[3] * p;
+        let f2 = k[6] * w;
+        let f3 = k[7] * v + k[8] * p;
+        let f4 = k[9] * u + k[10] * q;
+        let f5 = k[11] * r;
         Vector6::new(
-            0.0,
-            -a.z * nu[3],
-            a.y * nu[3],
-            a.z * nu[1] - a.y * nu[2] + b.z * nu[4] - b.y * nu[5],
-            -b.z * nu[3] + b.x * nu[5],
-            b.y * nu[3] - b.x * nu[4],
+            e2 * q - e1 * r,
+            e0 * r - f2 * p,
+            f1 * p - e0 * q,
+            f2 * v - f1 * w + f5 * q - f4 * r,
+            e0 * w - e2 * u + f3 * r - f5 * p,
+            e1 * u - e0 * v + f4 * p - f3 * q,
         )
     }
 
@@ -763,8 +765,8 @@ mod tests {
         }
     }
 
-    /// The vector forms of `C_RB nu` and `C_A nu` are the reference's matrices (`m2c`, the
-    /// Munk entries of `C_A` zeroed) times `nu`, at any velocity.
+    /// The vector form of `C_RB nu + C_A nu` is the reference's matrices (`m2c`, the Munk
+    /// entries of `C_A` zeroed) times `nu`, at any velocity.
     #[test]
     fn coriolis_vectors_are_the_matrices() {
         let v = Remus100::new();
@@ -786,8 +788,8 @@ mod tests {
                 ca[(i, j)] = 0.0;
             }
             let ca = ca * nu;
-            assert!((v.coriolis_rigid_body(&nu) - crb).norm() <= 1e-12 * (1.0 + crb.norm()));
-            assert!((v.coriolis_added_mass(&nu) - ca).norm() <= 1e-12 * (1.0 + ca.norm()));
+            let both = crb + ca;
+            assert!((v.coriolis(&nu) - both).norm() <= 1e-12 * (1.0 + both.norm()));
         }
     }
 }
