@@ -113,9 +113,10 @@ pub struct Remus100 {
     coriolis_k: [f64; 12],
     /// Linear damping at zero speed (surge and sway then scaled by `exp(-3 U_r)`).
     damping0: Vector6,
-    /// Prefix sums over the cross-flow stations of `x_i^j`, `j = 0..3`: `[m][j]` sums the
-    /// first `m` stations.
-    strip_sums: [[f64; 4]; 22],
+    /// Over the cross-flow stations, the sums of `x_i^j` (`j = 0..3`) above station `m` less
+    /// those below, times the strips' drag factor: `[m][j] = -k (S_21 - 2 S_m)` with `S_m` the
+    /// prefix sums of the first `m` stations and `k` [`Self::cross_flow_k`].
+    strip_signed: [[f64; 4]; 22],
     /// Stations per metre of hull (`20 / L`) and the strips' drag factor
     /// `1/2 rho D C_y,2D (L / 20)`.
     strips_per_m: f64,
@@ -239,6 +240,10 @@ impl Remus100 {
             strip_sums[i + 1] = std::array::from_fn(|j| strip_sums[i][j] + x.powi(j as i32));
         }
         let cy_2d = hoerner(diameter / (2.0 * diameter));
+        let cross_flow_k = 0.5 * RHO_KGPM3 * diameter * cy_2d * (length / 20.0);
+        let strip_signed = strip_sums.map(|below| {
+            std::array::from_fn(|j| -cross_flow_k * (strip_sums[21][j] - 2.0 * below[j]))
+        });
         let (weight, buoyancy) = (weight, weight);
         let (rb, ma) = (&m_rb, &m_a);
         let coriolis_k = [
@@ -257,9 +262,9 @@ impl Remus100 {
         ];
         Self {
             coriolis_k,
-            strip_sums,
+            strip_signed,
             strips_per_m: 20.0 / length,
-            cross_flow_k: 0.5 * RHO_KGPM3 * diameter * cy_2d * (length / 20.0),
+            cross_flow_k,
             hull_q: 0.5 * RHO_KGPM3 * area,
             restoring_k: [
                 weight - buoyancy,
@@ -589,27 +594,28 @@ impl Remus100 {
     #[inline]
     fn cross_flow(&self, nu_r: &Vector6) -> (f64, f64) {
         let (a, b) = (nu_r[1], nu_r[5]);
-        let (k, sign) = if b == 0.0 {
-            (0, a.signum())
+        let (k, negative) = if b == 0.0 {
+            (0, a < 0.0)
         } else {
             let at = (-a / b + self.length_m / 2.0) * self.strips_per_m;
-            // `ceil(at)` within 0..=21 (NaN to 0): truncation, one up when `at` has a fraction.
+            // The stations `i < at`: `floor(at) + 1` of them within 0..=21 (NaN to 0). When
+            // `at` is a whole number, station `at` has `y = 0` and either side is right.
             let k = if at > 0.0 {
-                let t = at.min(21.0);
-                let i = t as usize;
-                i + usize::from((i as f64) < t)
+                at.min(20.0) as usize + 1
             } else {
                 0
             };
-            (k, b.signum())
+            (k, b < 0.0)
         };
-        let (all, below) = (&self.strip_sums[21], &self.strip_sums[k.min(21)]);
-        let s: [f64; 4] = std::array::from_fn(|j| all[j] - 2.0 * below[j]);
+        let s = &self.strip_signed[k.min(21)];
         let (aa, ab2, bb) = (a * a, 2.0 * a * b, b * b);
         let y = aa * s[0] + ab2 * s[1] + bb * s[2];
         let n = aa * s[1] + ab2 * s[2] + bb * s[3];
-        let kf = sign * self.cross_flow_k;
-        (-kf * y, -kf * n)
+        if negative {
+            (-y, -n)
+        } else {
+            (y, n)
+        }
     }
 }
 
