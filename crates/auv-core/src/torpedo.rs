@@ -115,12 +115,10 @@ pub struct Remus100 {
     damping0: Vector6,
     /// Over the cross-flow stations, the sums of `x_i^j` (`j = 0..3`) above station `m` less
     /// those below, times the strips' drag factor: `[m][j] = -k (S_21 - 2 S_m)` with `S_m` the
-    /// prefix sums of the first `m` stations and `k` [`Self::cross_flow_k`].
+    /// prefix sums of the first `m` stations and `k = 1/2 rho D C_y,2D (L / 20)`.
     strip_signed: [[f64; 4]; 22],
-    /// Stations per metre of hull (`20 / L`) and the strips' drag factor
-    /// `1/2 rho D C_y,2D (L / 20)`.
+    /// Stations per metre of hull (`20 / L`).
     strips_per_m: f64,
-    cross_flow_k: f64,
     /// `1/2 rho A` of the hull as a wing: its lift and drag per squared speed and coefficient.
     hull_q: f64,
     /// The restoring terms' constants `[W - B, y, z, x]` of `r_g W - r_b B` (N, N m).
@@ -264,7 +262,6 @@ impl Remus100 {
             coriolis_k,
             strip_signed,
             strips_per_m: 20.0 / length,
-            cross_flow_k,
             hull_q: 0.5 * RHO_KGPM3 * area,
             restoring_k: [
                 weight - buoyancy,
@@ -590,7 +587,8 @@ impl Remus100 {
     ///
     /// With `y_i = a + x_i b` (`a = v_r`, `b = r`), the stations below `k` (where `x_i < -a/b`)
     /// have the sign `-sgn(b)`, those above `sgn(b)`: the sum is `sgn(b) (S_all - 2 S_k)` in
-    /// the prefix sums `S`. Returns the sway force and the yaw moment.
+    /// the prefix sums `S`, kept for every `k` with the drag factor in `strip_signed`. Returns
+    /// the sway force and the yaw moment.
     #[inline]
     fn cross_flow(&self, nu_r: &Vector6) -> (f64, f64) {
         let (a, b) = (nu_r[1], nu_r[5]);
