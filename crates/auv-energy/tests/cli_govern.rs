@@ -26,6 +26,13 @@ fn scenario(dir: &std::path::Path, name: &str, battery: &str) -> String {
 
 /// `govern --scenario S --replay (the fixture) EXTRA...`, which must succeed.
 fn govern(s: &str, extra: &[&str]) -> std::process::Output {
+    let r = replay(s, extra);
+    assert!(r.status.success(), "{}", stderr(&r));
+    r
+}
+
+/// `govern --scenario S --replay` of the fixture with `extra` arguments, whatever its exit.
+fn replay(s: &str, extra: &[&str]) -> std::process::Output {
     let tlog = repo("tests/fixtures/scripted_sub.tlog");
     let mut args = vec![
         "govern",
@@ -35,9 +42,7 @@ fn govern(s: &str, extra: &[&str]) -> std::process::Output {
         tlog.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let r = run(&args);
-    assert!(r.status.success(), "{}", stderr(&r));
-    r
+    run(&args)
 }
 
 #[test]
@@ -171,17 +176,8 @@ fn the_power_curve_is_learnt_from_the_log() {
 /// flag and the values it takes.
 #[test]
 fn an_unknown_power_curve_is_bad_input() {
-    let tlog = repo("tests/fixtures/scripted_sub.tlog");
     let s = repo("examples/mavlink/bluerov2-reversing.toml");
-    let r = run(&[
-        "govern",
-        "--scenario",
-        s.to_str().unwrap(),
-        "--replay",
-        tlog.to_str().unwrap(),
-        "--power-curve",
-        "fitted",
-    ]);
+    let r = replay(s.to_str().unwrap(), &["--power-curve", "fitted"]);
     assert_eq!(r.status.code(), Some(2));
     let e = stderr(&r);
     assert!(
