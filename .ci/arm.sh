@@ -2,8 +2,9 @@
 # 64-bit ARM Linux, as on the Raspberry Pi that BlueOS runs on: the binary cross-built for
 # aarch64-unknown-linux-gnu (Debian's aarch64 gcc as the linker; every dependency is Rust, no C
 # library to cross-build), then run under qemu-user on an example plan, a governed replay of
-# the MAVLink fixture and its log analysis: the outputs must be byte for byte those of the
-# x86-64 build; and, live, the aarch64 governor against the pymavlink vehicle.
+# the MAVLink fixture, its log analysis and a torpedo's open-loop run: the outputs must be byte
+# for byte those of the x86-64 build; and, live, the aarch64 governor against the pymavlink
+# vehicle.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -48,6 +49,9 @@ cmp_run plan examples/bluerov2-reversing-optimal.toml --json
 cmp_run govern --scenario examples/mavlink/bluerov2-reversing.toml \
   --replay tests/fixtures/scripted_sub.tlog --json
 cmp_run log tests/fixtures/scripted_sub.tlog --json
+cmp_run open-loop --vehicle remus100 --rudder-deg 5 --stern-deg -3 --rpm 1200 \
+  --actuators0 0,0,1200 --eta0 0,0,10,0,0,0 --nu0 1.5,0,0,0,0,0 --current 0.3,0.2,0 \
+  --duration 60
 
 # Live: the aarch64 governor under qemu against pymavlink's scripted vehicle (the venv that
 # .ci/python.sh made): the mission downloaded, the current estimated, the planner's speeds

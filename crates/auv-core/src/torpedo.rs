@@ -84,6 +84,14 @@ pub struct HorizontalCurrent {
     pub direction_rad: f64,
 }
 
+impl HorizontalCurrent {
+    /// The current's north and east components (m/s), `V_c (cos beta, sin beta)`.
+    pub fn north_east_mps(&self) -> (f64, f64) {
+        let (s, c) = self.direction_rad.sin_cos();
+        (self.speed_mps * c, self.speed_mps * s)
+    }
+}
+
 /// The REMUS 100 model, its matrices computed once.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Remus100 {
@@ -348,12 +356,11 @@ impl Remus100 {
         current: &HorizontalCurrent,
     ) -> (Vector6, Actuators) {
         let e = EulerTrig::new(eta[3], eta[4], eta[5]);
-        let (sb, cb) = current.direction_rad.sin_cos();
-        self.acceleration_with(&e, nu, a, cmd, current.speed_mps, (sb, cb))
+        self.acceleration_with(&e, nu, a, cmd, current.north_east_mps())
     }
 
     /// [`Self::acceleration`] with the attitude's sines and cosines `e` and the current's
-    /// speed and the sine and cosine of its direction known. The terms are the functions
+    /// north and east components `(c_n, c_e)` (m/s) known. The terms are the functions
     /// below, written out in scalars (what the hot path costs is the arithmetic, so the zero
     /// entries of the matrices are skipped and the constants folded once in [`Self::new`]).
     #[inline(always)]
@@ -363,12 +370,12 @@ impl Remus100 {
         nu: &Vector6,
         a: &Actuators,
         cmd: &Actuators,
-        vc_mps: f64,
-        (sb, cb): (f64, f64),
+        (c_n, c_e): (f64, f64),
     ) -> (Vector6, Actuators) {
-        // The current in the body frame by heading: cos(beta - psi), sin(beta - psi).
-        let u_c = vc_mps * (cb * e.cpsi + sb * e.spsi);
-        let v_c = vc_mps * (sb * e.cpsi - cb * e.spsi);
+        // The current in the body frame by heading, `V_c (cos(beta - psi), sin(beta - psi))`:
+        // the north and east components turned by `-psi`.
+        let u_c = c_n * e.cpsi + c_e * e.spsi;
+        let v_c = c_e * e.cpsi - c_n * e.spsi;
         let mut nu_r = *nu;
         nu_r[0] -= u_c;
         nu_r[1] -= v_c;
@@ -623,18 +630,27 @@ impl Remus100 {
 pub struct Remus100Plant<'a> {
     model: &'a Remus100,
     command: Actuators,
-    current: HorizontalCurrent,
-    current_direction_sin_cos: (f64, f64),
+    /// The current's north and east components (m/s).
+    current_north_east_mps: (f64, f64),
 }
 
 impl<'a> Remus100Plant<'a> {
     /// The vehicle `model` under constant `command` in `current`.
     pub fn new(model: &'a Remus100, command: Actuators, current: HorizontalCurrent) -> Self {
+        Self::in_current_north_east(model, command, current.north_east_mps())
+    }
+
+    /// The vehicle `model` under constant `command` in the current of north and east
+    /// components `current_ne_mps` (m/s): [`Self::new`] without its speed and direction.
+    pub fn in_current_north_east(
+        model: &'a Remus100,
+        command: Actuators,
+        current_ne_mps: (f64, f64),
+    ) -> Self {
         Self {
             model,
             command,
-            current,
-            current_direction_sin_cos: current.direction_rad.sin_cos(),
+            current_north_east_mps: current_ne_mps,
         }
     }
 }
@@ -646,25 +662,20 @@ impl Dynamics<15> for Remus100Plant<'_> {
     type Error = EulerSingularity;
 
     fn derivative(&self, _t_s: f64, x: &Vector15) -> Result<Vector15, EulerSingularity> {
-        self.model.state_derivative(
-            x,
-            &self.command,
-            self.current.speed_mps,
-            self.current_direction_sin_cos,
-        )
+        self.model
+            .state_derivative(x, &self.command, self.current_north_east_mps)
     }
 }
 
 impl Remus100 {
     /// The derivative of the 15-element state `x` under the actuator commands `command`, in a
-    /// horizontal current of speed `vc_mps` toward the direction whose sine and cosine (from
-    /// north) are `dir`: the kinematics, [`Self::acceleration`]'s `nu_dot`, the actuators' rates.
+    /// horizontal current of north and east components `current_ne_mps` (m/s): the
+    /// kinematics, [`Self::acceleration`]'s `nu_dot`, the actuators' rates.
     pub(crate) fn state_derivative(
         &self,
         x: &Vector15,
         command: &Actuators,
-        vc_mps: f64,
-        dir: (f64, f64),
+        current_ne_mps: (f64, f64),
     ) -> Result<Vector15, EulerSingularity> {
         let nu = Vector6::from_fn(|i, _| x[6 + i]);
         let a = Actuators::of_state(x);
@@ -674,7 +685,7 @@ impl Remus100 {
                 theta_deg: e.sth.atan2(e.cth).to_degrees(),
             });
         }
-        let (nu_dot, rates) = self.acceleration_with(&e, &nu, &a, command, vc_mps, dir);
+        let (nu_dot, rates) = self.acceleration_with(&e, &nu, &a, command, current_ne_mps);
         // Fossen (2021) eq. 2.40 and 2.41: `p_dot = R(Theta) v`, `Theta_dot = T(Theta) w`,
         // written out (one division by `cos(theta)`).
         let EulerTrig {

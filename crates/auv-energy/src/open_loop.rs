@@ -6,7 +6,7 @@ use auv_core::current::Uniform;
 use auv_core::frames::{EulerTrig, EULER_SINGULARITY_COS};
 use auv_core::integrate::Dynamics;
 use auv_core::sim::{run_open_loop, Plant, Timing, TimingError};
-use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
+use auv_core::torpedo::{Actuators, Remus100, Remus100Plant, Vector15};
 use auv_core::vehicle::VehicleModel;
 use auv_core::{Vector12, Vector3, Vector6};
 use auv_io::limits::{MAX_RUN_ROWS as MAX_ROWS, MAX_RUN_STEPS as MAX_STEPS};
@@ -145,17 +145,14 @@ fn run_torpedo(a: &OpenLoopArgs, timing: Timing) -> Result<()> {
         .into());
     }
     let model = Remus100::new();
-    let plant = Remus100Plant::new(
+    let plant = Remus100Plant::in_current_north_east(
         &model,
         Actuators {
             rudder_rad: a.rudder_deg.unwrap_or(0.0).to_radians(),
             stern_rad: a.stern_deg.unwrap_or(0.0).to_radians(),
             propeller_rpm: a.rpm.unwrap_or(0.0),
         },
-        HorizontalCurrent {
-            speed_mps: n.hypot(e),
-            direction_rad: e.atan2(n),
-        },
+        (n, e),
     );
     let mut x0 = Vector15::zeros();
     for i in 0..6 {

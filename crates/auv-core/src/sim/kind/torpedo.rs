@@ -254,13 +254,7 @@ impl Dynamics<15> for Flying<'_, '_> {
 
     fn derivative(&self, t_s: f64, x: &Vector15) -> Result<Vector15, PlantError> {
         let c = (self.water)(&Vector3::new(x[0], x[1], x[2]), t_s)?;
-        let vc = c.x.hypot(c.y);
-        let dir = if vc > 0.0 {
-            (c.y / vc, c.x / vc)
-        } else {
-            (0.0, 1.0)
-        };
-        Ok(self.hull.state_derivative(x, &self.command, vc, dir)?)
+        Ok(self.hull.state_derivative(x, &self.command, (c.x, c.y))?)
     }
 }
 
