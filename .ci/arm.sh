@@ -2,9 +2,9 @@
 # 64-bit ARM Linux, as on the Raspberry Pi that BlueOS runs on: the binary cross-built for
 # aarch64-unknown-linux-gnu (Debian's aarch64 gcc as the linker; every dependency is Rust, no C
 # library to cross-build), then run under qemu-user on an example plan, a governed replay of
-# the MAVLink fixture, its log analysis and a torpedo's open-loop run: the outputs must be byte
-# for byte those of the x86-64 build; and, live, the aarch64 governor against the pymavlink
-# vehicle.
+# the MAVLink fixture, its log analysis, a torpedo's open-loop run and its closed-loop mission:
+# the outputs must be byte for byte those of the x86-64 build; and, live, the aarch64 governor
+# against the pymavlink vehicle.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -49,9 +49,19 @@ cmp_run plan examples/bluerov2-reversing-optimal.toml --json
 cmp_run govern --scenario examples/mavlink/bluerov2-reversing.toml \
   --replay tests/fixtures/scripted_sub.tlog --json
 cmp_run log tests/fixtures/scripted_sub.tlog --json
+# The torpedo's derivative runs compiled for AVX on an x86-64 that has it, the baseline
+# elsewhere: the same operations in the same order, so the same bits here too.
 cmp_run open-loop --vehicle remus100 --rudder-deg 5 --stern-deg -3 --rpm 1200 \
   --actuators0 0,0,1200 --eta0 0,0,10,0,0,0 --nu0 1.5,0,0,0,0,0 --current 0.3,0.2,0 \
   --duration 60
+# and a whole closed-loop torpedo mission (half a minute under qemu): the same files.
+rm -rf target/arm-sim target/x86-sim
+qemu-aarch64 -L /usr/aarch64-linux-gnu "$arm" simulate examples/remus100-lawnmower-tidal.toml \
+  --out target/arm-sim > /dev/null
+"$x86" simulate examples/remus100-lawnmower-tidal.toml --out target/x86-sim > /dev/null
+diff -r target/arm-sim target/x86-sim > /dev/null ||
+  { echo "aarch64 and x86-64 outputs differ: simulate examples/remus100-lawnmower-tidal.toml" >&2; exit 1; }
+echo "-- same files on aarch64: auv-energy simulate examples/remus100-lawnmower-tidal.toml"
 
 # Live: the aarch64 governor under qemu against pymavlink's scripted vehicle (the venv that
 # .ci/python.sh made): the mission downloaded, the current estimated, the planner's speeds
