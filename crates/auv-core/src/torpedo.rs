@@ -50,6 +50,9 @@ const THRUST_DEDUCTION: f64 = 0.1;
 const FIN_AREA_M2: f64 = 2.0 * 0.00665;
 const CL_RUDDER: f64 = 0.5;
 const CL_STERN: f64 = 0.7;
+/// The fins' and the propeller's time constants (s).
+const FIN_TIME_CONSTANT_S: f64 = 0.1;
+const PROPELLER_TIME_CONSTANT_S: f64 = 1.0;
 
 /// The actuators: tail rudder and stern-plane angles (rad; a positive rudder turns to
 /// starboard, a positive stern plane dives) and propeller speed (rpm).
@@ -95,12 +98,9 @@ impl HorizontalCurrent {
 /// The REMUS 100 model, its matrices computed once.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Remus100 {
-    /// Length (m).
-    pub length_m: f64,
-    /// Hull diameter (m).
-    pub diameter_m: f64,
-    /// Mass (kg).
-    pub mass_kg: f64,
+    length_m: f64,
+    diameter_m: f64,
+    mass_kg: f64,
     m_rb: Matrix6,
     m_a: Matrix6,
     m: Matrix6,
@@ -135,10 +135,12 @@ pub struct Remus100 {
     pub max_fin_rad: f64,
     /// Largest propeller speed (rpm).
     pub max_rpm: f64,
-    /// Fin time constant (s).
-    pub fin_time_constant_s: f64,
-    /// Propeller time constant (s).
-    pub propeller_time_constant_s: f64,
+    /// The fins' and the propeller's time constants (s), and their reciprocals (1/s), which
+    /// the derivative multiplies by.
+    fin_time_constant_s: f64,
+    propeller_time_constant_s: f64,
+    fin_rate_per_s: f64,
+    propeller_rate_per_s: f64,
 }
 
 /// Whether `a`'s only off-diagonal entries couple surge with pitch (0, 4) and sway with roll
@@ -297,9 +299,36 @@ impl Remus100 {
             cy_2d,
             max_fin_rad: 15f64.to_radians(),
             max_rpm: 1525.0,
-            fin_time_constant_s: 0.1,
-            propeller_time_constant_s: 1.0,
+            fin_time_constant_s: FIN_TIME_CONSTANT_S,
+            propeller_time_constant_s: PROPELLER_TIME_CONSTANT_S,
+            fin_rate_per_s: 1.0 / FIN_TIME_CONSTANT_S,
+            propeller_rate_per_s: 1.0 / PROPELLER_TIME_CONSTANT_S,
         }
+    }
+
+    /// Length (m).
+    pub fn length_m(&self) -> f64 {
+        self.length_m
+    }
+
+    /// Hull diameter (m).
+    pub fn diameter_m(&self) -> f64 {
+        self.diameter_m
+    }
+
+    /// Mass (kg).
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// The fins' time constant (s): each fin is a first-order lag toward its command.
+    pub fn fin_time_constant_s(&self) -> f64 {
+        self.fin_time_constant_s
+    }
+
+    /// The propeller's time constant (s).
+    pub fn propeller_time_constant_s(&self) -> f64 {
+        self.propeller_time_constant_s
     }
 
     /// Total mass matrix `M = M_RB + M_A` about the CO.
@@ -428,11 +457,11 @@ impl Remus100 {
             mi[(4, 0)] * sum[0] + mi[(4, 4)] * sum[4],
             mi[(5, 5)] * sum[5],
         );
-        let fin = 1.0 / self.fin_time_constant_s;
+        let fin = self.fin_rate_per_s;
         let rates = Actuators {
             rudder_rad: (cmd.rudder_rad - s.rudder_rad) * fin,
             stern_rad: (cmd.stern_rad - s.stern_rad) * fin,
-            propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) / self.propeller_time_constant_s,
+            propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) * self.propeller_rate_per_s,
         };
         (nu_dot, rates)
     }
@@ -459,12 +488,12 @@ impl Remus100 {
         let y_r = RUDDER * u_rh2 * dr;
         let z_s = STERN * u_rv2 * ds;
         // The roll moment is the propeller torque divided by 10: the reference's scaling "to
-        // match experimental results", kept.
+        // match experimental results", kept (as a product by 0.1, the same to rounding).
         Vector6::from([
             (1.0 - THRUST_DEDUCTION) * x_prop + y_r * dr + z_s * ds,
             y_r,
             z_s,
-            k_prop / 10.0,
+            k_prop * 0.1,
             -x_fin * z_s,
             x_fin * y_r,
         ])

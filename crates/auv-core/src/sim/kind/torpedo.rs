@@ -229,7 +229,7 @@ impl VehicleKind for Torpedo {
         dt_s: f64,
         period_s: f64,
     ) -> Result<(), StabilityError> {
-        let lag_rate = 1.0 / self.hull.fin_time_constant_s;
+        let lag_rate = 1.0 / self.hull.fin_time_constant_s();
         let ((plant_rate, dof), _) = super::super::stability::rates(model, &Gains::default());
         let plant = if lag_rate > plant_rate {
             (lag_rate, 6)
