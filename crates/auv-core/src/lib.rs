@@ -11,6 +11,7 @@ pub use nalgebra;
 
 pub mod control;
 pub mod current;
+mod elementary;
 pub mod energy;
 pub mod estimate;
 pub mod frames;

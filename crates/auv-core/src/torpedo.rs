@@ -27,6 +27,7 @@
 //!   `V_a = 0.944 U`, thrust deduction 0.1; in reverse the `J_a` term is dropped. The
 //!   propeller torque, divided by 10, is the roll moment.
 
+use crate::elementary;
 use crate::frames::{EulerSingularity, EulerTrig, EULER_SINGULARITY_COS};
 use crate::integrate::Dynamics;
 use crate::{Matrix6, Vector3, Vector6};
@@ -384,7 +385,17 @@ impl Remus100 {
         cmd: &Actuators,
         current: &HorizontalCurrent,
     ) -> (Vector6, Actuators) {
-        let e = EulerTrig::new(eta[3], eta[4], eta[5]);
+        let (sphi, cphi) = elementary::sin_cos(eta[3]);
+        let (sth, cth) = elementary::sin_cos(eta[4]);
+        let (spsi, cpsi) = elementary::sin_cos(eta[5]);
+        let e = EulerTrig {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            spsi,
+            cpsi,
+        };
         self.acceleration_with(&e, nu, a, cmd, current.north_east_mps())
     }
 
@@ -410,11 +421,13 @@ impl Remus100 {
         nu_r[1] -= v_c;
         let (ur, vr, wr) = (nu_r[0], nu_r[1], nu_r[2]);
         // The angle of attack: `atan(w_r / u_r)` forward (the same angle as the reference's
-        // `atan2`, to rounding, and cheaper), `atan2` otherwise.
+        // `atan2`, to rounding, and cheaper), `atan2` otherwise. The sines, cosines,
+        // arctangent and exponential of this derivative are `crate::elementary`'s: written out
+        // in arithmetic, the same bits on every platform.
         let alpha = if ur > 0.0 {
-            (wr / ur).atan()
+            elementary::atan(wr / ur)
         } else {
-            wr.atan2(ur)
+            elementary::atan2(wr, ur)
         };
         let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
         let u_rh2 = ur * ur + vr * vr;
@@ -433,7 +446,7 @@ impl Remus100 {
         let lift_drag = self.lift_drag_at(alpha, (sa, ca), u_r2);
         let cross_flow = self.cross_flow(&nu_r);
         let tau = self.actuator_force_at(u_rh2, u_rv2, speed, &s);
-        let decay = (-3.0 * u_r).exp();
+        let decay = elementary::exp(-3.0 * u_r);
         let d = &self.damping0;
         let c = self.coriolis(&nu_r);
         let r = &self.restoring_k;
@@ -704,7 +717,8 @@ impl Remus100 {
     ///
     /// On x86-64 processors with AVX (the 2011 generation and later) the same arithmetic runs
     /// compiled for AVX, chosen once at run time: the VEX encoding's three-operand
-    /// instructions spare the register copies of the SSE2 baseline (7 % of this call).
+    /// instructions spare the register copies of the SSE2 baseline (measured: 11 % of this
+    /// call).
     /// Only the instruction encoding differs, never an operation or its order, so the numbers
     /// are the same bits either way (a test holds the two paths to bit equality, and CI holds
     /// a torpedo mission on x86-64 to its bytes on aarch64).
@@ -745,20 +759,12 @@ impl Remus100 {
     ) -> Result<Vector15, EulerSingularity> {
         let nu = Vector6::from_fn(|i, _| x[6 + i]);
         let a = Actuators::of_state(x);
-        // The heading's sine and cosine first: every force waits for them (the current in
-        // the body frame). Checking them before the other two angles are taken keeps the
-        // compiler from calling those first (measured: 10 % of the call); a heading that
-        // is not a number is reported as the attitude's error.
-        let (spsi, cpsi) = x[5].sin_cos();
-        if spsi.is_nan() {
-            return Err(EulerSingularity {
-                theta_deg: f64::NAN,
-            });
-        }
-        let (sphi, cphi) = x[3].sin_cos();
-        let (sth, cth) = x[4].sin_cos();
-        if cth.is_nan() || cth < EULER_SINGULARITY_COS || cphi.is_nan() {
-            let theta_deg = if cphi.is_nan() {
+        let (spsi, cpsi) = elementary::sin_cos(x[5]);
+        let (sphi, cphi) = elementary::sin_cos(x[3]);
+        let (sth, cth) = elementary::sin_cos(x[4]);
+        // A pitch at the singularity, or an attitude that is not a number.
+        if cth.is_nan() || cth < EULER_SINGULARITY_COS || cphi.is_nan() || spsi.is_nan() {
+            let theta_deg = if cphi.is_nan() || spsi.is_nan() {
                 f64::NAN
             } else {
                 sth.atan2(cth).to_degrees()
