@@ -412,10 +412,7 @@ impl Remus100 {
         cmd: &Actuators,
         (c_n, c_e): (f64, f64),
     ) -> (Vector6, Actuators) {
-        // The current in the body frame by heading, `V_c (cos(beta - psi), sin(beta - psi))`:
-        // the north and east components turned by `-psi`.
-        let u_c = c_n * e.cpsi + c_e * e.spsi;
-        let v_c = c_e * e.cpsi - c_n * e.spsi;
+        let (u_c, v_c) = current_in_body_mps((c_n, c_e), (e.spsi, e.cpsi));
         let mut nu_r = *nu;
         nu_r[0] -= u_c;
         nu_r[1] -= v_c;
@@ -664,6 +661,17 @@ impl Remus100 {
             (y, n)
         }
     }
+}
+
+/// The current's surge and sway components in the body frame (m/s) from its north and east
+/// components `(c_n, c_e)` and the heading's sine and cosine `(sin psi, cos psi)`: the
+/// reference's `V_c (cos(beta_c - psi), sin(beta_c - psi))`, the north and east components
+/// turned by `-psi`. By the heading only, as the reference applies the current (it leaves roll
+/// and pitch out, an approximation for small angles, kept): the model's relative velocity and
+/// everything computed from it (the actuators' force that the closed loop reports) use this.
+#[inline(always)]
+pub fn current_in_body_mps((c_n, c_e): (f64, f64), (spsi, cpsi): (f64, f64)) -> (f64, f64) {
+    (c_n * cpsi + c_e * spsi, c_e * cpsi - c_n * spsi)
 }
 
 /// The REMUS 100's full state `[eta; nu; rudder, stern, rpm]` under constant commands: what

@@ -50,7 +50,7 @@ use crate::frames::{rotation_body_to_ned, EulerSingularity, EulerTrig};
 use crate::integrate::{rk4_step, Dynamics, StepError};
 use crate::sim::stability::StabilityError;
 use crate::sim::PlantError;
-use crate::torpedo::{Actuators, Remus100, Vector15};
+use crate::torpedo::{current_in_body_mps, Actuators, Remus100, Vector15};
 use crate::vehicle::VehicleModel;
 use crate::{Vector12, Vector3, Vector6};
 
@@ -268,13 +268,12 @@ impl Torpedo {
     fn shaft_and_force(&self, y: &Vector15, water: &Water<'_>, t_s: f64) -> (f64, Vector6) {
         let nu = Vector6::from_fn(|i, _| y[6 + i]);
         let a = Actuators::of_state(y);
-        let e = EulerTrig::new(y[3], y[4], y[5]);
         let c = water(&Vector3::new(y[0], y[1], y[2]), t_s).unwrap_or_else(|_| Vector3::zeros());
-        let c_body = rotation_body_to_ned(&e).transpose() * Vector3::new(c.x, c.y, 0.0);
+        // The relative velocity as the model flew it: the current turned by the heading only.
+        let (u_c, v_c) = current_in_body_mps((c.x, c.y), crate::elementary::sin_cos(y[5]));
         let mut nu_r = nu;
-        nu_r[0] -= c_body.x;
-        nu_r[1] -= c_body.y;
-        nu_r[2] -= c_body.z;
+        nu_r[0] -= u_c;
+        nu_r[1] -= v_c;
         let speed = Vector3::new(nu[0], nu[1], nu[2]).norm();
         (
             self.hull.shaft_power_w(&nu, &a),
@@ -497,6 +496,38 @@ mod tests {
             let (back, _) = h.propeller(n, u);
             assert!((back - t).abs() < 1e-9, "{t} {u}: {n} rpm gives {back}");
         }
+    }
+
+    /// The force handed to the estimators is the one the model flew: at roll and pitch in a
+    /// current, the relative velocity turns the current by the heading only (as the model and
+    /// its reference do), so the heave relative speed that the stern planes see is `w` itself.
+    #[test]
+    fn the_reported_force_is_at_the_models_relative_velocity() {
+        let t = remus();
+        let y = Vector15::from_column_slice(&[
+            0.0, 0.0, 10.0, 0.3, 0.25, 2.0, 1.4, 0.1, 0.08, 0.0, 0.0, 0.0, 0.1, -0.2, 1200.0,
+        ]);
+        let water = |_: &Vector3, _: f64| Ok(Vector3::new(0.3, -0.2, 0.0));
+        let (_, tau) = t.shaft_and_force(&y, &water, 0.0);
+        let nu = Vector6::from_fn(|i, _| y[6 + i]);
+        let (u_c, v_c) = current_in_body_mps((0.3, -0.2), y[5].sin_cos());
+        let mut nu_r = nu;
+        nu_r[0] -= u_c;
+        nu_r[1] -= v_c;
+        let speed = Vector3::new(nu[0], nu[1], nu[2]).norm();
+        let want = t
+            .hull
+            .actuator_force(&nu_r, speed, &Actuators::of_state(&y));
+        for i in 0..6 {
+            assert!(
+                (tau[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+                "{tau} {want}"
+            );
+        }
+        // The stern planes' force at `u_r^2 + w^2`: the full rotation would have put a part of
+        // the current into heave (sin(theta) of it), and a different force.
+        let z_s = -0.5 * 1026.0 * 2.0 * 0.00665 * 0.7 * (nu_r[0] * nu_r[0] + nu[2] * nu[2]) * -0.2;
+        assert!((tau[2] - z_s).abs() < 1e-12, "{} {z_s}", tau[2]);
     }
 
     #[test]
