@@ -1,5 +1,7 @@
 //! Speed of the 6-DOF model: one derivative evaluation and one RK4 step of the
-//! `bluerov2-heavy` preset in a uniform current, and one derivative of the REMUS 100. Run:
+//! `bluerov2-heavy` preset in a uniform current, and one derivative of the REMUS 100 (heading
+//! 0.7 rad as the ROV, and heading south-west, where its sines and cosines take a reduction by
+//! a multiple of pi/2). Run:
 //! `cargo bench -p auv-energy --bench dynamics`. The derivatives run 10 000 calls per sample:
 //! divan's default (100) leaves a call of 30 ns within its timer's overhead.
 
@@ -83,5 +85,28 @@ fn derivative_remus100(bencher: divan::Bencher) {
         },
     );
     let x = remus_state();
+    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
+}
+
+/// [`derivative_remus100`] heading south-west (2.4 rad): outside the +-45 degrees where the
+/// sines and cosines need no reduction by a multiple of pi/2.
+#[divan::bench(sample_size = 10_000)]
+fn derivative_remus100_heading_sw(bencher: divan::Bencher) {
+    use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
+    let model = Remus100::new();
+    let plant = Remus100Plant::new(
+        &model,
+        Actuators {
+            rudder_rad: 0.087,
+            stern_rad: -0.05,
+            propeller_rpm: 1200.0,
+        },
+        HorizontalCurrent {
+            speed_mps: 0.3,
+            direction_rad: 1.0,
+        },
+    );
+    let mut x = remus_state();
+    x[5] = 2.4;
     bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
 }
