@@ -29,9 +29,17 @@ impl EulerTrig {
     /// Trigonometry of the angles `phi, theta, psi` (rad).
     #[inline]
     pub fn new(phi_rad: f64, theta_rad: f64, psi_rad: f64) -> Self {
-        let (sphi, cphi) = phi_rad.sin_cos();
-        let (sth, cth) = theta_rad.sin_cos();
-        let (spsi, cpsi) = psi_rad.sin_cos();
+        Self::from_sin_cos(phi_rad.sin_cos(), theta_rad.sin_cos(), psi_rad.sin_cos())
+    }
+
+    /// From the sines and cosines `(sin, cos)` of `phi`, `theta` and `psi`, computed
+    /// elsewhere.
+    #[inline]
+    pub fn from_sin_cos(
+        (sphi, cphi): (f64, f64),
+        (sth, cth): (f64, f64),
+        (spsi, cpsi): (f64, f64),
+    ) -> Self {
         Self {
             sphi,
             cphi,

@@ -385,17 +385,11 @@ impl Remus100 {
         cmd: &Actuators,
         current: &HorizontalCurrent,
     ) -> (Vector6, Actuators) {
-        let (sphi, cphi) = elementary::sin_cos(eta[3]);
-        let (sth, cth) = elementary::sin_cos(eta[4]);
-        let (spsi, cpsi) = elementary::sin_cos(eta[5]);
-        let e = EulerTrig {
-            sphi,
-            cphi,
-            sth,
-            cth,
-            spsi,
-            cpsi,
-        };
+        let e = EulerTrig::from_sin_cos(
+            elementary::sin_cos(eta[3]),
+            elementary::sin_cos(eta[4]),
+            elementary::sin_cos(eta[5]),
+        );
         self.acceleration_with(&e, nu, a, cmd, current.north_east_mps())
     }
 
@@ -779,25 +773,10 @@ impl Remus100 {
             };
             return Err(EulerSingularity { theta_deg });
         }
-        let e = EulerTrig {
-            sphi,
-            cphi,
-            sth,
-            cth,
-            spsi,
-            cpsi,
-        };
+        let e = EulerTrig::from_sin_cos((sphi, cphi), (sth, cth), (spsi, cpsi));
         let (nu_dot, rates) = self.acceleration_with(&e, &nu, &a, command, current_ne_mps);
         // Fossen (2021) eq. 2.40 and 2.41: `p_dot = R(Theta) v`, `Theta_dot = T(Theta) w`,
         // written out (one division by `cos(theta)`).
-        let EulerTrig {
-            sphi,
-            cphi,
-            sth,
-            cth,
-            spsi,
-            cpsi,
-        } = e;
         let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
         let inv_cth = 1.0 / cth;
         let (qs, rc) = (q * sphi, r * cphi);

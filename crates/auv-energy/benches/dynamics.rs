@@ -68,30 +68,8 @@ fn remus_state() -> auv_core::torpedo::Vector15 {
     ])
 }
 
-#[divan::bench(sample_size = 10_000)]
-fn derivative_remus100(bencher: divan::Bencher) {
-    use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
-    let model = Remus100::new();
-    let plant = Remus100Plant::new(
-        &model,
-        Actuators {
-            rudder_rad: 0.087,
-            stern_rad: -0.05,
-            propeller_rpm: 1200.0,
-        },
-        HorizontalCurrent {
-            speed_mps: 0.3,
-            direction_rad: 1.0,
-        },
-    );
-    let x = remus_state();
-    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
-}
-
-/// [`derivative_remus100`] heading south-west (2.4 rad): outside the +-45 degrees where the
-/// sines and cosines need no reduction by a multiple of pi/2.
-#[divan::bench(sample_size = 10_000)]
-fn derivative_remus100_heading_sw(bencher: divan::Bencher) {
+/// One REMUS 100 derivative at [`remus_state`] turned to heading `psi_rad`.
+fn bench_remus100(bencher: divan::Bencher, psi_rad: f64) {
     use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
     let model = Remus100::new();
     let plant = Remus100Plant::new(
@@ -107,6 +85,19 @@ fn derivative_remus100_heading_sw(bencher: divan::Bencher) {
         },
     );
     let mut x = remus_state();
-    x[5] = 2.4;
+    x[5] = psi_rad;
     bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
+}
+
+/// Heading 0.7 rad, as the ROV's above.
+#[divan::bench(sample_size = 10_000)]
+fn derivative_remus100(bencher: divan::Bencher) {
+    bench_remus100(bencher, 0.7);
+}
+
+/// Heading south-west (2.4 rad): outside the +-45 degrees where the sines and cosines need no
+/// reduction by a multiple of pi/2.
+#[divan::bench(sample_size = 10_000)]
+fn derivative_remus100_heading_sw(bencher: divan::Bencher) {
+    bench_remus100(bencher, 2.4);
 }
