@@ -28,25 +28,27 @@ fn plant_and_state(model: &VehicleModel) -> (Plant<'_, Uniform>, Vector12) {
     (plant, x)
 }
 
-/// One derivative at an attitude whose sines and cosines the plant kept from its last call
-/// (what a closed-loop step's first stage finds): no trigonometry.
+/// One derivative from scratch: the attitude's three sines and cosines computed (what the
+/// RK4 stages after the first find), as the REMUS 100's derivative below always does. What
+/// this benchmark measured when the plant kept nothing between calls (commit 21b700d, which
+/// `yardstick.sh` runs beside it).
 #[divan::bench(sample_size = 10_000)]
 fn derivative(bencher: divan::Bencher) {
-    let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
-    let (plant, x) = plant_and_state(&model);
-    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
-}
-
-/// One derivative at an attitude not seen before (the other RK4 stages): the three sines and
-/// cosines computed, as the REMUS 100's derivative below always does.
-#[divan::bench(sample_size = 10_000)]
-fn derivative_new_attitude(bencher: divan::Bencher) {
     let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
     let (plant, x) = plant_and_state(&model);
     bencher.bench_local(|| {
         let fresh = Plant::new(&model, plant.current, plant.tau);
         fresh.derivative(black_box(1.0), black_box(&x)).unwrap()
     });
+}
+
+/// One derivative at an attitude whose sines and cosines the plant kept from its last call
+/// (what a closed-loop step's first stage finds): no trigonometry.
+#[divan::bench(sample_size = 10_000)]
+fn derivative_kept_attitude(bencher: divan::Bencher) {
+    let model = VehicleModel::new(auv_io::load_vehicle("bluerov2-heavy").unwrap()).unwrap();
+    let (plant, x) = plant_and_state(&model);
+    bencher.bench_local(|| plant.derivative(black_box(1.0), black_box(&x)).unwrap());
 }
 
 #[divan::bench]

@@ -9,7 +9,10 @@
 # Builds 21b700d's `dynamics` benchmark in a temporary git worktree, with 10 000 calls per
 # sample as today's benchmark has (its own 100-call samples are what put the timer's overhead
 # into the 89 ns its README printed), and today's; runs both ROUNDS times (default 6) one after
-# the other and prints, per benchmark, the fastest sample and the median of the medians. Not
+# the other and prints, per benchmark, the fastest sample and the median of the medians. Today's
+# `derivative` is the same measurement as 21b700d's (a derivative from scratch, the attitude's
+# sines and cosines computed); `derivative_kept_attitude` is the ROV's first RK4 stage, which
+# finds them kept from the step before and takes no trigonometry. Not
 # part of CI (a few minutes of building, and timings on a shared runner mean little).
 set -euo pipefail
 rounds=${1:-6}
