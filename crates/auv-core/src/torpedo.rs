@@ -51,9 +51,12 @@ const THRUST_DEDUCTION: f64 = 0.1;
 const FIN_AREA_M2: f64 = 2.0 * 0.00665;
 const CL_RUDDER: f64 = 0.5;
 const CL_STERN: f64 = 0.7;
-/// The fins' and the propeller's time constants (s).
+/// The fins' and the propeller's time constants (s), and their reciprocals (1/s), which the
+/// derivative multiplies by.
 const FIN_TIME_CONSTANT_S: f64 = 0.1;
 const PROPELLER_TIME_CONSTANT_S: f64 = 1.0;
+const FIN_RATE_PER_S: f64 = 1.0 / FIN_TIME_CONSTANT_S;
+const PROPELLER_RATE_PER_S: f64 = 1.0 / PROPELLER_TIME_CONSTANT_S;
 
 /// The actuators: tail rudder and stern-plane angles (rad; a positive rudder turns to
 /// starboard, a positive stern plane dives) and propeller speed (rpm).
@@ -136,12 +139,6 @@ pub struct Remus100 {
     pub max_fin_rad: f64,
     /// Largest propeller speed (rpm).
     pub max_rpm: f64,
-    /// The fins' and the propeller's time constants (s), and their reciprocals (1/s), which
-    /// the derivative multiplies by.
-    fin_time_constant_s: f64,
-    propeller_time_constant_s: f64,
-    fin_rate_per_s: f64,
-    propeller_rate_per_s: f64,
 }
 
 /// Whether `a`'s only off-diagonal entries couple surge with pitch (0, 4) and sway with roll
@@ -300,10 +297,6 @@ impl Remus100 {
             cy_2d,
             max_fin_rad: 15f64.to_radians(),
             max_rpm: 1525.0,
-            fin_time_constant_s: FIN_TIME_CONSTANT_S,
-            propeller_time_constant_s: PROPELLER_TIME_CONSTANT_S,
-            fin_rate_per_s: 1.0 / FIN_TIME_CONSTANT_S,
-            propeller_rate_per_s: 1.0 / PROPELLER_TIME_CONSTANT_S,
         }
     }
 
@@ -324,12 +317,12 @@ impl Remus100 {
 
     /// The fins' time constant (s): each fin is a first-order lag toward its command.
     pub fn fin_time_constant_s(&self) -> f64 {
-        self.fin_time_constant_s
+        FIN_TIME_CONSTANT_S
     }
 
     /// The propeller's time constant (s).
     pub fn propeller_time_constant_s(&self) -> f64 {
-        self.propeller_time_constant_s
+        PROPELLER_TIME_CONSTANT_S
     }
 
     /// Total mass matrix `M = M_RB + M_A` about the CO.
@@ -461,11 +454,11 @@ impl Remus100 {
             mi[(4, 0)] * sum[0] + mi[(4, 4)] * sum[4],
             mi[(5, 5)] * sum[5],
         );
-        let fin = self.fin_rate_per_s;
+        let fin = FIN_RATE_PER_S;
         let rates = Actuators {
             rudder_rad: (cmd.rudder_rad - s.rudder_rad) * fin,
             stern_rad: (cmd.stern_rad - s.stern_rad) * fin,
-            propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) * self.propeller_rate_per_s,
+            propeller_rpm: (cmd.propeller_rpm - s.propeller_rpm) * PROPELLER_RATE_PER_S,
         };
         (nu_dot, rates)
     }
