@@ -1,23 +1,24 @@
 //! Figures and the HTML report through the binary; the report rendered by headless Chromium
-//! (Debian's `chromium`; set `AUV_REQUIRE_CHROMIUM=1`, as CI does, to fail when it is missing).
+//! (Debian's `chromium`) in a test of its own that `cargo test` lists as ignored, so that a
+//! machine without the browser shows the check as not run instead of passing it: run it with
+//! `cargo test --release -p auv-energy --test cli_report -- --ignored` (CI does, after
+//! installing `chromium`); it fails when no Chromium is found.
 
 mod common;
 use common::*;
 use std::process::Command;
 
-fn chromium() -> Option<String> {
+/// Chromium: `$CHROMIUM`, else Debian's or Ubuntu's path; a panic naming them when none is.
+fn chromium() -> String {
     let candidates = [
         std::env::var("CHROMIUM").unwrap_or_default(),
         "/usr/bin/chromium".into(),
         "/usr/bin/chromium-browser".into(),
     ];
-    let found = candidates
+    candidates
         .into_iter()
-        .find(|c| !c.is_empty() && std::path::Path::new(c).exists());
-    if found.is_none() && std::env::var_os("AUV_REQUIRE_CHROMIUM").is_some() {
-        panic!("AUV_REQUIRE_CHROMIUM is set but no chromium was found");
-    }
-    found
+        .find(|c| !c.is_empty() && std::path::Path::new(c).exists())
+        .expect("no Chromium: install Debian's `chromium` or set CHROMIUM to its path")
 }
 
 fn headless(bin: &str, profile: &std::path::Path) -> Command {
@@ -36,9 +37,9 @@ fn headless(bin: &str, profile: &std::path::Path) -> Command {
     c
 }
 
-#[test]
-fn plan_and_case_study_draw_figures_and_a_report_that_renders() {
-    let dir = temp_dir("report");
+/// The plan's figures and report into a new directory: `(that directory, the report)`.
+fn plan_report(name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = temp_dir(name);
     let plots = dir.join("plots");
     let html = dir.join("plan.html");
     let ex = repo("examples/case-study-reversing.toml");
@@ -51,6 +52,13 @@ fn plan_and_case_study_draw_figures_and_a_report_that_renders() {
         html.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
+    (dir, html)
+}
+
+#[test]
+fn plan_and_case_study_draw_figures_and_a_report() {
+    let (dir, html) = plan_report("report");
+    let plots = dir.join("plots");
     for f in [
         "energy_distance",
         "energy_time",
@@ -83,11 +91,13 @@ fn plan_and_case_study_draw_figures_and_a_report_that_renders() {
     ] {
         assert!(cs.join(f).exists(), "{f}");
     }
+}
 
-    let Some(bin) = chromium() else {
-        eprintln!("chromium not found: the rendering check is skipped");
-        return;
-    };
+#[test]
+#[ignore = "needs Chromium (Debian's `chromium`): run with -- --ignored"]
+fn the_report_renders_in_headless_chromium() {
+    let (dir, html) = plan_report("report-chromium");
+    let bin = chromium();
     // The DOM Chromium builds holds the four figures' SVG elements and their text.
     let dom = headless(&bin, &dir.join("profile1"))
         .arg("--dump-dom")
