@@ -13,6 +13,8 @@ export CARGO_TERM_COLOR=never
 # loudly and skips (the check is of the code, not of the machine's network).
 skip() {
   echo "SKIPPED: $1: the aarch64 build is not checked on this machine" >&2
+  # In CI a check not made is a failure, not a pass.
+  if [ "${CI:-}" = true ]; then exit 1; fi
   exit 0
 }
 if ! rustup target list --installed | grep -qx aarch64-unknown-linux-gnu; then
