@@ -5,7 +5,7 @@
 //!
 //! The quantity of a key is read off its unit suffix (the project's naming rule: `_j`,
 //! `_w`, `_mps`, ...), with the water's velocity (`velocity`, `amplitude`, `mean` in the
-//! key) bounded tighter than a vehicle's speed. [`LIMITS`] is the table the README prints.
+//! key) bounded tighter than a vehicle's speed. [`LIMITS`] is the table `docs/validation.md` prints.
 
 use crate::InputError;
 
@@ -212,7 +212,7 @@ pub fn num(v: f64) -> String {
     }
 }
 
-/// The table of bounds in Markdown, as the README prints it.
+/// The table of bounds in Markdown, as `docs/validation.md` prints it.
 pub fn markdown_table() -> String {
     let mut s = String::from("| quantity | keys | bound (magnitude) | why |\n|---|---|---|---|\n");
     for l in LIMITS {
@@ -258,13 +258,15 @@ mod tests {
     }
 
     #[test]
-    fn the_readme_prints_the_table() {
-        let readme =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
-                .unwrap();
+    fn the_validation_doc_prints_the_table() {
+        let readme = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../docs/validation.md"
+        ))
+        .unwrap();
         assert!(
             readme.contains(&markdown_table()),
-            "the README's table of bounds is not LIMITS; paste:\n{}",
+            "docs/validation.md's table of bounds is not LIMITS; paste:\n{}",
             markdown_table()
         );
     }
