@@ -40,6 +40,13 @@ use crate::telemetry::Sample;
 use crate::Vector3;
 use std::sync::Arc;
 
+pub use crate::mission_legs::LegFollower;
+
+/// Battery power is not integrated across a gap between samples longer than this (s): what
+/// the vehicle drew then is not known (the autopilot's own energy count, when it sends one,
+/// still covers it).
+pub const MAX_GAP_S: f64 = 10.0;
+
 /// How the governor runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
@@ -339,7 +346,10 @@ impl Governor {
             }
         }
         if let (Some((t0, p0)), Some(p1)) = (self.last_power, s.power_w) {
-            self.integrated_j += 0.5 * (p0 + p1) * (s.t_s - t0).max(0.0);
+            let dt = (s.t_s - t0).max(0.0);
+            if dt <= MAX_GAP_S && (p0 + p1).is_finite() {
+                self.integrated_j += 0.5 * (p0 + p1) * dt;
+            }
         }
         if let Some(p) = s.power_w {
             self.last_power = Some((s.t_s, p));
@@ -364,7 +374,14 @@ impl Governor {
             _ => None,
         };
         let mut change = false;
-        if let (Some(h), Some(v)) = (s.heading_rad, s.ground_velocity_ned_mps()) {
+        // Nothing that is not a number reaches the filter.
+        let u = u.filter(|x| x.is_finite());
+        let u_thrust = u_thrust.filter(|x| x.is_finite());
+        let finite_velocity = |v: &[f64; 2]| v.iter().all(|x| x.is_finite());
+        if let (Some(h), Some(v)) = (
+            s.heading_rad.filter(|h| h.is_finite()),
+            s.ground_velocity_ned_mps().filter(finite_velocity),
+        ) {
             let min = self.settings.min_speed_mps;
             let (hn, he) = (h.cos(), h.sin());
             let along = Vector3::new(hn, he, 0.0);

@@ -18,6 +18,7 @@ pub mod frames;
 pub mod geodesy;
 pub mod govern;
 pub mod integrate;
+pub mod mission_legs;
 mod numeric;
 pub mod plan;
 pub mod sim;

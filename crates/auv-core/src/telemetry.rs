@@ -126,6 +126,12 @@ pub struct Analysis {
     pub current_ned_mps: Option<[f64; 2]>,
     /// The root-mean-square of the cross-heading residuals of that fit (m/s).
     pub current_residual_mps: Option<f64>,
+    /// Whether any sample has a battery power: without, `energy_j` and the legs' energy
+    /// mean nothing (zero because nothing was measured).
+    pub energy_measured: bool,
+    /// Time across gaps between samples longer than [`crate::govern::MAX_GAP_S`] (s), over
+    /// which power is not integrated: what the vehicle drew then is not known.
+    pub gaps_s: f64,
 }
 
 impl Analysis {
@@ -202,6 +208,7 @@ pub fn analyze(samples: &[Sample]) -> Analysis {
     let Totals {
         distance_m,
         energy_j,
+        gaps_s,
         ..
     } = totals(samples);
     let autopilot_energy_j = {
@@ -236,6 +243,8 @@ pub fn analyze(samples: &[Sample]) -> Analysis {
         steady,
         current_ned_mps,
         current_residual_mps,
+        energy_measured: samples.iter().any(|s| s.power_w.is_some()),
+        gaps_s,
     }
 }
 
@@ -244,16 +253,28 @@ struct Totals {
     distance_m: f64,
     energy_j: f64,
     charge_mah: f64,
+    /// Time across gaps, not integrated (s).
+    gaps_s: f64,
 }
 
+/// The totals; power and current are not integrated across a gap longer than
+/// [`crate::govern::MAX_GAP_S`] (nor where time goes back).
 fn totals(samples: &[Sample]) -> Totals {
     let mut t = Totals {
         distance_m: 0.0,
         energy_j: 0.0,
         charge_mah: 0.0,
+        gaps_s: 0.0,
     };
     for w in samples.windows(2) {
         let dt = w[1].t_s - w[0].t_s;
+        if !(0.0..=crate::govern::MAX_GAP_S).contains(&dt) {
+            t.gaps_s += dt.max(0.0);
+            if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
+                t.distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
+            }
+            continue;
+        }
         if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
             t.distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
         }
@@ -299,6 +320,7 @@ fn legs(samples: &[Sample]) -> Vec<Leg> {
                 distance_m: d,
                 energy_j: e,
                 charge_mah: q,
+                ..
             } = totals(s);
             let (t0, t1) = (s.first()?.t_s, s.last()?.t_s);
             (d > 1.0 && t1 > t0).then(|| Leg {

@@ -71,6 +71,10 @@ pub struct GovernArgs {
     /// Write every report (and, live, every event) as a JSON line.
     #[arg(long, value_name = "FILE.jsonl")]
     log: Option<PathBuf>,
+    /// The flight of the log to replay (1-based), where its time goes back (a log joined to
+    /// another); default: the one with the most position reports.
+    #[arg(long, value_name = "K", requires = "replay")]
+    flight: Option<usize>,
     /// Print one JSON object instead of the table (at the end, when live).
     #[arg(long)]
     json: bool,
@@ -87,6 +91,14 @@ fn governor_settings(a: &GovernArgs) -> auv_core::govern::Settings {
 
 /// Runs `govern`.
 pub fn run(a: GovernArgs) -> Result<()> {
+    // Checked first, whatever else is given (clap's `requires` does not see a default value).
+    if matches!(a.reserve_action, ReserveArg::Return) && !a.command {
+        return Err(BadInput::flag(
+            "reserve-action",
+            "return needs --command (without it nothing is sent to the vehicle)",
+        )
+        .into());
+    }
     if let Some(addr) = a.connect.clone() {
         return live(&a, &addr);
     }
@@ -94,11 +106,15 @@ pub fn run(a: GovernArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
     let name = replay.display().to_string();
     let bytes = std::fs::read(replay).map_err(|e| BadInput(format!("{name}: cannot read: {e}")))?;
-    let r = auv_io::govern_report::replay(&sc, &name, &bytes, governor_settings(&a))?;
+    let r =
+        auv_io::govern_report::replay_flight(&sc, &name, &bytes, a.flight, governor_settings(&a))?;
     if let Some(p) = &a.log {
         let mut text = String::new();
         for rep in &r.reports {
-            text.push_str(&auv_io::govern_report::report_line(rep));
+            text.push_str(&auv_io::govern_report::report_line_known(
+                rep,
+                r.energy_measured,
+            ));
             text.push('\n');
         }
         auv_io::output::write_atomic(p, text)
@@ -128,13 +144,6 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         ..LiveSettings::default()
     };
     let (duration, give_up) = (a.duration, a.give_up_after);
-    if matches!(a.reserve_action, ReserveArg::Return) && !a.command {
-        return Err(BadInput::flag(
-            "--reserve-action",
-            "return needs --command (without it nothing is sent to the vehicle)",
-        )
-        .into());
-    }
     let fallback = sc.path_given.then(|| {
         sc.mission
             .path
@@ -272,6 +281,13 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         mission_from: "vehicle",
         reports,
         thrust_estimator: session.thrust_state().map(str::to_string),
+        checks: String::new(),
+        retimed: 0,
+        flights: 1,
+        flight: 1,
+        rejected: session.rejected(),
+        inferred_legs: false,
+        energy_measured: session.energy_measured(),
     };
     if a.json {
         return emit(&format!("{}\n", run.json(addr)));

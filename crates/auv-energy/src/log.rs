@@ -17,6 +17,10 @@ pub struct LogArgs {
     /// (`speed_mps,power_w`, for a scenario's `[power] table`).
     #[arg(long, value_name = "OUT.csv")]
     power_table: Option<PathBuf>,
+    /// The flight to read (1-based), where the log's time goes back (a log joined to
+    /// another); default: the one with the most position reports.
+    #[arg(long, value_name = "K")]
+    flight: Option<usize>,
 }
 
 /// Runs `log`.
@@ -24,13 +28,8 @@ pub fn run(a: LogArgs) -> Result<()> {
     let name = a.file.display().to_string();
     let bytes =
         std::fs::read(&a.file).map_err(|e| BadInput(format!("{name}: cannot read: {e}")))?;
-    let log = auv_io::tlog::read_tlog(&name, &bytes)?;
-    let (samples, vehicle) = auv_io::tlog::samples(&log).ok_or_else(|| {
-        BadInput(format!(
-            "{name}: no position reports (GLOBAL_POSITION_INT or LOCAL_POSITION_NED) from any vehicle"
-        ))
-    })?;
-    let analysis = auv_core::telemetry::analyze(&samples);
+    let flight = auv_io::tlog_time::read_flight(&name, &bytes, a.flight)?;
+    let analysis = auv_core::telemetry::analyze(&flight.samples);
     if let Some(out) = &a.power_table {
         let csv = power_table_csv(&analysis).ok_or_else(|| {
             BadInput(format!(
@@ -45,8 +44,8 @@ pub fn run(a: LogArgs) -> Result<()> {
         })?;
     }
     if a.json {
-        let j = LogJson::new(&name, &log, &vehicle, &analysis);
+        let j = LogJson::new(&name, &flight, &analysis);
         return emit(&format!("{}\n", serde_json::to_string_pretty(&j)?));
     }
-    emit(&log_table(&name, &log, &vehicle, &analysis))
+    emit(&log_table(&name, &flight, &analysis))
 }

@@ -373,6 +373,17 @@ impl Session {
         self.samples
     }
 
+    /// Samples (or their fields) rejected so far by the telemetry checks.
+    pub fn rejected(&self) -> crate::tlog::Rejected {
+        self.tracker.rejected()
+    }
+
+    /// Whether any battery figure (power, an energy count) has come.
+    pub fn energy_measured(&self) -> bool {
+        let l = self.tracker.latest();
+        l.power_w.is_some() || l.consumed_j.is_some()
+    }
+
     /// Messages to send, oldest first.
     pub fn take_outgoing(&mut self) -> Vec<MavMessage> {
         std::mem::take(&mut self.out)

@@ -18,7 +18,7 @@ struct ReportJson {
     water_speed_mps: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     thrust_water_speed_mps: Option<f64>,
-    energy_left_j: f64,
+    energy_left_j: Option<f64>,
     planned_speed_mps: Option<f64>,
     planned_range_m: f64,
     planned_endurance_s: f64,
@@ -26,7 +26,7 @@ struct ReportJson {
     energy_home_j: Option<f64>,
     home_speed_mps: Option<f64>,
     reserve_margin_j: Option<f64>,
-    return_needed: bool,
+    return_needed: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     power_hotel_w: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -37,6 +37,15 @@ struct ReportJson {
 
 impl From<&Report> for ReportJson {
     fn from(r: &Report) -> Self {
+        Self::new(r, true)
+    }
+}
+
+impl ReportJson {
+    /// The report; with `energy_known` false (no battery telemetry) its energy left, margin
+    /// and return are unknown (`null`).
+    fn new(r: &Report, energy_known: bool) -> Self {
+        let known = |x: f64| (energy_known && x.is_finite()).then_some(x);
         Self {
             t_s: r.t_s,
             position_ned_m: r.position_ned_m,
@@ -45,15 +54,15 @@ impl From<&Report> for ReportJson {
             current_sigma_mps: r.current_sigma_mps,
             water_speed_mps: r.water_speed_mps,
             thrust_water_speed_mps: r.thrust_water_speed_mps,
-            energy_left_j: r.energy_left_j,
+            energy_left_j: known(r.energy_left_j),
             planned_speed_mps: r.planned_speed_mps,
             planned_range_m: r.planned_range_m,
             planned_endurance_s: r.planned_endurance_s,
             planned_reaches_end: r.planned_reaches_end,
             energy_home_j: r.energy_home_j.is_finite().then_some(r.energy_home_j),
             home_speed_mps: r.home_speed_mps,
-            reserve_margin_j: r.reserve_margin_j.is_finite().then_some(r.reserve_margin_j),
-            return_needed: r.return_needed(),
+            reserve_margin_j: known(r.reserve_margin_j),
+            return_needed: energy_known.then(|| r.return_needed()),
             power_hotel_w: r.power_hotel_w,
             power_scale: r.power_scale,
             change_detected: r.change_detected,
@@ -73,6 +82,12 @@ struct SummaryJson {
     first_return_needed_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     thrust_estimator: Option<String>,
+    energy_measured: bool,
+    legs_from: &'static str,
+    retimed: usize,
+    flights: usize,
+    flight: usize,
+    rejected: std::collections::BTreeMap<&'static str, usize>,
     last: Option<ReportJson>,
     replan_reports: Vec<ReportJson>,
 }
@@ -90,6 +105,21 @@ pub struct Replay {
     /// The thrust estimator on the motor outputs: on (what it reads), or why it is off, when
     /// the autopilot's motor parameters were heard.
     pub thrust_estimator: Option<String>,
+    /// What the telemetry checks did, one line (empty when they found nothing).
+    pub checks: String,
+    /// Packets retimed by the autopilot's clock.
+    pub retimed: usize,
+    /// Flights in the log (where its time goes back), and the one replayed (1-based).
+    pub flights: usize,
+    /// The flight replayed.
+    pub flight: usize,
+    /// Samples (or fields) rejected, by check.
+    pub rejected: crate::tlog::Rejected,
+    /// Whether the legs were inferred from the positions (the log has no MISSION_CURRENT).
+    pub inferred_legs: bool,
+    /// Whether the log has any battery figure (power or an energy count): without, the energy
+    /// left is unknown and the reserve cannot be judged.
+    pub energy_measured: bool,
 }
 
 /// The thrust estimator for a vehicle of the scenario's `[vehicle]` (eight thrusters) under
@@ -119,14 +149,21 @@ pub fn replay(
     bytes: &[u8],
     settings: Settings,
 ) -> Result<Replay, InputError> {
-    let log = crate::tlog::read_tlog(name, bytes)?;
-    let (samples, vehicle) = crate::tlog::samples(&log).ok_or_else(|| {
-        InputError::file(
-            name,
-            "no position reports (GLOBAL_POSITION_INT or LOCAL_POSITION_NED) from any vehicle",
-        )
-    })?;
-    let items = crate::tlog::mission(&log, vehicle.system_id);
+    replay_flight(sc, name, bytes, None, settings)
+}
+
+/// [`replay`] of one flight of the log (`flight`, 1-based; `None`: the one with the most
+/// position reports, see [`crate::tlog_time::read_flight`]).
+pub fn replay_flight(
+    sc: &crate::Scenario,
+    name: &str,
+    bytes: &[u8],
+    flight: Option<usize>,
+    settings: Settings,
+) -> Result<Replay, InputError> {
+    let f = crate::tlog_time::read_flight(name, bytes, flight)?;
+    let checks = f.checks_line();
+    let (samples, vehicle, items) = (f.samples, f.vehicle, f.mission);
     let plane = vehicle
         .origin_geo
         .map(|(lat, lon)| LocalTangentPlane::new(lat, lon));
@@ -167,7 +204,7 @@ pub fn replay(
             Err(why) => why,
         });
     // The log's mission items to the governor's waypoints.
-    let samples: Vec<_> = samples
+    let mut samples: Vec<_> = samples
         .into_iter()
         .map(|mut s| {
             if let Some(w) = &from_log {
@@ -176,6 +213,20 @@ pub fn replay(
             s
         })
         .collect();
+    // No MISSION_CURRENT in the log: the leg from the position along the mission (ArduPilot's
+    // item 0, home, is never flown to).
+    let mut inferred_legs = false;
+    if let Some(w) = from_log
+        .as_ref()
+        .filter(|_| samples.iter().all(|s| s.mission_seq.is_none()))
+    {
+        let first = usize::from(w.home_ned_m.is_some());
+        let mut legs = auv_core::govern::LegFollower::new(&w.ned_m, first);
+        for s in &mut samples {
+            s.mission_seq = s.position_ned_m.and_then(|p| legs.target(p));
+        }
+        inferred_legs = true;
+    }
     let reports = samples.iter().filter_map(|s| g.tick(s)).collect();
     Ok(Replay {
         samples: samples.len(),
@@ -183,6 +234,15 @@ pub fn replay(
         mission_from,
         reports,
         thrust_estimator: thrust,
+        checks,
+        retimed: f.time.retimed,
+        flights: f.time.flights.len(),
+        flight: f.chosen,
+        rejected: vehicle.rejected,
+        inferred_legs,
+        energy_measured: samples
+            .iter()
+            .any(|s| s.power_w.is_some() || s.consumed_j.is_some()),
     })
 }
 
@@ -191,8 +251,14 @@ pub fn report_line(r: &Report) -> String {
     serde_json::to_string(&ReportJson::from(r)).expect("a report serializes")
 }
 
+/// [`report_line`], with the energy unknown (`null`) when `energy_known` is false.
+pub fn report_line_known(r: &Report, energy_known: bool) -> String {
+    serde_json::to_string(&ReportJson::new(r, energy_known)).expect("a report serializes")
+}
+
 impl Replay {
     fn summary(&self, name: &str) -> SummaryJson {
+        let known = self.energy_measured;
         SummaryJson {
             file: name.to_string(),
             waypoints: self.waypoints,
@@ -203,15 +269,30 @@ impl Replay {
             first_return_needed_s: self
                 .reports
                 .iter()
-                .find(|r| r.return_needed())
+                .find(|r| known && r.return_needed())
                 .map(|r| r.t_s),
             thrust_estimator: self.thrust_estimator.clone(),
-            last: self.reports.last().map(ReportJson::from),
+            energy_measured: known,
+            legs_from: if self.inferred_legs {
+                "positions"
+            } else {
+                "MISSION_CURRENT"
+            },
+            retimed: self.retimed,
+            flights: self.flights,
+            flight: self.flight,
+            rejected: self
+                .rejected
+                .by_check()
+                .into_iter()
+                .filter(|(_, n)| *n > 0)
+                .collect(),
+            last: self.reports.last().map(|r| ReportJson::new(r, known)),
             replan_reports: self
                 .reports
                 .iter()
                 .filter(|r| r.replanned)
-                .map(ReportJson::from)
+                .map(|r| ReportJson::new(r, known))
                 .collect(),
         }
     }
@@ -233,13 +314,14 @@ impl Replay {
         );
         for r in &s.replan_reports {
             t.push_str(&format!(
-                "{:>8.1} {:>10.3} {:>10.3} {:>10} {:>15.2} {:>8} {:>10}\n",
+                "{:>8.1} {:>10.3} {:>10.3} {:>10} {:>15} {:>8} {:>10}\n",
                 r.t_s,
                 r.current_ned_mps[0],
                 r.current_ned_mps[1],
                 r.planned_speed_mps
                     .map_or("-".into(), |u| format!("{u:.3}")),
-                r.energy_left_j / 1e3,
+                r.energy_left_j
+                    .map_or("-".into(), |e| format!("{:.2}", e / 1e3)),
                 r.energy_home_j
                     .map_or("-".into(), |e| format!("{:.2}", e / 1e3)),
                 r.reserve_margin_j
@@ -247,9 +329,14 @@ impl Replay {
             ));
         }
         t.push_str(&match s.first_return_needed_s {
+            _ if !self.energy_measured => "no battery telemetry (SYS_STATUS or BATTERY_STATUS voltage and current, or an energy count): the energy left is unknown and the reserve cannot be judged\n".to_string(),
             Some(ts) => format!("the reserve asks for the return from t = {ts:.1} s\n"),
             None => "the reserve never asks for the return\n".to_string(),
         });
+        if self.inferred_legs {
+            t.push_str("no MISSION_CURRENT in the log: the leg flown is inferred from the position along the mission\n");
+        }
+        t.push_str(&self.checks);
         if let Some(line) = self.reports.last().and_then(learnt_line) {
             t.push_str(&line);
         }

@@ -27,6 +27,8 @@ pub mod simulate_out;
 pub mod sweep_out;
 pub mod sweep_parquet;
 pub mod tlog;
+pub mod tlog_mission;
+pub mod tlog_time;
 pub mod toml_util;
 pub mod trajectory;
 pub mod vehicle_file;

@@ -227,6 +227,112 @@ pub fn markdown_table() -> String {
     s
 }
 
+/// The bound of one telemetry field: a sample outside it is rejected (counted and reported by
+/// `log` and `govern`), never used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TelemetryLimit {
+    /// What is checked, by its name in the reports (`rejected` in `log --json` and
+    /// `govern --json`).
+    pub check: &'static str,
+    /// The MAVLink fields it reads.
+    pub fields: &'static str,
+    /// What is accepted.
+    pub bound: &'static str,
+    /// What happens to a sample outside it.
+    pub then: &'static str,
+}
+
+/// Telemetry: the fastest a vehicle or the water moves over ground (m/s), the speed bound.
+pub const TELEMETRY_MAX_SPEED_MPS: f64 = 20.0;
+/// A position fix farther than this (m) beyond what that speed covers since the last fix is a
+/// jump; so many consecutive fixes that agree with each other make a new place.
+pub const TELEMETRY_JUMP_SLACK_M: f64 = 100.0;
+/// Consecutive fixes that agree with each other but not with the last accepted one, after
+/// which they are the vehicle's new place (a navigation reset).
+pub const TELEMETRY_JUMP_CONFIRM: usize = 5;
+/// Battery voltage accepted (V): a single cell's floor to a high-voltage pack.
+pub const TELEMETRY_VOLTAGE_V: (f64, f64) = (1.0, 1000.0);
+/// Battery current accepted (A): a sensor's offset below zero to far above any thruster draw.
+pub const TELEMETRY_CURRENT_A: (f64, f64) = (-10.0, 1000.0);
+/// The autopilot's energy count may rise no faster than this (W), the power bound.
+pub const TELEMETRY_MAX_POWER_W: f64 = 1e5;
+
+/// Every telemetry check, as `docs/mavlink.md` prints it.
+pub const TELEMETRY: &[TelemetryLimit] = &[
+    TelemetryLimit {
+        check: "time",
+        fields: "the tlog's 8-byte stamp against `time_boot_ms` (GLOBAL_POSITION_INT, LOCAL_POSITION_NED, ATTITUDE, SYSTEM_TIME, ...)",
+        bound: "within 1 s of the autopilot's clock (its boot session's median offset); a packet without a clock, between the clocked packets around it",
+        then: "retimed by the autopilot's clock (counted as `retimed`); where the autopilot's time goes back by more than 1 s a new flight starts (`--flight K` chooses; more than 20: refused as out of order)",
+    },
+    TelemetryLimit {
+        check: "position",
+        fields: "GLOBAL_POSITION_INT `lat`, `lon`; LOCAL_POSITION_NED `x`, `y`",
+        bound: "latitude within 90 deg, longitude within 180 deg, local positions finite and within 2e7 m",
+        then: "no sample from that report",
+    },
+    TelemetryLimit {
+        check: "position_jump",
+        fields: "the same, against the last accepted fix",
+        bound: "no farther than 20 m/s times the time since, plus 100 m; five fixes in a row that agree with each other are a new place (a navigation reset)",
+        then: "no sample from that report",
+    },
+    TelemetryLimit {
+        check: "velocity",
+        fields: "GLOBAL_POSITION_INT `vx`, `vy`; LOCAL_POSITION_NED `vx`, `vy`",
+        bound: "finite, each within 20 m/s",
+        then: "the sample has no velocity over ground",
+    },
+    TelemetryLimit {
+        check: "attitude",
+        fields: "ATTITUDE `roll`, `pitch`, `yaw`",
+        bound: "finite, within 2 pi rad",
+        then: "the last accepted attitude is kept",
+    },
+    TelemetryLimit {
+        check: "voltage",
+        fields: "SYS_STATUS `voltage_battery`; BATTERY_STATUS `voltages[0]` (UINT16_MAX: not sent)",
+        bound: "1 V to 1000 V",
+        then: "the battery figures of that message are not used",
+    },
+    TelemetryLimit {
+        check: "current",
+        fields: "SYS_STATUS and BATTERY_STATUS `current_battery` (-1: not sent)",
+        bound: "-10 A to 1000 A",
+        then: "the battery figures of that message are not used",
+    },
+    TelemetryLimit {
+        check: "energy_count",
+        fields: "BATTERY_STATUS `energy_consumed` (-1: not sent), else `current_consumed` times the voltage",
+        bound: "not negative, rising no faster than 100 kW; a count that falls is a restart (a reboot) only when the next count confirms it",
+        then: "that count is not used",
+    },
+    TelemetryLimit {
+        check: "water_speed",
+        fields: "VFR_HUD `airspeed`",
+        bound: "finite, 0 to 20 m/s",
+        then: "no water speed in the sample",
+    },
+    TelemetryLimit {
+        check: "dvl",
+        fields: "VISION_POSITION_DELTA (over `time_delta_usec`), VISION_SPEED_ESTIMATE",
+        bound: "finite, each component within 20 m/s",
+        then: "no DVL velocity from that message",
+    },
+];
+
+/// The telemetry checks in Markdown, as `docs/mavlink.md` prints them.
+pub fn telemetry_markdown_table() -> String {
+    let mut s = String::from("| check | fields | accepted | outside it |\n|---|---|---|---|\n");
+    for l in TELEMETRY {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            l.check, l.fields, l.bound, l.then
+        ));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,6 +361,20 @@ mod tests {
             .contains("power.hotel_w"));
         assert!(check("f", "power.hotel_w", f64::NAN).is_err());
         assert_eq!(check("f", "power.hotel_w", 20.0).unwrap(), 20.0);
+    }
+
+    #[test]
+    fn the_mavlink_doc_prints_the_telemetry_checks() {
+        let doc = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../docs/mavlink.md"
+        ))
+        .unwrap();
+        assert!(
+            doc.contains(&telemetry_markdown_table()),
+            "docs/mavlink.md's table of telemetry checks is not TELEMETRY; paste:\n{}",
+            telemetry_markdown_table()
+        );
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! the contract (`docs/scenario.md`, "log"), a readable table, and the power table CSV
 //! (`speed_mps,power_w`, what `[power] table` reads).
 
-use crate::tlog::{Log, Vehicle};
+use crate::tlog_time::Flight;
 use auv_core::telemetry::Analysis;
 use serde::Serialize;
 use std::fmt::Write;
@@ -13,11 +13,11 @@ struct LegJson {
     start_s: f64,
     end_s: f64,
     distance_m: f64,
-    energy_j: f64,
-    charge_mah: f64,
-    j_per_m: f64,
-    mah_per_m: f64,
-    mean_power_w: f64,
+    energy_j: Option<f64>,
+    charge_mah: Option<f64>,
+    j_per_m: Option<f64>,
+    mah_per_m: Option<f64>,
+    mean_power_w: Option<f64>,
     mean_ground_speed_mps: f64,
 }
 
@@ -57,7 +57,13 @@ pub struct LogJson {
     samples: usize,
     duration_s: f64,
     distance_m: f64,
-    energy_j: f64,
+    energy_j: Option<f64>,
+    energy_measured: bool,
+    gaps_s: f64,
+    retimed: usize,
+    flights: usize,
+    flight: usize,
+    rejected: std::collections::BTreeMap<&'static str, usize>,
     autopilot_energy_j: Option<f64>,
     hotel_w: Option<f64>,
     current_ned_mps: Option<[f64; 2]>,
@@ -69,7 +75,9 @@ pub struct LogJson {
 
 impl LogJson {
     /// The JSON view of the analysis of `log` (read from `file`).
-    pub fn new(file: &str, log: &Log, vehicle: &Vehicle, a: &Analysis) -> Self {
+    pub fn new(file: &str, flight: &Flight, a: &Analysis) -> Self {
+        let (log, vehicle) = (&flight.log, &flight.vehicle);
+        let m = |x: f64| a.energy_measured.then_some(x);
         Self {
             file: file.to_string(),
             packets: log.packets.len(),
@@ -84,7 +92,18 @@ impl LogJson {
             samples: a.samples,
             duration_s: a.duration_s,
             distance_m: a.distance_m,
-            energy_j: a.energy_j,
+            energy_j: m(a.energy_j),
+            energy_measured: a.energy_measured,
+            gaps_s: a.gaps_s,
+            retimed: flight.time.retimed,
+            flights: flight.time.flights.len(),
+            flight: flight.chosen,
+            rejected: vehicle
+                .rejected
+                .by_check()
+                .into_iter()
+                .filter(|(_, n)| *n > 0)
+                .collect(),
             autopilot_energy_j: a.autopilot_energy_j,
             hotel_w: a.hotel_w,
             current_ned_mps: a.current_ned_mps,
@@ -97,11 +116,11 @@ impl LogJson {
                     start_s: l.start_s,
                     end_s: l.end_s,
                     distance_m: l.distance_m,
-                    energy_j: l.energy_j,
-                    charge_mah: l.charge_mah,
-                    j_per_m: l.j_per_m(),
-                    mah_per_m: l.mah_per_m(),
-                    mean_power_w: l.mean_power_w,
+                    energy_j: m(l.energy_j),
+                    charge_mah: m(l.charge_mah),
+                    j_per_m: m(l.j_per_m()),
+                    mah_per_m: m(l.mah_per_m()),
+                    mean_power_w: m(l.mean_power_w),
                     mean_ground_speed_mps: l.mean_ground_speed_mps,
                 })
                 .collect(),
@@ -128,7 +147,8 @@ impl LogJson {
 }
 
 /// The readable table.
-pub fn log_table(file: &str, log: &Log, vehicle: &Vehicle, a: &Analysis) -> String {
+pub fn log_table(file: &str, flight: &Flight, a: &Analysis) -> String {
+    let (log, vehicle) = (&flight.log, &flight.vehicle);
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -144,18 +164,33 @@ pub fn log_table(file: &str, log: &Log, vehicle: &Vehicle, a: &Analysis) -> Stri
             ""
         }
     );
+    let energy = if a.energy_measured {
+        format!("{:.1} kJ", a.energy_j / 1e3)
+    } else {
+        "energy unknown (no battery voltage and current: SYS_STATUS, BATTERY_STATUS)".into()
+    };
     let _ = writeln!(
         t,
-        "{:<22}{:.1} s, {:.1} m over ground, {:.1} kJ ({})",
+        "{:<22}{:.1} s, {:.1} m over ground, {} ({})",
         "log",
         a.duration_s,
         a.distance_m,
-        a.energy_j / 1e3,
+        energy,
         match a.autopilot_energy_j {
             Some(e) => format!("the autopilot counts {:.1} kJ", e / 1e3),
             None => "the autopilot counts no energy".to_string(),
         }
     );
+    if a.gaps_s > 0.0 {
+        let _ = writeln!(
+            t,
+            "{:<22}{:.1} s of gaps longer than {} s between samples: power not integrated over them",
+            "gaps",
+            a.gaps_s,
+            auv_core::govern::MAX_GAP_S
+        );
+    }
+    t.push_str(&flight.checks_line());
     let _ = writeln!(
         t,
         "{:<22}{}",
@@ -182,18 +217,21 @@ pub fn log_table(file: &str, log: &Log, vehicle: &Vehicle, a: &Analysis) -> Stri
         "\n  item    start_s      end_s  distance_m    energy_kJ    J/m     mAh/m   power_W  speed_m/s"
     );
     for l in &a.legs {
+        // Without battery telemetry the energy columns are unknown, not zero.
+        let (e, jm, mm, p) = if a.energy_measured {
+            (
+                format!("{:.3}", l.energy_j / 1e3),
+                format!("{:.2}", l.j_per_m()),
+                format!("{:.5}", l.mah_per_m()),
+                format!("{:.2}", l.mean_power_w),
+            )
+        } else {
+            ("-".into(), "-".into(), "-".into(), "-".into())
+        };
         let _ = writeln!(
             t,
-            "{:>6} {:>10.1} {:>10.1} {:>11.1} {:>12.3} {:>6.2} {:>9.5} {:>9.2} {:>10.3}",
-            l.seq,
-            l.start_s,
-            l.end_s,
-            l.distance_m,
-            l.energy_j / 1e3,
-            l.j_per_m(),
-            l.mah_per_m(),
-            l.mean_power_w,
-            l.mean_ground_speed_mps
+            "{:>6} {:>10.1} {:>10.1} {:>11.1} {:>12} {:>6} {:>9} {:>9} {:>10.3}",
+            l.seq, l.start_s, l.end_s, l.distance_m, e, jm, mm, p, l.mean_ground_speed_mps
         );
     }
     let table = a.power_table();

@@ -17,7 +17,7 @@ use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::estimate::motors::MotorParams;
 use auv_core::telemetry::Sample;
-use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavMessage, MavModeFlag, MavType};
+use mavlink::dialects::ardupilotmega::{MavMessage, MavModeFlag, MavType};
 use mavlink::{MavlinkVersion, Message};
 
 /// One packet of a log.
@@ -53,20 +53,15 @@ const V2: u8 = 0xFD;
 pub fn read_tlog(name: &str, bytes: &[u8]) -> Result<Log, InputError> {
     let mut log = Log::default();
     let mut i = 0;
-    let mut last_time: Option<u64> = None;
     while i + 8 + 8 <= bytes.len() {
         let time_us = u64::from_be_bytes(bytes[i..i + 8].try_into().expect("8 bytes"));
         let f = &bytes[i + 8..];
-        // A plausible record: a magic byte, and a time within a day of the last one.
-        let plausible_time = last_time.is_none_or(|t| time_us.abs_diff(t) < 86_400_000_000);
-        let parsed = if plausible_time {
-            match f[0] {
-                V1 => frame_v1(f),
-                V2 => frame_v2(f),
-                _ => None,
-            }
-        } else {
-            None
+        // A record: a magic byte and a frame whose CRC checks. Its time is not checked here
+        // (no CRC covers it): `tlog_time` checks it against the autopilot's own clock.
+        let parsed = match f[0] {
+            V1 => frame_v1(f),
+            V2 => frame_v2(f),
+            _ => None,
         };
         let Some((version, len, head, msgid, system_id, component_id)) = parsed else {
             i += 1;
@@ -97,7 +92,6 @@ pub fn read_tlog(name: &str, bytes: &[u8]) -> Result<Log, InputError> {
             }),
             Err(_) => log.unknown += 1,
         }
-        last_time = Some(time_us);
         let signed = version == MavlinkVersion::V2 && frame[2] & 0x01 != 0;
         i += 8 + frame_len + if signed { 13 } else { 0 };
     }
@@ -145,6 +139,8 @@ pub struct Vehicle {
     pub origin_geo: Option<(f64, f64)>,
     /// Its motor configuration, when the log holds its parameters (PARAM_VALUE).
     pub motor_params: Option<MotorParams>,
+    /// What its samples had rejected, by check.
+    pub rejected: Rejected,
 }
 
 /// Builds [`Sample`]s from one vehicle's messages as they come (a log's, or a live link's):
@@ -177,6 +173,96 @@ pub struct Tracker {
     servo_t_s: Option<f64>,
     /// The motor configuration parameters heard (PARAM_VALUE).
     motor_params: MotorParamsHeard,
+    /// The last accepted position fix `(t_s, north, east)`.
+    last_fix: Option<(f64, [f64; 2])>,
+    /// Fixes that jumped from the last accepted one but agree with each other: the last of
+    /// them and how many.
+    pending_fix: Option<(f64, [f64; 2], usize)>,
+    /// When the energy count was last accepted (s).
+    last_count_t_s: Option<f64>,
+    /// A count that fell below the last: a restart once the next count confirms it.
+    pending_restart: Option<f64>,
+    rejected: Rejected,
+}
+
+/// Samples (or their fields) rejected for being outside what a vehicle can do
+/// ([`crate::limits::TELEMETRY`]), by check.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Rejected {
+    /// A latitude, longitude or local position out of range: no sample.
+    pub position: usize,
+    /// A fix farther from the last than the vehicle can go: no sample.
+    pub position_jump: usize,
+    /// A velocity over ground out of range: none in the sample.
+    pub velocity: usize,
+    /// A roll, pitch or heading not finite or beyond 2 pi: the last one kept.
+    pub attitude: usize,
+    /// A battery voltage out of range: that message's battery figures unused.
+    pub voltage: usize,
+    /// A battery current out of range: that message's battery figures unused.
+    pub current: usize,
+    /// An energy count negative, rising too fast or falling unconfirmed: unused.
+    pub energy_count: usize,
+    /// A water speed not finite or beyond the speed bound: none in the sample.
+    pub water_speed: usize,
+    /// A DVL velocity not finite or beyond the speed bound: unused.
+    pub dvl: usize,
+}
+
+impl Rejected {
+    /// Each check's name (as in [`crate::limits::TELEMETRY`]) and its count.
+    pub fn by_check(&self) -> [(&'static str, usize); 9] {
+        [
+            ("position", self.position),
+            ("position_jump", self.position_jump),
+            ("velocity", self.velocity),
+            ("attitude", self.attitude),
+            ("voltage", self.voltage),
+            ("current", self.current),
+            ("energy_count", self.energy_count),
+            ("water_speed", self.water_speed),
+            ("dvl", self.dvl),
+        ]
+    }
+
+    /// All rejections.
+    pub fn total(&self) -> usize {
+        self.by_check().iter().map(|(_, n)| n).sum()
+    }
+}
+
+use crate::limits::{
+    TELEMETRY_CURRENT_A, TELEMETRY_JUMP_CONFIRM, TELEMETRY_JUMP_SLACK_M, TELEMETRY_MAX_POWER_W,
+    TELEMETRY_MAX_SPEED_MPS, TELEMETRY_VOLTAGE_V,
+};
+
+fn within(x: f64, (lo, hi): (f64, f64)) -> bool {
+    x >= lo && x <= hi
+}
+
+/// A velocity `(north, east)` within the speed bound.
+fn speed_ok(v: [f64; 2]) -> bool {
+    v.iter()
+        .all(|x| x.is_finite() && x.abs() <= TELEMETRY_MAX_SPEED_MPS)
+}
+
+/// A battery's voltage (mV) and current (cA) as MAVLink sends them: `Ok(Some((V, A)))` to use,
+/// `Ok(None)` when not sent (or a negative current, not a draw), `Err(())` out of bounds,
+/// counted in `rejected`.
+fn battery_reading(mv: u16, ca: i16, rejected: &mut Rejected) -> Option<(f64, f64)> {
+    if mv == u16::MAX || ca == -1 {
+        return None;
+    }
+    let (v, a) = (mv as f64 * 1e-3, ca as f64 * 1e-2);
+    if !within(v, TELEMETRY_VOLTAGE_V) {
+        rejected.voltage += 1;
+        return None;
+    }
+    if !within(a, TELEMETRY_CURRENT_A) {
+        rejected.current += 1;
+        return None;
+    }
+    (a >= 0.0).then_some((v, a))
 }
 
 /// The parameters the thrust estimator reads, by name, in the order the tracker
@@ -329,6 +415,48 @@ impl Tracker {
         &self.cur
     }
 
+    /// What was rejected so far, by check.
+    pub fn rejected(&self) -> Rejected {
+        self.rejected
+    }
+
+    /// Whether a fix at `p` (m) at `t_s` is where the vehicle can be: within the speed bound
+    /// of the last accepted fix, or the last of [`TELEMETRY_JUMP_CONFIRM`] in a row that agree
+    /// with each other (a navigation reset); counted when not.
+    fn accept_fix(&mut self, t_s: f64, p: [f64; 2]) -> bool {
+        let reach = |t0: f64, p0: [f64; 2]| {
+            (p[0] - p0[0]).hypot(p[1] - p0[1])
+                <= TELEMETRY_MAX_SPEED_MPS * (t_s - t0).abs() + TELEMETRY_JUMP_SLACK_M
+        };
+        let accepted = match (self.last_fix, self.pending_fix) {
+            (None, _) => true,
+            (Some((t0, p0)), _) if reach(t0, p0) => true,
+            (_, Some((t1, p1, k))) if reach(t1, p1) && k + 1 >= TELEMETRY_JUMP_CONFIRM => true,
+            (_, pending) => {
+                let k = pending
+                    .filter(|(t1, p1, _)| reach(*t1, *p1))
+                    .map_or(0, |x| x.2);
+                self.pending_fix = Some((t_s, p, k + 1));
+                self.rejected.position_jump += 1;
+                false
+            }
+        };
+        if accepted {
+            self.last_fix = Some((t_s, p));
+            self.pending_fix = None;
+        }
+        accepted
+    }
+
+    /// A velocity over ground within the speed bound, else none (counted).
+    fn checked_velocity(&mut self, v: [f64; 2]) -> Option<[f64; 2]> {
+        let ok = speed_ok(v);
+        if !ok {
+            self.rejected.velocity += 1;
+        }
+        ok.then_some(v)
+    }
+
     /// One message at time `t_s`; the sample when it is a position report.
     pub fn update(&mut self, t_s: f64, message: &MavMessage) -> Option<Sample> {
         let cur = &mut self.cur;
@@ -342,18 +470,25 @@ impl Tracker {
                         .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
                 );
             }
-            MavMessage::SYS_STATUS(s)
-                if s.voltage_battery != u16::MAX && s.current_battery >= 0 =>
-            {
-                let v = s.voltage_battery as f64 * 1e-3;
-                let a = s.current_battery as f64 * 1e-2;
-                self.battery_from_sys_status = true;
-                self.voltage_v = Some(v);
-                cur.current_a = Some(a);
-                cur.power_w = Some(v * a);
+            MavMessage::SYS_STATUS(s) => {
+                if let Some((v, a)) =
+                    battery_reading(s.voltage_battery, s.current_battery, &mut self.rejected)
+                {
+                    self.battery_from_sys_status = true;
+                    self.voltage_v = Some(v);
+                    cur.current_a = Some(a);
+                    cur.power_w = Some(v * a);
+                }
             }
             MavMessage::BATTERY_STATUS(b) => {
-                if b.voltages[0] != u16::MAX && !self.battery_from_sys_status {
+                let reading = if self.battery_from_sys_status {
+                    None
+                } else {
+                    battery_reading(b.voltages[0], b.current_battery, &mut self.rejected)
+                };
+                let voltage_ok = b.voltages[0] != u16::MAX
+                    && within(b.voltages[0] as f64 * 1e-3, TELEMETRY_VOLTAGE_V);
+                if voltage_ok && !self.battery_from_sys_status {
                     self.voltage_v = Some(b.voltages[0] as f64 * 1e-3);
                 }
                 // The energy the autopilot counts (hJ), else its charge (mAh) times the
@@ -367,28 +502,48 @@ impl Tracker {
                 } else {
                     None
                 };
-                if let Some((energy, count, j_per)) = raw {
-                    if self
-                        .last_count
-                        .is_some_and(|(e, l)| e == energy && count < l - 2.0)
-                    {
-                        self.consumed_offset_j += self.last_consumed_j.unwrap_or(0.0);
+                if b.energy_consumed < -1 || b.energy_consumed == -1 && b.current_consumed < -1 {
+                    self.rejected.energy_count += 1;
+                } else if let Some((energy, count, j_per)) = raw {
+                    let last = self.last_count.filter(|(e, _)| *e == energy);
+                    // Faster than the power bound since the last count (two counts' slack).
+                    let too_fast = last.zip(self.last_count_t_s).is_some_and(|((_, l), t0)| {
+                        (count - l - 2.0) * j_per > TELEMETRY_MAX_POWER_W * (t_s - t0).max(0.0)
+                    });
+                    let falls = last.is_some_and(|(_, l)| count < l - 2.0);
+                    // A count that fell is a restart when the next one carries on from it.
+                    let confirmed = falls
+                        && self
+                            .pending_restart
+                            .is_some_and(|p| count >= p - 2.0 && count - p <= 1e9);
+                    if too_fast || falls && !confirmed {
+                        self.rejected.energy_count += 1;
+                        self.pending_restart = falls.then_some(count);
+                    } else {
+                        if confirmed {
+                            self.consumed_offset_j += self.last_consumed_j.unwrap_or(0.0);
+                        }
+                        self.pending_restart = None;
+                        self.last_count = Some((energy, count));
+                        self.last_count_t_s = Some(t_s);
+                        let c = count * j_per;
+                        self.last_consumed_j = Some(c);
+                        cur.consumed_j = Some(self.consumed_offset_j + c);
                     }
-                    self.last_count = Some((energy, count));
-                    let c = count * j_per;
-                    self.last_consumed_j = Some(c);
-                    cur.consumed_j = Some(self.consumed_offset_j + c);
                 }
                 // Only when SYS_STATUS gives no battery figures.
-                if !self.battery_from_sys_status
-                    && b.voltages[0] != u16::MAX
-                    && b.current_battery >= 0
-                {
-                    let v = b.voltages[0] as f64 * 1e-3;
-                    let a = b.current_battery as f64 * 1e-2;
+                if let Some((v, a)) = reading {
                     cur.current_a = Some(a);
                     cur.power_w = Some(v * a);
                 }
+            }
+            MavMessage::ATTITUDE(a)
+                if ![a.roll, a.pitch, a.yaw]
+                    .iter()
+                    .all(|x| x.is_finite() && x.abs() <= std::f32::consts::TAU) =>
+            {
+                self.attitude = true;
+                self.rejected.attitude += 1;
             }
             MavMessage::ATTITUDE(a) => {
                 self.attitude = true;
@@ -408,18 +563,30 @@ impl Tracker {
                     roll, pitch, yaw,
                 ));
                 let v = r * auv_core::Vector3::new(x, y, z);
-                if v.x.is_finite() && v.y.is_finite() {
+                if speed_ok([v.x, v.y]) {
                     cur.dvl_velocity_ned_mps = Some([v.x, v.y]);
                     self.dvl_t_s = Some(t_s);
+                } else {
+                    self.rejected.dvl += 1;
                 }
             }
             // A velocity over ground in NED, as MAVLink defines VISION_SPEED_ESTIMATE.
-            MavMessage::VISION_SPEED_ESTIMATE(v) if v.x.is_finite() && v.y.is_finite() => {
-                cur.dvl_velocity_ned_mps = Some([v.x as f64, v.y as f64]);
-                self.dvl_t_s = Some(t_s);
+            MavMessage::VISION_SPEED_ESTIMATE(v) => {
+                if speed_ok([v.x as f64, v.y as f64]) {
+                    cur.dvl_velocity_ned_mps = Some([v.x as f64, v.y as f64]);
+                    self.dvl_t_s = Some(t_s);
+                } else {
+                    self.rejected.dvl += 1;
+                }
             }
             MavMessage::VFR_HUD(v) => {
-                cur.water_speed_mps = (v.airspeed > 0.0).then_some(v.airspeed as f64);
+                let u = v.airspeed as f64;
+                if !u.is_finite() || u > TELEMETRY_MAX_SPEED_MPS {
+                    self.rejected.water_speed += 1;
+                    cur.water_speed_mps = None;
+                } else {
+                    cur.water_speed_mps = (u > 0.0).then_some(u);
+                }
             }
             MavMessage::MISSION_CURRENT(m) => cur.mission_seq = Some(m.seq),
             MavMessage::SERVO_OUTPUT_RAW(o) if o.port == 0 => {
@@ -464,14 +631,23 @@ impl Tracker {
             MavMessage::GLOBAL_POSITION_INT(g) => {
                 self.global = true;
                 let (lat, lon) = (g.lat as f64 * 1e-7, g.lon as f64 * 1e-7);
+                if lat.abs() > 90.0 || lon.abs() > 180.0 {
+                    self.rejected.position += 1;
+                    return None;
+                }
                 let pl = *self
                     .plane
                     .get_or_insert_with(|| LocalTangentPlane::new(lat, lon));
                 let (n, e) = pl.to_ned(lat, lon);
+                if !self.accept_fix(t_s, [n, e]) {
+                    return None;
+                }
+                let velocity = self.checked_velocity([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
+                let cur = &mut self.cur;
                 cur.t_s = t_s;
                 freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
                 cur.position_ned_m = Some([n, e]);
-                cur.velocity_ned_mps = Some([g.vx as f64 * 1e-2, g.vy as f64 * 1e-2]);
+                cur.velocity_ned_mps = velocity;
                 if g.hdg != u16::MAX && !self.attitude {
                     cur.heading_rad = Some((g.hdg as f64 * 1e-2).to_radians());
                 }
@@ -479,10 +655,20 @@ impl Tracker {
             }
             MavMessage::LOCAL_POSITION_NED(l) if !self.global => {
                 self.local = true;
+                let p = [l.x as f64, l.y as f64];
+                if !p.iter().all(|x| x.is_finite() && x.abs() <= 2e7) {
+                    self.rejected.position += 1;
+                    return None;
+                }
+                if !self.accept_fix(t_s, p) {
+                    return None;
+                }
+                let velocity = self.checked_velocity([l.vx as f64, l.vy as f64]);
+                let cur = &mut self.cur;
                 cur.t_s = t_s;
                 freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
-                cur.position_ned_m = Some([l.x as f64, l.y as f64]);
-                cur.velocity_ned_mps = Some([l.vx as f64, l.vy as f64]);
+                cur.position_ned_m = Some(p);
+                cur.velocity_ned_mps = velocity;
                 return Some(*cur);
             }
             _ => {}
@@ -532,163 +718,12 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
             submarine: tracker.submarine(),
             origin_geo: tracker.origin_geo(),
             motor_params: tracker.motor_params(),
+            rejected: tracker.rejected(),
         },
     ))
 }
 
-/// One item of a vehicle's mission, as the mission protocol carries it (MISSION_ITEM_INT).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MissionItem {
-    /// Its place in the mission (0 is ArduPilot's home).
-    pub seq: u16,
-    /// The command (`MAV_CMD`).
-    pub command: MavCmd,
-    /// The frame of its coordinates.
-    pub frame: MavFrame,
-    /// Latitude and longitude (deg) for global frames.
-    pub lat_deg: f64,
-    /// Longitude (deg).
-    pub lon_deg: f64,
-    /// Altitude (m, up; negative below the surface for a submarine).
-    pub alt_m: f64,
-}
-
-impl MissionItem {
-    /// The item of a MISSION_ITEM_INT (or the deprecated float MISSION_ITEM).
-    pub fn from_message(m: &MavMessage) -> Option<Self> {
-        match m {
-            MavMessage::MISSION_ITEM_INT(m) => Some(Self {
-                seq: m.seq,
-                command: m.command,
-                frame: m.frame,
-                lat_deg: m.x as f64 * 1e-7,
-                lon_deg: m.y as f64 * 1e-7,
-                alt_m: m.z as f64,
-            }),
-            // Deprecated since 2020 but still sent by older autopilots.
-            #[allow(deprecated)]
-            MavMessage::MISSION_ITEM(m) => Some(Self {
-                seq: m.seq,
-                command: m.command,
-                frame: m.frame,
-                lat_deg: m.x as f64,
-                lon_deg: m.y as f64,
-                alt_m: m.z as f64,
-            }),
-            _ => None,
-        }
-    }
-
-    /// Whether it is a place to go: a navigation command in a global frame, not at (0, 0)
-    /// (ArduPilot's "here"). The `_INT` frames are deprecated synonyms that autopilots still
-    /// send.
-    #[allow(deprecated)]
-    pub fn is_waypoint(&self) -> bool {
-        use MavCmd::*;
-        let nav = matches!(
-            self.command,
-            MAV_CMD_NAV_WAYPOINT
-                | MAV_CMD_NAV_SPLINE_WAYPOINT
-                | MAV_CMD_NAV_LOITER_UNLIM
-                | MAV_CMD_NAV_LOITER_TURNS
-                | MAV_CMD_NAV_LOITER_TIME
-                | MAV_CMD_NAV_LOITER_TO_ALT
-        );
-        let global = matches!(
-            self.frame,
-            MavFrame::MAV_FRAME_GLOBAL
-                | MavFrame::MAV_FRAME_GLOBAL_INT
-                | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
-                | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
-                | MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT
-                | MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT_INT
-        );
-        nav && global
-            && (self.lat_deg != 0.0 || self.lon_deg != 0.0)
-            && self.lat_deg.abs() <= 90.0
-            && self.lon_deg.abs() <= 180.0
-    }
-}
-
-/// A mission as the governor flies it: its waypoints on a plane, and for each item the
-/// waypoint it leads to.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Waypoints {
-    /// The places to go `(north, east)` (m), in order (home first when item 0 is one).
-    pub ned_m: Vec<[f64; 2]>,
-    /// For item `seq`, the index in `ned_m` of the first waypoint at or after it (`None` past
-    /// the last): what a vehicle flying item `seq` (MISSION_CURRENT) flies to.
-    pub target_of_seq: Vec<Option<u16>>,
-    /// The mean depth of the waypoints after home (m, down), when their altitudes are
-    /// relative (a submarine's negative altitude); 0 otherwise.
-    pub depth_m: f64,
-    /// Home (item 0) `(north, east)` (m), when it is a place.
-    pub home_ned_m: Option<[f64; 2]>,
-}
-
-impl Waypoints {
-    /// The waypoints of `items` (in `seq` order, 0, 1, 2, ...) on `plane`.
-    #[allow(deprecated)]
-    pub fn new(items: &[MissionItem], plane: &LocalTangentPlane) -> Self {
-        let mut w = Self::default();
-        let mut depths = Vec::new();
-        let mut index_of = Vec::with_capacity(items.len());
-        for it in items {
-            if it.is_waypoint() {
-                let (n, e) = plane.to_ned(it.lat_deg, it.lon_deg);
-                if it.seq == 0 {
-                    w.home_ned_m = Some([n, e]);
-                } else if matches!(
-                    it.frame,
-                    MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
-                        | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
-                ) {
-                    depths.push((-it.alt_m).max(0.0));
-                }
-                index_of.push(Some(w.ned_m.len()));
-                w.ned_m.push([n, e]);
-            } else {
-                index_of.push(None);
-            }
-        }
-        // Each item's target: its own waypoint, else the next one after it.
-        let mut next: Option<u16> = None;
-        w.target_of_seq = vec![None; items.len()];
-        for (k, ix) in index_of.iter().enumerate().rev() {
-            if let Some(i) = ix {
-                next = Some(*i as u16);
-            }
-            w.target_of_seq[k] = next;
-        }
-        if !depths.is_empty() {
-            w.depth_m = depths.iter().sum::<f64>() / depths.len() as f64;
-        }
-        w
-    }
-
-    /// The waypoint a vehicle flying item `seq` flies to.
-    pub fn target(&self, seq: Option<u16>) -> Option<u16> {
-        seq.and_then(|s| self.target_of_seq.get(s as usize).copied().flatten())
-    }
-}
-
-/// The vehicle's mission as the log holds it (MISSION_ITEM_INT, or MISSION_ITEM, sent by the
-/// vehicle when a ground station downloaded it), in `seq` order; the last download wins.
-/// Empty when the log holds no whole mission (items 0, 1, 2, ... without a gap).
-pub fn mission(log: &Log, system_id: u8) -> Vec<MissionItem> {
-    let mut items: std::collections::BTreeMap<u16, MissionItem> = Default::default();
-    for p in log.packets.iter().filter(|p| p.system_id == system_id) {
-        if let MavMessage::MISSION_COUNT(_) = &p.message {
-            items.clear();
-        } else if let Some(it) = MissionItem::from_message(&p.message) {
-            items.insert(it.seq, it);
-        }
-    }
-    if items.keys().enumerate().any(|(i, k)| *k as usize != i) {
-        return Vec::new();
-    }
-    items.into_values().collect()
-}
+pub use crate::tlog_mission::{mission, MissionItem, Waypoints};
 
 #[cfg(test)]
 mod tests {
