@@ -193,7 +193,16 @@ pub struct Governor {
     plan_power_w: Option<f64>,
     /// The thrust estimator on the motor outputs, when the autopilot's configuration is known.
     thrust: Option<MotorThrust>,
+    /// Whether the last sample's measurements were left out as an outlier.
+    last_outlier: bool,
+    /// Samples left out as outliers.
+    outliers: usize,
 }
+
+/// A cross-heading innovation this many variances from the estimate (its normalized square:
+/// 20 sigma) is an outlier when the sample before was not one: left out. Two in a row are a
+/// change of the current, taken (and the change detector sees them).
+pub const OUTLIER_NIS: f64 = 400.0;
 
 /// The planner's settings in flight: no constant-speed baselines (as the outer loop's
 /// re-plans).
@@ -257,6 +266,8 @@ impl Governor {
                 .map(|c| PowerCalibrator::new(mission.power.as_ref(), c)),
             plan_power_w: None,
             thrust: None,
+            last_outlier: false,
+            outliers: 0,
             mission,
         }
     }
@@ -320,6 +331,11 @@ impl Governor {
         (0.5 * (p[(0, 0)] + p[(1, 1)])).max(0.0).sqrt()
     }
 
+    /// Samples whose measurements were left out as outliers ([`OUTLIER_NIS`]).
+    pub fn outliers(&self) -> usize {
+        self.outliers
+    }
+
     /// The current estimate `(north, east)` (m/s).
     pub fn current_ned_mps(&self) -> [f64; 2] {
         [self.filter.estimate.x, self.filter.estimate.y]
@@ -362,7 +378,9 @@ impl Governor {
             None => false,
         };
         // The two scalar measurements, when moving with a heading and a velocity.
-        let u = s.water_speed_mps.or_else(|| {
+        // A water speed sensor's reading beyond half again the curve's fastest is not one.
+        let u_max = 1.5 * self.mission.power.max_speed_mps();
+        let u = s.water_speed_mps.filter(|u| *u <= u_max).or_else(|| {
             s.power_w
                 .map(|p| self.with_curve(|c| water_speed_for_power(c, p - self.mission.leakage_w)))
         });
@@ -386,13 +404,20 @@ impl Governor {
             let (hn, he) = (h.cos(), h.sin());
             let along = Vector3::new(hn, he, 0.0);
             let v_along = along.x * v[0] + along.y * v[1];
-            if let Some(u_t) = u_thrust.filter(|u| *u >= min) {
+            // A velocity far off the estimate, once, is an outlier (a damaged sample).
+            let cross = Vector3::new(-he, hn, 0.0);
+            let sc = self.settings.sigma_cross_mps.powi(2);
+            let outlier = !self.last_outlier
+                && self.filter.nis(cross.x * v[0] + cross.y * v[1], &cross, sc) > OUTLIER_NIS;
+            self.last_outlier = outlier;
+            if outlier {
+                self.outliers += 1;
+            }
+            if let Some(u_t) = u_thrust.filter(|u| *u >= min && !outlier) {
                 let st = self.settings.sigma_thrust_mps.powi(2);
                 self.filter.update_scalar(v_along - u_t, &along, st);
             }
-            if let Some(u) = u.filter(|u| *u >= min && s.armed.unwrap_or(true)) {
-                let cross = Vector3::new(-he, hn, 0.0);
-                let sc = self.settings.sigma_cross_mps.powi(2);
+            if let Some(u) = u.filter(|u| *u >= min && s.armed.unwrap_or(true) && !outlier) {
                 let sa = self.settings.sigma_along_mps.powi(2);
                 let nis_c = self
                     .filter
@@ -644,6 +669,47 @@ mod tests {
         }
         assert_eq!(water_speed_for_power(&p, 5.0), 0.0);
         assert_eq!(water_speed_for_power(&p, 1e6), 2.0);
+    }
+
+    /// A damaged velocity now and then (5 m/s off), a heading and a power that are not
+    /// numbers: left out, the estimate stays on the current and no change is detected.
+    #[test]
+    fn outliers_and_non_numbers_stay_out_of_the_filter() {
+        let mut g = governor();
+        let c = [0.2, 0.1];
+        let yaw: f64 = 0.785;
+        let mut changes = 0;
+        let mut last = None;
+        for k in 0..2000 {
+            let t = k as f64 * 0.5;
+            let mut v = [yaw.cos() + c[0], yaw.sin() + c[1]];
+            if k % 97 == 50 {
+                v = [5.0, -4.0];
+            }
+            let s = Sample {
+                t_s: t,
+                position_ned_m: Some([t * v[0], t * v[1]]),
+                velocity_ned_mps: Some(v),
+                heading_rad: Some(if k == 700 { f64::NAN } else { yaw }),
+                power_w: Some(if k == 900 { f64::NAN } else { 44.0 }),
+                mission_seq: Some(1),
+                armed: Some(true),
+                ..Sample::default()
+            };
+            if let Some(r) = g.tick(&s) {
+                changes += usize::from(r.change_detected);
+                last = Some(r);
+            }
+        }
+        let r = last.unwrap();
+        let e = r.current_ned_mps;
+        assert!(
+            (e[0] - 0.2).abs() < 0.01 && (e[1] - 0.1).abs() < 0.01,
+            "{e:?}"
+        );
+        assert!(r.energy_left_j.is_finite());
+        assert_eq!(changes, 0);
+        assert_eq!(g.outliers(), 2000 / 97 + 1);
     }
 
     /// Flying north-east then south-east at 1 m/s through the water in a current that

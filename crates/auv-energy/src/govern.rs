@@ -286,6 +286,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         flights: 1,
         flight: 1,
         rejected: session.rejected(),
+        outliers: 0,
         inferred_legs: false,
         energy_measured: session.energy_measured(),
     };

@@ -173,6 +173,22 @@ fn damaged_logs_answer_as_the_undamaged_one_or_refuse() {
         (att.roll, att.pitch, att.yaw) = (f32::NAN, f32::NAN, f32::NAN);
     }
     cases.push(("one attitude not a number", p));
+    // Values within the generic bounds but not this vehicle's, or saturated sensors: a
+    // current at the int16 limit, a water speed of 15 m/s (the vehicle's fastest is 2), a
+    // velocity of 5 m/s now and then, a mission item beyond the mission, a heading of 400 deg.
+    let mut p = clean.clone();
+    for (k, x) in p.iter_mut().enumerate() {
+        match &mut x.message {
+            MavMessage::SYS_STATUS(s) if k % 9 == 0 => s.current_battery = i16::MAX,
+            MavMessage::VFR_HUD(v) if k % 17 == 0 => v.airspeed = 15.0,
+            MavMessage::GLOBAL_POSITION_INT(g) if k % 31 == 0 => {
+                (g.vx, g.vy, g.hdg) = (500, -400, 40_000)
+            }
+            MavMessage::MISSION_CURRENT(m) if k % 41 == 0 => m.seq = 200,
+            _ => {}
+        }
+    }
+    cases.push(("saturated and implausible values", p));
     let p: Vec<Packet> = clean
         .iter()
         .filter(|x| !matches!(x.message, MavMessage::MISSION_CURRENT(_)))

@@ -115,6 +115,8 @@ pub struct Replay {
     pub flight: usize,
     /// Samples (or fields) rejected, by check.
     pub rejected: crate::tlog::Rejected,
+    /// Samples whose velocity the governor left out as an outlier.
+    pub outliers: usize,
     /// Whether the legs were inferred from the positions (the log has no MISSION_CURRENT).
     pub inferred_legs: bool,
     /// Whether the log has any battery figure (power or an energy count): without, the energy
@@ -204,11 +206,24 @@ pub fn replay_flight(
             Err(why) => why,
         });
     // The log's mission items to the governor's waypoints.
+    // A mission item beyond the mission is not one (damaged): the last one is kept. One
+    // past the last item is the mission done, as ArduPilot reports it.
+    let mut rejected = vehicle.rejected;
+    let mut last_target = None;
     let mut samples: Vec<_> = samples
         .into_iter()
         .map(|mut s| {
             if let Some(w) = &from_log {
-                s.mission_seq = w.target(s.mission_seq);
+                match s.mission_seq {
+                    Some(seq) if seq as usize > w.target_of_seq.len() => {
+                        rejected.mission_seq += 1;
+                        s.mission_seq = last_target;
+                    }
+                    seq => {
+                        s.mission_seq = w.target(seq);
+                        last_target = s.mission_seq;
+                    }
+                }
             }
             s
         })
@@ -238,7 +253,8 @@ pub fn replay_flight(
         retimed: f.time.retimed,
         flights: f.time.flights.len(),
         flight: f.chosen,
-        rejected: vehicle.rejected,
+        rejected,
+        outliers: g.outliers(),
         inferred_legs,
         energy_measured: samples
             .iter()
@@ -285,6 +301,7 @@ impl Replay {
                 .rejected
                 .by_check()
                 .into_iter()
+                .chain([("outlier", self.outliers)])
                 .filter(|(_, n)| *n > 0)
                 .collect(),
             last: self.reports.last().map(|r| ReportJson::new(r, known)),

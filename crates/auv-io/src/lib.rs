@@ -27,6 +27,7 @@ pub mod simulate_out;
 pub mod sweep_out;
 pub mod sweep_parquet;
 pub mod tlog;
+pub mod tlog_checks;
 pub mod tlog_mission;
 pub mod tlog_time;
 pub mod toml_util;

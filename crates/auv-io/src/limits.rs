@@ -298,7 +298,7 @@ pub const TELEMETRY: &[TelemetryLimit] = &[
     TelemetryLimit {
         check: "current",
         fields: "SYS_STATUS and BATTERY_STATUS `current_battery` (-1: not sent)",
-        bound: "-10 A to 1000 A",
+        bound: "-10 A to 1000 A, and not at the int16 limits (a saturated sensor)",
         then: "the battery figures of that message are not used",
     },
     TelemetryLimit {
@@ -312,6 +312,18 @@ pub const TELEMETRY: &[TelemetryLimit] = &[
         fields: "VFR_HUD `airspeed`",
         bound: "finite, 0 to 20 m/s",
         then: "no water speed in the sample",
+    },
+    TelemetryLimit {
+        check: "mission_seq",
+        fields: "MISSION_CURRENT `seq` (`govern --replay`)",
+        bound: "an item of the mission the log holds, or one past its last (the mission done)",
+        then: "the last item kept",
+    },
+    TelemetryLimit {
+        check: "outlier",
+        fields: "the velocity over ground, across the heading, against the governor's estimate of the current",
+        bound: "within 20 sigma of the estimate (normalized innovation squared 400), or the second such sample in a row (a change of the current)",
+        then: "that sample's measurements are left out of the filter",
     },
     TelemetryLimit {
         check: "dvl",

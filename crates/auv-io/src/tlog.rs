@@ -185,85 +185,12 @@ pub struct Tracker {
     rejected: Rejected,
 }
 
-/// Samples (or their fields) rejected for being outside what a vehicle can do
-/// ([`crate::limits::TELEMETRY`]), by check.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Rejected {
-    /// A latitude, longitude or local position out of range: no sample.
-    pub position: usize,
-    /// A fix farther from the last than the vehicle can go: no sample.
-    pub position_jump: usize,
-    /// A velocity over ground out of range: none in the sample.
-    pub velocity: usize,
-    /// A roll, pitch or heading not finite or beyond 2 pi: the last one kept.
-    pub attitude: usize,
-    /// A battery voltage out of range: that message's battery figures unused.
-    pub voltage: usize,
-    /// A battery current out of range: that message's battery figures unused.
-    pub current: usize,
-    /// An energy count negative, rising too fast or falling unconfirmed: unused.
-    pub energy_count: usize,
-    /// A water speed not finite or beyond the speed bound: none in the sample.
-    pub water_speed: usize,
-    /// A DVL velocity not finite or beyond the speed bound: unused.
-    pub dvl: usize,
-}
-
-impl Rejected {
-    /// Each check's name (as in [`crate::limits::TELEMETRY`]) and its count.
-    pub fn by_check(&self) -> [(&'static str, usize); 9] {
-        [
-            ("position", self.position),
-            ("position_jump", self.position_jump),
-            ("velocity", self.velocity),
-            ("attitude", self.attitude),
-            ("voltage", self.voltage),
-            ("current", self.current),
-            ("energy_count", self.energy_count),
-            ("water_speed", self.water_speed),
-            ("dvl", self.dvl),
-        ]
-    }
-
-    /// All rejections.
-    pub fn total(&self) -> usize {
-        self.by_check().iter().map(|(_, n)| n).sum()
-    }
-}
-
 use crate::limits::{
-    TELEMETRY_CURRENT_A, TELEMETRY_JUMP_CONFIRM, TELEMETRY_JUMP_SLACK_M, TELEMETRY_MAX_POWER_W,
-    TELEMETRY_MAX_SPEED_MPS, TELEMETRY_VOLTAGE_V,
+    TELEMETRY_JUMP_CONFIRM, TELEMETRY_JUMP_SLACK_M, TELEMETRY_MAX_POWER_W, TELEMETRY_MAX_SPEED_MPS,
+    TELEMETRY_VOLTAGE_V,
 };
-
-fn within(x: f64, (lo, hi): (f64, f64)) -> bool {
-    x >= lo && x <= hi
-}
-
-/// A velocity `(north, east)` within the speed bound.
-fn speed_ok(v: [f64; 2]) -> bool {
-    v.iter()
-        .all(|x| x.is_finite() && x.abs() <= TELEMETRY_MAX_SPEED_MPS)
-}
-
-/// A battery's voltage (mV) and current (cA) as MAVLink sends them: `Ok(Some((V, A)))` to use,
-/// `Ok(None)` when not sent (or a negative current, not a draw), `Err(())` out of bounds,
-/// counted in `rejected`.
-fn battery_reading(mv: u16, ca: i16, rejected: &mut Rejected) -> Option<(f64, f64)> {
-    if mv == u16::MAX || ca == -1 {
-        return None;
-    }
-    let (v, a) = (mv as f64 * 1e-3, ca as f64 * 1e-2);
-    if !within(v, TELEMETRY_VOLTAGE_V) {
-        rejected.voltage += 1;
-        return None;
-    }
-    if !within(a, TELEMETRY_CURRENT_A) {
-        rejected.current += 1;
-        return None;
-    }
-    (a >= 0.0).then_some((v, a))
-}
+pub use crate::tlog_checks::Rejected;
+use crate::tlog_checks::{battery_reading, speed_ok, within};
 
 /// The parameters the thrust estimator reads, by name, in the order the tracker
 /// keeps them: `FRAME_CONFIG`, `MOT_1_DIRECTION` .. `MOT_8_DIRECTION`, `SERVO1_FUNCTION` ..
@@ -648,7 +575,7 @@ impl Tracker {
                 freshen(cur, self.dvl_t_s, self.servo_t_s, self.voltage_v, t_s);
                 cur.position_ned_m = Some([n, e]);
                 cur.velocity_ned_mps = velocity;
-                if g.hdg != u16::MAX && !self.attitude {
+                if g.hdg != u16::MAX && g.hdg < 36000 && !self.attitude {
                     cur.heading_rad = Some((g.hdg as f64 * 1e-2).to_radians());
                 }
                 return Some(*cur);

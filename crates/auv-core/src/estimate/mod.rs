@@ -167,6 +167,18 @@ impl CurrentFilter {
         y.dot(&(s_inv * y))
     }
 
+    /// The normalized squared innovation `y^2 / s` that [`Self::update_scalar`] would see for
+    /// `z`, without updating.
+    pub fn nis(&self, z: f64, h: &Vector3, r: f64) -> f64 {
+        let y = z - h.dot(&self.estimate);
+        let s = h.dot(&(self.covariance * h)) + r;
+        if s > 0.0 {
+            y * y / s
+        } else {
+            0.0
+        }
+    }
+
     /// Update with a scalar measurement `z = h . v_c + noise(r)`; returns the normalized
     /// innovation squared (1 degree of freedom).
     pub fn update_scalar(&mut self, z: f64, h: &Vector3, r: f64) -> f64 {
