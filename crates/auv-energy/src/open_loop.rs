@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use auv_core::current::Uniform;
 use auv_core::frames::{EulerTrig, EULER_SINGULARITY_COS};
 use auv_core::integrate::Dynamics;
-use auv_core::sim::{run_open_loop, Plant, Timing, TimingError};
+use auv_core::sim::{run_open_loop_checked, Plant, Timing, TimingError};
 use auv_core::torpedo::{Actuators, Remus100, Remus100Plant, Vector15};
 use auv_core::vehicle::VehicleModel;
 use auv_core::{Vector12, Vector3, Vector6};
@@ -124,6 +124,11 @@ pub fn run(a: OpenLoopArgs) -> Result<()> {
         return run_torpedo(&a, timing);
     }
     let model = VehicleModel::new(file.params).map_err(|e| BadInput(e.to_string()))?;
+    // RK4 is stable for steps the vehicle's fastest mode allows (as `simulate` checks).
+    let (plant_rate, _) =
+        auv_core::sim::stability::rates(&model, &auv_core::control::tracking::Gains::default());
+    auv_core::sim::stability::check_rates(plant_rate, (0.0, 0), a.dt, a.dt)
+        .map_err(|e| BadInput(format!("--dt: {e}")))?;
     let plant = Plant::new(
         &model,
         Uniform::new(Vector3::from(a.current)),
@@ -194,7 +199,7 @@ where
             None => &mut out,
         };
         writeln!(w, "{header}")?;
-        let sim = run_open_loop(plant, x0, timing, |t, x| {
+        let sim = run_open_loop_checked(plant, x0, timing, |t, x| {
             if io_result.is_ok() {
                 io_result = write_row(w, t, x);
             }

@@ -35,6 +35,24 @@ fn route_error(file: &Path, e: RouteError) -> anyhow::Error {
 
 /// Runs `route`.
 pub fn run(a: RouteArgs) -> Result<()> {
+    // The written scenario may not replace the one read (its route request would be lost).
+    if let Some(out) = &a.write_scenario {
+        if let (Ok(x), Ok(y)) = (
+            std::fs::canonicalize(out),
+            std::fs::canonicalize(&a.scenario),
+        ) {
+            if x == y {
+                return Err(BadInput::flag(
+                    "write-scenario",
+                    format!(
+                        "{} is the scenario read: write the routed scenario to another file",
+                        out.display()
+                    ),
+                )
+                .into());
+            }
+        }
+    }
     let sc = auv_io::scenario::load_route_scenario(&a.scenario)?
         .resolve(auv_io::calibration_cache::calibrate_vehicle)?;
     let (spec, result) = route_scenario(&a.scenario.display().to_string(), &sc)?;

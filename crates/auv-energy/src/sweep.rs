@@ -124,10 +124,21 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 .filter(|(k, n)| *n >= 1 && (1..=*n).contains(k));
             let (k, n) = parsed
                 .ok_or_else(|| BadInput(format!("--shard: `{s}` is not K/N with 1 <= K <= N")))?;
-            Some(ShardInfo { k, n, total })
+            // What sweep this is a shard of: the scenario, its files and every axis resolved.
+            let axes = format!(
+                "{:?}|{:?}|{:?}|{:?}",
+                setup.axes, request.members, setup.vehicles, a.vehicles
+            );
+            let sweep = auv_io::sweep_out::sweep_digest(&a.scenario, &axes, total)?;
+            Some(ShardInfo {
+                k,
+                n,
+                total,
+                sweep: Some(sweep),
+            })
         }
     };
-    let combos = match shard_info {
+    let combos = match &shard_info {
         Some(s) => shard(setup.combinations, s.k, s.n),
         None => setup.combinations,
     };

@@ -181,7 +181,8 @@ fn singularity_and_divergence_are_errors_not_nan() {
         "{err}"
     );
     assert!(!stdout(&out).to_lowercase().contains("nan"));
-    // A step far too large: exit 1, non-finite state reported.
+    // A step far too large for the vehicle: refused before it runs (exit 2), as `simulate`
+    // refuses it, naming the longest stable step; nothing printed as a result.
     let out = run(&[
         "open-loop",
         "--vehicle",
@@ -195,7 +196,8 @@ fn singularity_and_divergence_are_errors_not_nan() {
         "--duration",
         "5000",
     ]);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("RK4 needs dt"), "{}", stderr(&out));
     assert!(!stdout(&out).to_lowercase().contains("nan"));
     assert!(!stdout(&out).to_lowercase().contains("inf"));
 }

@@ -205,11 +205,15 @@ impl DateTime {
     /// assert_eq!((t.year, t.month, t.day, t.seconds), (2026, 1, 1, 1800.0));
     /// assert!(DateTime::parse_mission("2000-02-30T00:00:00Z").is_err());
     /// assert!(DateTime::parse_mission("2026-01-01T25:61:00Z").is_err());
+    /// assert!(DateTime::parse_mission("2026-01-01T00:00:00+25:00").is_err());
     /// ```
     pub fn parse_mission(s: &str) -> Result<Self, String> {
         let s = s.trim();
         let ts: jiff::Timestamp = match s.parse::<jiff::Timestamp>() {
-            Ok(t) => t,
+            Ok(t) => {
+                rfc3339_offset(s)?;
+                t
+            }
             Err(with_offset) => match s.parse::<jiff::civil::DateTime>() {
                 Ok(dt) => dt
                     .to_zoned(jiff::tz::TimeZone::UTC)
@@ -1359,6 +1363,34 @@ mod solve4 {
             }
             lu.solve(&nalgebra::Vector4::from(b)).map(|x| x[0])
         }
+    }
+}
+
+/// An explicit UTC offset (`+hh:mm`, `-hhmm`, `+hh`) must be one RFC 3339 allows: hours 00 to
+/// 23, minutes 00 to 59 (a parser that takes `+25:00` would shift the start by a day).
+fn rfc3339_offset(s: &str) -> Result<(), String> {
+    let Some(t) = s.find(['T', 't', ' ']) else {
+        return Ok(());
+    };
+    let time = &s[t..];
+    let Some(p) = time.rfind(['+', '-']) else {
+        return Ok(());
+    };
+    let digits: Vec<u32> = time[p + 1..]
+        .chars()
+        .filter_map(|c| c.to_digit(10))
+        .collect();
+    let two = |i: usize| digits.get(i..i + 2).map(|d| d[0] * 10 + d[1]);
+    match (two(0), two(2)) {
+        (Some(h), _) if h > 23 => Err(format!(
+            "the offset {} is not an RFC 3339 offset: its hours are 00 to 23",
+            &time[p..]
+        )),
+        (_, Some(m)) if m > 59 => Err(format!(
+            "the offset {} is not an RFC 3339 offset: its minutes are 00 to 59",
+            &time[p..]
+        )),
+        _ => Ok(()),
     }
 }
 

@@ -20,7 +20,7 @@ pub const COLUMNS: &str = "combo,launch_s,member,direction,hotel_w,vehicle,mode,
 pub const SUMMARY_COLUMNS: &str = "launch_s,direction,hotel_w,members,failed,p_reach_end,range_q10_m,range_q50_m,range_q90_m,energy_left_q10_j,energy_left_q50_j,energy_left_q90_j,vehicle";
 
 /// Which shard a directory holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ShardInfo {
     /// 1-based shard number.
     pub k: usize,
@@ -28,6 +28,60 @@ pub struct ShardInfo {
     pub n: usize,
     /// Combinations in the whole sweep.
     pub total: usize,
+    /// What sweep it is a shard of ([`sweep_digest`]): the merge refuses shards of different
+    /// sweeps. Absent in shards written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<String>,
+}
+
+/// 64-bit FNV-1a, for [`sweep_digest`].
+fn fnv1a(h: &mut u64, bytes: &[u8]) {
+    for b in bytes {
+        *h ^= u64::from(*b);
+        *h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    // A separator, so that the parts cannot run into each other.
+    *h ^= 0xff;
+    *h = h.wrapping_mul(0x100_0000_01b3);
+}
+
+/// What identifies a sweep, for its shards: the scenario (its TOML as parsed, so comments and
+/// layout do not count), the contents of every file it names (`file`, `grid_file`, `table`,
+/// ..., relative to the scenario), and every axis of the request (`axes`: launch window,
+/// members, hotel loads, directions, vehicles) and the number of combinations, as 16 hex digits.
+pub fn sweep_digest(scenario: &Path, axes: &str, total: usize) -> Result<String, InputError> {
+    let name = scenario.display().to_string();
+    let text = std::fs::read_to_string(scenario)
+        .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| InputError::file(&name, e.to_string()))?;
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    fnv1a(&mut h, table.to_string().as_bytes());
+    let dir = scenario.parent().unwrap_or(Path::new("."));
+    let mut files = Vec::new();
+    fn named_files(v: &toml::Value, key: &str, out: &mut Vec<String>) {
+        match v {
+            toml::Value::String(s) if key.ends_with("file") || key == "table" => {
+                out.push(s.clone())
+            }
+            toml::Value::Array(a) => a.iter().for_each(|x| named_files(x, key, out)),
+            toml::Value::Table(t) => t.iter().for_each(|(k, x)| named_files(x, k, out)),
+            _ => {}
+        }
+    }
+    table
+        .iter()
+        .for_each(|(k, v)| named_files(v, k, &mut files));
+    for f in files {
+        // A file that cannot be read here failed the scenario's loading already.
+        if let Ok(bytes) = std::fs::read(dir.join(&f)) {
+            fnv1a(&mut h, &bytes);
+        }
+    }
+    fnv1a(&mut h, axes.as_bytes());
+    fnv1a(&mut h, &total.to_le_bytes());
+    Ok(format!("{h:016x}"))
 }
 
 fn num(v: f64) -> String {
@@ -99,6 +153,17 @@ pub fn launch_steps([from, to, step]: [f64; 3]) -> Result<usize, String> {
             "need FROM <= TO and STEP > 0, got {from},{to},{step}"
         ));
     }
+    // The time bound of every input (`limits`): beyond it a step of seconds no longer
+    // advances a clock in f64.
+    let bound = crate::limits::limit_for("launch_s").max_abs;
+    if from.abs() > bound || to.abs() > bound {
+        return Err(format!(
+            "launch times must lie within {} s (about 32 years; the bound on every time), got {},{}",
+            crate::limits::num(bound),
+            crate::limits::num(from),
+            crate::limits::num(to)
+        ));
+    }
     if (to - from) / step > MAX_LAUNCH_TIMES {
         return Err(format!("more than {MAX_LAUNCH_TIMES} launch times"));
     }
@@ -145,6 +210,20 @@ impl SweepRequest {
                     return Err(bad(
                         "members",
                         format!("`{k}` is not a member number (0 to {})", members.len() - 1),
+                    ));
+                }
+                // A member given twice would be planned twice and counted as two.
+                if let Some((i, k)) = list
+                    .iter()
+                    .enumerate()
+                    .find(|(i, k)| list[..*i].contains(k))
+                {
+                    return Err(bad(
+                        "members",
+                        format!(
+                            "member {k} is given twice (at places {} and {i} of the list)",
+                            list.iter().position(|x| x == k).unwrap_or(0)
+                        ),
                     ));
                 }
                 list.clone()
@@ -391,14 +470,37 @@ pub struct SweepWriter {
     parquet: crate::sweep_parquet::ParquetRows,
     summary: crate::output::AtomicFile,
     book: Book,
+    /// Last, so that it is dropped after the files: the directory removed when this writer
+    /// created it and did not finish.
+    dir_guard: DirGuard,
+}
+
+/// Removes a directory a writer created, when the writer did not finish (and it is empty:
+/// its unfinished files remove themselves first).
+struct DirGuard {
+    dir: std::path::PathBuf,
+    created: bool,
+}
+
+impl Drop for DirGuard {
+    fn drop(&mut self) {
+        if self.created {
+            let _ = std::fs::remove_dir(&self.dir);
+        }
+    }
 }
 
 impl SweepWriter {
     /// Starts writing to `dir` (created if needed), `vehicles` the vehicles' names by index.
     pub fn create(dir: &Path, vehicles: &[String]) -> Result<Self, InputError> {
         let d = dir.display().to_string();
+        let created = !dir.exists();
         std::fs::create_dir_all(dir)
             .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
+        let dir_guard = DirGuard {
+            dir: dir.to_path_buf(),
+            created,
+        };
         let open = |f: &str, header: &str| -> Result<crate::output::AtomicFile, InputError> {
             let p = dir.join(f);
             let mut a = crate::output::AtomicFile::create(&p).map_err(|e| {
@@ -416,6 +518,7 @@ impl SweepWriter {
             parquet: crate::sweep_parquet::ParquetRows::create(&dir.join("sweep.parquet"))?,
             summary: open("summary.csv", SUMMARY_COLUMNS)?,
             book: Book::default(),
+            dir_guard,
         })
     }
 
@@ -441,7 +544,7 @@ impl SweepWriter {
     }
 
     /// Finishes the files (`summary.json`, and `shard.json` for a shard).
-    pub fn finish(self, name: &str, shard: Option<ShardInfo>) -> Result<(), InputError> {
+    pub fn finish(mut self, name: &str, shard: Option<ShardInfo>) -> Result<(), InputError> {
         let d = self.dir.display().to_string();
         let io = |e: std::io::Error| InputError::file(&d, format!("cannot write: {e}"));
         self.rows.commit().map_err(io)?;
@@ -454,12 +557,23 @@ impl SweepWriter {
             })
         };
         put("summary.json", self.book.json(name, &self.vehicles))?;
-        if let Some(s) = shard {
-            put(
+        match shard {
+            Some(s) => put(
                 "shard.json",
                 format!("{}\n", serde_json::to_string_pretty(&s).expect("JSON")),
-            )?;
+            )?,
+            // A whole sweep: a shard's record left from an earlier run would make it one.
+            None => match std::fs::remove_file(self.dir.join("shard.json")) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(InputError::file(
+                        &self.dir.display().to_string(),
+                        format!("cannot remove the stale shard.json: {e}"),
+                    ))
+                }
+                _ => {}
+            },
         }
+        self.dir_guard.created = false;
         Ok(())
     }
 }
@@ -634,7 +748,29 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         })?;
         let s: ShardInfo = serde_json::from_str(&text)
             .map_err(|e| InputError::file(&p.display().to_string(), e.to_string()))?;
-        if let Some(first) = plan {
+        if s.n == 0 || s.k == 0 || s.k > s.n {
+            return Err(InputError::file(
+                &p.display().to_string(),
+                format!("shard {}/{}: a shard is K/N with 1 <= K <= N", s.k, s.n),
+            ));
+        }
+        if let Some(first) = &plan {
+            if first.sweep != s.sweep {
+                return Err(InputError::file(
+                    &p.display().to_string(),
+                    format!(
+                        "shard {}/{} is of another sweep than shard {}/{} (a different scenario, data file or axis: launch window, members, hotel loads, directions or vehicles; digests {} and {})",
+                        s.k,
+                        s.n,
+                        first.k,
+                        first.n,
+                        s.sweep.as_deref().unwrap_or("none"),
+                        first.sweep.as_deref().unwrap_or("none")
+                    ),
+                ));
+            }
+        }
+        if let Some(first) = &plan {
             if (first.n, first.total) != (s.n, s.total) {
                 return Err(InputError::file(
                     &p.display().to_string(),
@@ -648,7 +784,7 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         if by_k.is_empty() {
             by_k = vec![None; s.n];
         }
-        if s.k == 0 || s.k > by_k.len() || by_k[s.k - 1].is_some() {
+        if s.k > by_k.len() || by_k[s.k - 1].is_some() {
             return Err(InputError::file(
                 &p.display().to_string(),
                 format!("shard {}/{} given twice", s.k, s.n),
@@ -658,6 +794,20 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         plan = Some(s);
     }
     let p = plan.expect("at least one shard");
+    // The output may not be one of the inputs (it would be overwritten while read).
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    };
+    if let Some(d) = shards.iter().find(|d| same(d, out)) {
+        return Err(InputError::file(
+            &out.display().to_string(),
+            format!(
+                "--out is the shard {}: the output must be a directory of its own",
+                d.display()
+            ),
+        ));
+    }
     let mut missing: Vec<usize> = (1..=p.n).filter(|k| by_k[k - 1].is_none()).collect();
     if !missing.is_empty() {
         let given = p.n - missing.len();
@@ -687,6 +837,21 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<(), InputError> {
         let (row, vehicle) = readers[i % p.n].next()?.ok_or_else(|| short(i))?;
         if row.combination.index != i {
             return Err(short(i));
+        }
+        // A plan that did not fail has a range, an endurance and energies.
+        let numbers = [
+            row.range_m,
+            row.endurance_s,
+            row.energy_used_j,
+            row.energy_left_j,
+        ];
+        if row.error.is_none() && !numbers.iter().all(|x| x.is_finite()) {
+            return Err(InputError::file(
+                "sweep-merge",
+                format!(
+                    "combination {i}: a plan without an error but with a range, endurance or energy that is not a number (a damaged shard?)"
+                ),
+            ));
         }
         if let Some(b) = blocks.push(row, &vehicle) {
             writer.vehicles.clone_from(&blocks.names.0);

@@ -37,7 +37,8 @@ const SCHEMA: &str = "message sweep {
 
 /// `sweep.parquet` being written (to a temporary name, renamed by [`ParquetRows::finish`]).
 pub struct ParquetRows {
-    writer: SerializedFileWriter<std::fs::File>,
+    /// `None` once finished.
+    writer: Option<SerializedFileWriter<std::fs::File>>,
     pending: Vec<(Row, String)>,
     tmp: PathBuf,
     path: PathBuf,
@@ -60,7 +61,7 @@ impl ParquetRows {
         let file = std::fs::File::create(&tmp).map_err(|e| err(path, e))?;
         let writer = SerializedFileWriter::new(file, schema, props).map_err(|e| err(path, e))?;
         Ok(Self {
-            writer,
+            writer: Some(writer),
             pending: Vec::new(),
             tmp,
             path: path.to_path_buf(),
@@ -89,7 +90,12 @@ impl ParquetRows {
         let rows = std::mem::take(&mut self.pending);
         let path = self.path.clone();
         let e = |x: parquet::errors::ParquetError| err(&path, x);
-        let mut group = self.writer.next_row_group().map_err(e)?;
+        let mut group = self
+            .writer
+            .as_mut()
+            .expect("not finished")
+            .next_row_group()
+            .map_err(e)?;
         let text = |s: &str| ByteArray::from(s.as_bytes().to_vec());
         let mut k = 0;
         while let Some(mut col) = group.next_column().map_err(e)? {
@@ -187,7 +193,17 @@ impl ParquetRows {
     pub fn finish(mut self) -> Result<(), InputError> {
         self.flush()?;
         let path = self.path.clone();
-        self.writer.close().map_err(|e| err(&path, e))?;
+        let writer = self.writer.take().expect("finished once");
+        writer.close().map_err(|e| err(&path, e))?;
         std::fs::rename(&self.tmp, &path).map_err(|e| err(&path, e))
+    }
+}
+
+impl Drop for ParquetRows {
+    /// An unfinished file (a failed or interrupted sweep) leaves nothing behind.
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }

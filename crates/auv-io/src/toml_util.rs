@@ -39,6 +39,23 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
 
 fn toml_error(source_name: &str, text: &str, e: &toml::de::Error) -> InputError {
     let msg = e.message().trim().to_string();
+    // A table header given twice: the key is the table, not a key inside it.
+    if msg.contains("invalid table header") {
+        if let Some(span) = e.span() {
+            let start = span.start.min(text.len());
+            let line_no = text[..start].matches('\n').count() + 1;
+            let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let line = text[line_start..].lines().next().unwrap_or("").trim();
+            let name = line.trim_matches(|c| c == '[' || c == ']').trim();
+            if msg.contains("duplicate key") && !name.is_empty() {
+                return InputError::key(
+                    source_name,
+                    name,
+                    format!("line {line_no}: the table [{name}] is given twice; give it once"),
+                );
+            }
+        }
+    }
     // serde names missing and unknown fields in backticks: use that name as the key.
     for marker in ["missing field `", "unknown field `", "duplicate key `"] {
         if let Some(rest) = msg.find(marker).map(|i| &msg[i + marker.len()..]) {

@@ -209,6 +209,74 @@ impl Timing {
     }
 }
 
+/// Why a checked open-loop run ([`run_open_loop_checked`]) stopped before its end.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum OpenLoopError<E> {
+    /// A step failed (singularity, non-finite state, no current data).
+    #[error(transparent)]
+    Step(#[from] StepError<E>),
+    /// The state left what any vehicle does ([`closed_loop::PHYSICAL_LIMITS`]).
+    #[error("at t = {t_s} s the state left what is physical: {what} (the integration diverged: a smaller dt?)")]
+    Diverged {
+        /// When (s).
+        t_s: f64,
+        /// What left its bound.
+        what: String,
+    },
+}
+
+/// [`run_open_loop`] with the closed loop's physical bounds checked after every step (the
+/// body velocities and rates, elements 6-11 of the state, and the distance from the start,
+/// elements 0-2): a run that diverges stops there, its samples before it reported, instead
+/// of printing numbers no vehicle reaches. For states of 12 elements or more (6-DOF).
+pub fn run_open_loop_checked<D: Dynamics<N>, const N: usize>(
+    plant: &D,
+    x0: nalgebra::SVector<f64, N>,
+    timing: Timing,
+    mut on_sample: impl FnMut(f64, &nalgebra::SVector<f64, N>),
+) -> Result<nalgebra::SVector<f64, N>, OpenLoopError<D::Error>> {
+    let l = closed_loop::PHYSICAL_LIMITS;
+    let norm3 = |x: &nalgebra::SVector<f64, N>, i: usize| {
+        (x[i] * x[i] + x[i + 1] * x[i + 1] + x[i + 2] * x[i + 2]).sqrt()
+    };
+    let start = if N >= 12 { norm3(&x0, 0) } else { 0.0 };
+    let mut x = x0;
+    on_sample(0.0, &x);
+    let mut k = 0usize;
+    for _ in 0..timing.samples {
+        for _ in 0..timing.steps_per_sample {
+            rk4_step(plant, timing.step_time_s(k), &mut x, timing.dt_s)?;
+            k += 1;
+            if N >= 12 {
+                let (v, w, d) = (norm3(&x, 6), norm3(&x, 9), norm3(&x, 0) - start);
+                let what = if v > l.speed_mps {
+                    Some(format!("speed {v:.3e} m/s beyond {} m/s", l.speed_mps))
+                } else if w > l.rate_rad_s {
+                    Some(format!(
+                        "angular rate {w:.3e} rad/s beyond {} rad/s",
+                        l.rate_rad_s
+                    ))
+                } else if d > l.distance_m {
+                    Some(format!(
+                        "{d:.3e} m from the start, beyond {} m",
+                        l.distance_m
+                    ))
+                } else {
+                    None
+                };
+                if let Some(what) = what {
+                    return Err(OpenLoopError::Diverged {
+                        t_s: timing.step_time_s(k),
+                        what,
+                    });
+                }
+            }
+        }
+        on_sample(timing.step_time_s(k), &x);
+    }
+    Ok(x)
+}
+
 /// Integrates the vehicle under constant `tau` from state `x0` (velocities over ground) with
 /// RK4, calling `on_sample(t, x)` at `t = 0` and every `timing.steps_per_sample` steps. Stops
 /// at the first error (singularity, non-finite state, no current data), after reporting every

@@ -554,9 +554,21 @@ fn parse(
         area: area.as_deref(),
         memory,
     };
+    // `[ensemble] members = "all"` sweeps the members of the [current] grid file: its own
+    // current (what a single plan flies) is then member 0 unless `member` names another.
+    let all_members = raw
+        .ensemble
+        .as_ref()
+        .is_some_and(|t| t.get("members").and_then(|m| m.as_str()) == Some("all"));
     let (kind, transient_j) = match raw.current.clone() {
         None => (CurrentKind::Uniform(Vector3::zeros()), 0.0),
-        Some(c) => current::parse_current(c, &ctx("current"))?,
+        Some(mut c) => {
+            let grid = c.get("kind").and_then(|k| k.as_str()) == Some("grid");
+            if all_members && grid && !c.contains_key("member") {
+                c.insert("member".into(), toml::Value::Integer(0));
+            }
+            current::parse_current(c, &ctx("current"))?
+        }
     };
     let power = power::parse_power(src, raw.power.as_ref(), vehicle.as_ref(), hotel.load_w, dir)?;
     let planner = planner::parse_planner(src, raw.planner.clone())?;

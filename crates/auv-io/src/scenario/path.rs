@@ -76,6 +76,7 @@ pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
                 let k = format!("path.waypoints_geo[{i}]");
                 let [lat, lon, depth] = fixed::<3>(src, &k, q)?;
                 check_lat_lon(src, &k, lat, lon)?;
+                below_surface(src, &k, depth)?;
                 Ok([lat, lon, depth])
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -96,8 +97,13 @@ pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
             let pts = w
                 .iter()
                 .enumerate()
-                .map(|(i, p)| vec3(src, &format!("path.waypoints_ned_m[{i}]"), p))
-                .collect::<Result<Vec<_>, _>>()?;
+                .map(|(i, p)| {
+                    let k = format!("path.waypoints_ned_m[{i}]");
+                    let v = vec3(src, &k, p)?;
+                    below_surface(src, &k, v.z)?;
+                    Ok(v)
+                })
+                .collect::<Result<Vec<_>, InputError>>()?;
             Path::new(pts).map_err(|e| InputError::key(src, "path.waypoints_ned_m", e.to_string()))
         }
         (None, None) => Err(InputError::key(
@@ -106,4 +112,18 @@ pub(crate) fn parse_path(src: &str, p: &RawPath) -> Result<Path, InputError> {
             "needs straight_m, waypoints_ned_m or waypoints_geo",
         )),
     }
+}
+
+/// An underwater vehicle's waypoint is at or below the surface: depth (down) not negative.
+fn below_surface(src: &str, key: &str, depth_m: f64) -> Result<(), InputError> {
+    if depth_m < 0.0 {
+        return Err(InputError::key(
+            src,
+            key,
+            format!(
+                "depth {depth_m} m is above the surface (depth is positive down; 0 at the surface)"
+            ),
+        ));
+    }
+    Ok(())
 }
