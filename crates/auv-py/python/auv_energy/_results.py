@@ -345,7 +345,8 @@ class Choice:
     @property
     def comparisons(self) -> List[Dict[str, Any]]:
         """One group per kind of choice: ``what``, ``best`` and the ``options``."""
-        return copy.deepcopy(self._d["comparisons"])
+        groups: List[Dict[str, Any]] = copy.deepcopy(self._d["comparisons"])
+        return groups
 
     def best(self, what: str) -> str:
         """The best option's label for ``what`` (``direction``, ``start``, ``launch_time``)."""
