@@ -288,3 +288,22 @@ fn ensemble_members_all_works_alone() {
     let rows = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 4);
 }
+
+/// Bounds hold for analytic currents over the whole domain a run touches: a linear shear
+/// across 19 000 km (950 m/s at the search box's corner) is refused, naming the key.
+#[test]
+fn an_analytic_current_beyond_the_bound_where_the_route_goes_is_refused() {
+    let dir = temp_dir("provenance-shear");
+    let text = std::fs::read_to_string(repo("examples/route/shear-min-time.toml")).unwrap();
+    let far = text.replace("to_ned_m = [0.0, 10000.0]", "to_ned_m = [0.0, 19000000.0]");
+    assert_ne!(far, text);
+    let s = dir.join("far.toml");
+    std::fs::write(&s, far).unwrap();
+    let r = run(&["route", s.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("current.gradient_per_s") && stderr(&r).contains("beyond the bound"),
+        "{}",
+        stderr(&r)
+    );
+}

@@ -540,6 +540,7 @@ fn parse(
     };
     let path_given = raw.path.is_some() || route.is_some();
     let area = route.as_ref().and_then(|r| r.area_geo());
+    let area_ned = route.as_ref().and_then(|r| r.area_ned());
     let full_path = if out_and_back {
         base_path.out_and_back()
     } else {
@@ -552,6 +553,7 @@ fn parse(
         plane,
         path: &full_path,
         area: area.as_deref(),
+        area_ned: area_ned.as_deref(),
         memory,
     };
     // `[ensemble] members = "all"` sweeps the members of the [current] grid file: its own

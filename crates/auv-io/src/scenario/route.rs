@@ -379,6 +379,19 @@ impl RouteSpec {
         p.map_err(|e| InputError::key("route", "route", e.to_string()))
     }
 
+    /// The search box's corners `(north, east)` (m) on the route's plane: where the route
+    /// may go, and so where a current must hold its bounds.
+    pub fn area_ned(&self) -> Option<Vec<[f64; 2]>> {
+        let c = auv_core::plan::route::search_area(
+            self.from_ned_m,
+            self.to_ned_m,
+            self.region,
+            &self.settings,
+        )
+        .ok()?;
+        Some(c.to_vec())
+    }
+
     /// The latitudes and longitudes of the search box's corners (the area a gridded current is
     /// read over), for a route with a geographic plane.
     pub fn area_geo(&self) -> Option<Vec<(f64, f64)>> {

@@ -1,6 +1,7 @@
 //! `kind = "linear"`: a current linear in position, `v = velocity_ned_mps + G x` with `x` the
 //! NED position on the path's frame (m) and `gradient_per_s = [[..], [..], [..]]`, row `i`
-//! holding `d v_i / d x_j` (1/s; each at most 0.01 in magnitude: 1 m/s per 100 m).
+//! holding `d v_i / d x_j` (1/s; each at most 0.01 in magnitude: 1 m/s per 100 m), its speed
+//! within the water velocity bound (10 m/s) over the path and a route's search box.
 //! See `auv_core::current::analytic::Linear`.
 
 use super::{Context, CurrentSource};
@@ -51,6 +52,38 @@ impl CurrentSource for Linear {
                     ));
                 }
                 g[(i, j)] = v;
+            }
+        }
+        // The water velocity bound over the whole domain the run touches: `|v0 + G x|` is
+        // convex in `x`, so its largest on the path and on a route's search box is at their
+        // corners.
+        let bound = crate::limits::limit_for("velocity_ned_mps").max_abs;
+        let depth = ctx.path.points().first().map_or(0.0, |p| p.z);
+        let corners = ctx.path.points().iter().copied().chain(
+            ctx.area_ned
+                .unwrap_or(&[])
+                .iter()
+                .map(|c| nalgebra::Vector3::new(c[0], c[1], depth)),
+        );
+        for x in corners {
+            let v = v0 + g * x;
+            let speed = v.norm();
+            if !(speed <= bound) {
+                return Err(InputError::key(
+                    src,
+                    &key,
+                    format!(
+                        "the current reaches {speed:.3} m/s at ({:.0}, {:.0}, {:.0}) m, {}: beyond the bound of {bound} m/s on water velocities",
+                        x.x,
+                        x.y,
+                        x.z,
+                        if ctx.area_ned.is_some() {
+                            "where the route may go"
+                        } else {
+                            "on the path"
+                        }
+                    ),
+                ));
             }
         }
         Ok(CurrentKind::Field(Arc::new(analytic::Linear {

@@ -45,6 +45,8 @@ pub struct Context<'a> {
     /// More of the world than the path the current must cover: a route's search box
     /// (latitude, longitude of its corners).
     pub area: Option<&'a [(f64, f64)]>,
+    /// The same box's corners `(north, east)` (m) on the path's frame, for a route.
+    pub area_ned: Option<&'a [[f64; 2]]>,
     /// Current data held in memory, by name (see [`crate::scenario::parse_scenario_with`]).
     pub memory: &'a crate::scenario::MemoryFiles,
 }
