@@ -81,6 +81,12 @@ impl BadInput {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Interrupted (Ctrl-C, SIGTERM from a scheduler): nothing unfinished stays behind.
+    let _ = ctrlc::set_handler(|| {
+        auv_io::output::remove_unfinished();
+        eprintln!("error: interrupted: the unfinished output files were removed");
+        std::process::exit(1);
+    });
     let result = match cli.command {
         Command::OpenLoop(a) => open_loop::run(*a),
         Command::Plan(a) => plan::run(a),

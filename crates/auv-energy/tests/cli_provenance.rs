@@ -307,3 +307,48 @@ fn an_analytic_current_beyond_the_bound_where_the_route_goes_is_refused() {
         stderr(&r)
     );
 }
+
+/// A sweep stopped by SIGTERM (as a scheduler stops a job) leaves nothing behind: no
+/// `.partial` file, no directory it made.
+#[test]
+fn an_interrupted_sweep_leaves_nothing() {
+    let dir = temp_dir("provenance-sigterm");
+    let out = dir.join("o");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_auv-energy"))
+        .args([
+            "sweep",
+            repo("examples/ensemble-tidal.toml").to_str().unwrap(),
+            "--launch-window",
+            "0,43200,3600",
+            "--hotel-w",
+            "15,20,30",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Until it is writing (its partial files exist), then the signal.
+    let partial = out.join("sweep.csv.partial");
+    for _ in 0..600 {
+        if partial.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(partial.exists(), "the sweep never started writing");
+    let kill = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
+    assert!(
+        !out.exists(),
+        "left {:?}",
+        std::fs::read_dir(&out).map(|d| d.count())
+    );
+}

@@ -4,6 +4,44 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The partial files and the directories made for them that are being written now, for
+/// [`remove_unfinished`]: an interrupted run (SIGINT, SIGTERM) leaves none behind.
+static UNFINISHED: Mutex<Vec<(PathBuf, bool)>> = Mutex::new(Vec::new());
+
+/// Records `path` as being written (`dir`: a directory made for the output, removed if it is
+/// left empty).
+pub fn register_unfinished(path: &Path, dir: bool) {
+    if let Ok(mut u) = UNFINISHED.lock() {
+        u.push((path.to_path_buf(), dir));
+    }
+}
+
+/// `path` is finished (or removed): no longer removed by [`remove_unfinished`].
+pub fn unregister_unfinished(path: &Path) {
+    if let Ok(mut u) = UNFINISHED.lock() {
+        if let Some(i) = u.iter().rposition(|(p, _)| p == path) {
+            u.remove(i);
+        }
+    }
+}
+
+/// Removes every partial file still being written, then the directories made for them that
+/// are left empty: what a front end calls when the run is interrupted, before it exits.
+pub fn remove_unfinished() {
+    let Ok(mut u) = UNFINISHED.lock() else {
+        return;
+    };
+    for (p, dir) in u.iter().rev() {
+        let _ = if *dir {
+            std::fs::remove_dir(p)
+        } else {
+            std::fs::remove_file(p)
+        };
+    }
+    u.clear();
+}
 
 /// The temporary name a file is written under before it is renamed to `path`.
 pub fn partial_name(path: &Path) -> PathBuf {
@@ -40,6 +78,7 @@ impl AtomicFile {
     pub fn create(path: &Path) -> std::io::Result<Self> {
         let tmp = partial_name(path);
         let f = std::fs::File::create(&tmp)?;
+        register_unfinished(&tmp, false);
         Ok(Self {
             writer: Some(std::io::BufWriter::new(f)),
             tmp,
@@ -53,6 +92,7 @@ impl AtomicFile {
         let f = w.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         drop(f);
+        unregister_unfinished(&self.tmp);
         std::fs::rename(&self.tmp, &self.path)
     }
 }
@@ -70,6 +110,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if self.writer.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
+            unregister_unfinished(&self.tmp);
         }
     }
 }

@@ -487,6 +487,7 @@ impl Drop for DirGuard {
         if self.created {
             let _ = std::fs::remove_dir(&self.dir);
         }
+        crate::output::unregister_unfinished(&self.dir);
     }
 }
 
@@ -497,6 +498,9 @@ impl SweepWriter {
         let created = !dir.exists();
         std::fs::create_dir_all(dir)
             .map_err(|e| InputError::file(&d, format!("cannot create: {e}")))?;
+        if created {
+            crate::output::register_unfinished(dir, true);
+        }
         let dir_guard = DirGuard {
             dir: dir.to_path_buf(),
             created,

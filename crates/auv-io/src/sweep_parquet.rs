@@ -59,6 +59,7 @@ impl ParquetRows {
         );
         let tmp = path.with_extension("parquet.partial");
         let file = std::fs::File::create(&tmp).map_err(|e| err(path, e))?;
+        crate::output::register_unfinished(&tmp, false);
         let writer = SerializedFileWriter::new(file, schema, props).map_err(|e| err(path, e))?;
         Ok(Self {
             writer: Some(writer),
@@ -195,6 +196,7 @@ impl ParquetRows {
         let path = self.path.clone();
         let writer = self.writer.take().expect("finished once");
         writer.close().map_err(|e| err(&path, e))?;
+        crate::output::unregister_unfinished(&self.tmp);
         std::fs::rename(&self.tmp, &path).map_err(|e| err(&path, e))
     }
 }
@@ -204,6 +206,7 @@ impl Drop for ParquetRows {
     fn drop(&mut self) {
         if self.writer.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
+            crate::output::unregister_unfinished(&self.tmp);
         }
     }
 }

@@ -68,7 +68,7 @@ impl CurrentSource for Linear {
         for x in corners {
             let v = v0 + g * x;
             let speed = v.norm();
-            if !(speed <= bound) {
+            if speed.is_nan() || speed > bound {
                 return Err(InputError::key(
                     src,
                     &key,
