@@ -604,15 +604,18 @@ impl Tracker {
     }
 }
 
+/// Whether a message is a position report (GLOBAL_POSITION_INT, LOCAL_POSITION_NED): what
+/// makes a sample.
+pub fn is_position(m: &MavMessage) -> bool {
+    matches!(
+        m,
+        MavMessage::GLOBAL_POSITION_INT(_) | MavMessage::LOCAL_POSITION_NED(_)
+    )
+}
+
 /// The vehicle's samples: the system that sends position reports (the first such, a
 /// ground station's own packets left out), one sample per position report, timed by the log.
 pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
-    let is_position = |m: &MavMessage| {
-        matches!(
-            m,
-            MavMessage::GLOBAL_POSITION_INT(_) | MavMessage::LOCAL_POSITION_NED(_)
-        )
-    };
     let system_id = log
         .packets
         .iter()

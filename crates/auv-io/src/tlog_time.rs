@@ -206,12 +206,7 @@ pub fn read_flight(name: &str, bytes: &[u8], flight: Option<usize>) -> Result<Fl
             "no position reports (GLOBAL_POSITION_INT or LOCAL_POSITION_NED) from any vehicle",
         )
     };
-    let is_position = |m: &MavMessage| {
-        matches!(
-            m,
-            MavMessage::GLOBAL_POSITION_INT(_) | MavMessage::LOCAL_POSITION_NED(_)
-        )
-    };
+    let is_position = crate::tlog::is_position;
     let system_id = log
         .packets
         .iter()

@@ -240,6 +240,38 @@ pub fn run_open_loop_checked<D: Dynamics<N>, const N: usize>(
         (x[i] * x[i] + x[i + 1] * x[i + 1] + x[i + 2] * x[i + 2]).sqrt()
     };
     let start = if N >= 12 { norm3(&x0, 0) } else { 0.0 };
+    integrate_sampled(plant, x0, timing, &mut on_sample, |x| {
+        if N < 12 {
+            return None;
+        }
+        let (v, w, d) = (norm3(x, 6), norm3(x, 9), norm3(x, 0) - start);
+        if v > l.speed_mps {
+            Some(format!("speed {v:.3e} m/s beyond {} m/s", l.speed_mps))
+        } else if w > l.rate_rad_s {
+            Some(format!(
+                "angular rate {w:.3e} rad/s beyond {} rad/s",
+                l.rate_rad_s
+            ))
+        } else if d > l.distance_m {
+            Some(format!(
+                "{d:.3e} m from the start, beyond {} m",
+                l.distance_m
+            ))
+        } else {
+            None
+        }
+    })
+}
+
+/// RK4 from `x0`, `on_sample` at `t = 0` and every `timing.steps_per_sample` steps, stopping
+/// where `unphysical` says why the state after a step is not one.
+fn integrate_sampled<D: Dynamics<N>, const N: usize>(
+    plant: &D,
+    x0: nalgebra::SVector<f64, N>,
+    timing: Timing,
+    on_sample: &mut impl FnMut(f64, &nalgebra::SVector<f64, N>),
+    mut unphysical: impl FnMut(&nalgebra::SVector<f64, N>) -> Option<String>,
+) -> Result<nalgebra::SVector<f64, N>, OpenLoopError<D::Error>> {
     let mut x = x0;
     on_sample(0.0, &x);
     let mut k = 0usize;
@@ -247,29 +279,11 @@ pub fn run_open_loop_checked<D: Dynamics<N>, const N: usize>(
         for _ in 0..timing.steps_per_sample {
             rk4_step(plant, timing.step_time_s(k), &mut x, timing.dt_s)?;
             k += 1;
-            if N >= 12 {
-                let (v, w, d) = (norm3(&x, 6), norm3(&x, 9), norm3(&x, 0) - start);
-                let what = if v > l.speed_mps {
-                    Some(format!("speed {v:.3e} m/s beyond {} m/s", l.speed_mps))
-                } else if w > l.rate_rad_s {
-                    Some(format!(
-                        "angular rate {w:.3e} rad/s beyond {} rad/s",
-                        l.rate_rad_s
-                    ))
-                } else if d > l.distance_m {
-                    Some(format!(
-                        "{d:.3e} m from the start, beyond {} m",
-                        l.distance_m
-                    ))
-                } else {
-                    None
-                };
-                if let Some(what) = what {
-                    return Err(OpenLoopError::Diverged {
-                        t_s: timing.step_time_s(k),
-                        what,
-                    });
-                }
+            if let Some(what) = unphysical(&x) {
+                return Err(OpenLoopError::Diverged {
+                    t_s: timing.step_time_s(k),
+                    what,
+                });
             }
         }
         on_sample(timing.step_time_s(k), &x);
@@ -287,15 +301,8 @@ pub fn run_open_loop<D: Dynamics<N>, const N: usize>(
     timing: Timing,
     mut on_sample: impl FnMut(f64, &nalgebra::SVector<f64, N>),
 ) -> Result<nalgebra::SVector<f64, N>, StepError<D::Error>> {
-    let mut x = x0;
-    on_sample(0.0, &x);
-    let mut k = 0usize;
-    for _ in 0..timing.samples {
-        for _ in 0..timing.steps_per_sample {
-            rk4_step(plant, timing.step_time_s(k), &mut x, timing.dt_s)?;
-            k += 1;
-        }
-        on_sample(timing.step_time_s(k), &x);
-    }
-    Ok(x)
+    integrate_sampled(plant, x0, timing, &mut on_sample, |_| None).map_err(|e| match e {
+        OpenLoopError::Step(e) => e,
+        OpenLoopError::Diverged { .. } => unreachable!("no bound is checked"),
+    })
 }

@@ -396,13 +396,7 @@ impl RouteSpec {
     /// read over), for a route with a geographic plane.
     pub fn area_geo(&self) -> Option<Vec<(f64, f64)>> {
         let plane = self.plane?;
-        let c = auv_core::plan::route::search_area(
-            self.from_ned_m,
-            self.to_ned_m,
-            self.region,
-            &self.settings,
-        )
-        .ok()?;
+        let c = self.area_ned()?;
         Some(c.iter().map(|p| plane.to_geo(p[0], p[1])).collect())
     }
 
