@@ -352,3 +352,26 @@ fn an_interrupted_sweep_leaves_nothing() {
         std::fs::read_dir(&out).map(|d| d.count())
     );
 }
+
+/// Files whose metadata cannot be read right say what is wrong with them (made by
+/// `tests/fixtures/make_fixtures.py --damaged`): a packing scale that is not a number (not
+/// "masked"), a grid of one point (not "outside the grid"), a member dimension that is empty
+/// (not a member number under a key never set).
+#[test]
+fn damaged_current_files_say_what_is_wrong() {
+    for (file, says) in [
+        ("nan_scale_factor.nc", "scale_factor is NaN"),
+        ("single_point.nc", "a single latitude"),
+        ("empty_members.nc", "member dimension is empty"),
+    ] {
+        let f = repo(&format!("tests/fixtures/{file}"));
+        let r = run(&["current-info", f.to_str().unwrap()]);
+        assert_eq!(r.status.code(), Some(2), "{file}: {}", stderr(&r));
+        assert!(stderr(&r).contains(says), "{file}: {}", stderr(&r));
+        assert!(
+            !stderr(&r).contains("18446744073709551615") && !stderr(&r).contains("masked"),
+            "{file}: {}",
+            stderr(&r)
+        );
+    }
+}

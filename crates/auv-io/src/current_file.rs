@@ -437,6 +437,33 @@ pub fn parse_time_units(units: &str) -> Option<(f64, DateTime)> {
     Some((scale, DateTime::parse(date)?))
 }
 
+/// A variable's `scale_factor` and `add_offset`, when it has them, are finite numbers.
+pub(crate) fn packing_is_finite(
+    file: &str,
+    v: &netcdf_reader::NcVariable,
+) -> Result<(), InputError> {
+    for key in ["scale_factor", "add_offset"] {
+        let bad = v.attributes.iter().find(|a| a.name == key).and_then(|a| {
+            let values: Vec<f64> = match &a.value {
+                netcdf_reader::NcAttrValue::Floats(x) => x.iter().map(|f| f64::from(*f)).collect(),
+                netcdf_reader::NcAttrValue::Doubles(x) => x.clone(),
+                _ => Vec::new(),
+            };
+            values.into_iter().find(|x| !x.is_finite())
+        });
+        if let Some(x) = bad {
+            return Err(err(
+                file,
+                format!(
+                    "variable `{}`: its {key} is {x}, not a number its packed values can be unpacked by (the file's metadata is damaged)",
+                    v.name
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn attr_str(v: &netcdf_reader::NcVariable, name: &str) -> Option<String> {
     v.attributes
         .iter()
@@ -807,6 +834,12 @@ pub fn load_grid_member(
         .position(|r| *r == Role::Member)
         .map(|k| coords[k].len());
     match (members, member) {
+        (Some(0), _) => {
+            return Err(err(
+                &name,
+                "its member dimension is empty: the file holds no ensemble member",
+            ))
+        }
         (Some(n), None) if n > 1 => {
             return Err(InputError::key(
                 &name,
@@ -889,6 +922,12 @@ pub fn load_grid_member(
         })
         .collect();
     let sel = slice_of(&ranges);
+    // Packing that is not a number would unpack every value to NaN, which reads as land.
+    for v in [Some(&ue), Some(&vn), wu.as_ref()].into_iter().flatten() {
+        if let Some(var) = vars.iter().find(|x| &x.name == v) {
+            packing_is_finite(&name, var)?;
+        }
+    }
     let read = |v: &str| {
         nc.read_variable_slice_unpacked_masked(v, &sel)
             .map_err(|e| err(&name, format!("cannot read `{v}`: {e}")))
@@ -935,6 +974,20 @@ pub fn load_grid_member(
     } else {
         scalar_depth(&nc, vars, &ue)
     };
+    // A file one point wide in latitude or longitude has no extent to interpolate over.
+    for (r, what) in [(Role::Lat, "latitude"), (Role::Lon, "longitude")] {
+        if let Some(k) = roles.iter().position(|x| *x == r) {
+            if coords[k].len() < 2 {
+                return Err(err(
+                    &name,
+                    format!(
+                        "its grid has a single {what} ({}): a current file needs two or more latitudes and longitudes around the mission to interpolate between",
+                        coords[k].first().map_or("none".into(), |x| crate::limits::num(*x))
+                    ),
+                ));
+            }
+        }
+    }
     // Axes in our order (time, depth, lat, lon), increasing.
     let order = [Role::Time, Role::Depth, Role::Lat, Role::Lon];
     let mut axes: Vec<Vec<f64>> = Vec::new();
