@@ -226,6 +226,12 @@ fn in_the_double_gyre_no_brute_force_route_is_better() {
                 try_path(vec![from, *w1, *w2, to]);
             }
         }
+        // The comparison means something only if some alternative reached the goal.
+        assert!(
+            best_alt.is_finite(),
+            "{}: no brute-force alternative reached the goal",
+            objective.as_str()
+        );
         assert!(
             mine <= best_alt * (1.0 + 1e-9),
             "{}: route {mine}, brute force {best_alt}",
@@ -413,8 +419,26 @@ proptest::proptest! {
             RouteObjective::MinEnergy { deadline_s: None }
         };
         let settings = RouteSettings { search_cells: 16, max_legs: 32, ..RouteSettings::default() };
-        let Ok(r) = route(&problem(mission(kind, 1e9), to, objective), &settings) else {
-            return Ok(());
+        let p = problem(mission(kind, 1e9), to, objective);
+        let r = match route(&p, &settings) {
+            Ok(r) => r,
+            // No route is an answer only where the straight line does not reach the goal
+            // either.
+            Err(e) => {
+                let planner: Box<dyn Planner> = if time {
+                    Box::new(Constant::Water(1.5))
+                } else {
+                    Box::new(Optimal)
+                };
+                let straight = Path::new(vec![Vector3::zeros(), Vector3::new(to[0], to[1], 0.0)])
+                    .unwrap();
+                let m = Mission { path: straight, ..p.mission.clone() };
+                let reached = planner
+                    .plan(&m, objective.plan_objective(), &Settings::default())
+                    .is_ok_and(|pl| pl.outcome.reached_end);
+                proptest::prop_assert!(!reached, "no route ({}), but the straight line reaches", e);
+                return Ok(());
+            }
         };
         if let Ok(sp) = &r.straight.1 {
             let (o, so) = (&r.plan.outcome, &sp.outcome);

@@ -378,11 +378,14 @@ mod tests {
         ) {
             let p = Cubic { hotel_w: hotel, coefficient: c, max_speed_mps: 2.0 };
             let comps = PathComponents { along_mps: w, cross_mps: wp };
-            if let Ok(best) = best_speed(&p, 0.0, comps) {
-                let b = brute(&p, comps);
-                prop_assert!((best.water_speed_mps - b).abs() < 1e-9 * (1.0 + b) + 1e-9,
-                    "{} vs brute {}", best.water_speed_mps, b);
-            }
+            // The fastest water speed (2 m/s) beats any of these currents (|c| < 1.3 m/s): there
+            // is always an optimum, and it must be found.
+            let best = best_speed(&p, 0.0, comps);
+            prop_assert!(best.is_ok(), "no optimum found for {:?}: {:?}", comps, best.err());
+            let best = best.unwrap();
+            let b = brute(&p, comps);
+            prop_assert!((best.water_speed_mps - b).abs() < 1e-9 * (1.0 + b) + 1e-9,
+                "{} vs brute {}", best.water_speed_mps, b);
             let along = PathComponents { along_mps: w, cross_mps: 0.0 };
             let closed = best_speed(&p, 0.0, along).unwrap();
             prop_assert!((closed.water_speed_mps - brute(&p, along)).abs() < 1e-9);
