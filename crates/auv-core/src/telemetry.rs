@@ -268,15 +268,12 @@ fn totals(samples: &[Sample]) -> Totals {
     };
     for w in samples.windows(2) {
         let dt = w[1].t_s - w[0].t_s;
-        if !(0.0..=crate::govern::MAX_GAP_S).contains(&dt) {
-            t.gaps_s += dt.max(0.0);
-            if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
-                t.distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
-            }
-            continue;
-        }
         if let (Some(a), Some(b)) = (w[0].position_ned_m, w[1].position_ned_m) {
             t.distance_m += (b[0] - a[0]).hypot(b[1] - a[1]);
+        }
+        if !(0.0..=crate::govern::MAX_GAP_S).contains(&dt) {
+            t.gaps_s += dt.max(0.0);
+            continue;
         }
         if let (Some(p), Some(q)) = (w[0].power_w, w[1].power_w) {
             t.energy_j += 0.5 * (p + q) * dt;

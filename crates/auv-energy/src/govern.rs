@@ -275,21 +275,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
     if session.vehicle().is_none() {
         anyhow::bail!("--connect {addr}: no vehicle heard (no autopilot HEARTBEAT)");
     }
-    let run = auv_io::govern_report::Replay {
-        samples: session.samples(),
-        waypoints: session.waypoints().map_or(0, |w| w.ned_m.len()),
-        mission_from: "vehicle",
-        reports,
-        thrust_estimator: session.thrust_state().map(str::to_string),
-        checks: String::new(),
-        retimed: 0,
-        flights: 1,
-        flight: 1,
-        rejected: session.rejected(),
-        outliers: 0,
-        inferred_legs: false,
-        energy_measured: session.energy_measured(),
-    };
+    let run = auv_io::govern_report::Replay::of_session(&session, reports);
     if a.json {
         return emit(&format!("{}\n", run.json(addr)));
     }

@@ -378,6 +378,11 @@ impl Session {
         self.tracker.rejected()
     }
 
+    /// Samples whose measurements the governor left out as outliers.
+    pub fn outliers(&self) -> usize {
+        self.governor.as_ref().map_or(0, Governor::outliers)
+    }
+
     /// Whether any battery figure (power, an energy count) has come.
     pub fn energy_measured(&self) -> bool {
         let l = self.tracker.latest();

@@ -262,6 +262,29 @@ pub fn replay_flight(
     })
 }
 
+impl Replay {
+    /// What a live session (`govern --connect`) governed, its `reports` in order: the same
+    /// summary as a replay's, of a link timed by the vehicle's own clock (no log time to check,
+    /// one flight).
+    pub fn of_session(session: &crate::govern_live::Session, reports: Vec<Report>) -> Self {
+        Self {
+            samples: session.samples(),
+            waypoints: session.waypoints().map_or(0, |w| w.ned_m.len()),
+            mission_from: "vehicle",
+            reports,
+            thrust_estimator: session.thrust_state().map(str::to_string),
+            checks: String::new(),
+            retimed: 0,
+            flights: 1,
+            flight: 1,
+            rejected: session.rejected(),
+            outliers: session.outliers(),
+            inferred_legs: false,
+            energy_measured: session.energy_measured(),
+        }
+    }
+}
+
 /// One report as a JSON line (no newline).
 pub fn report_line(r: &Report) -> String {
     serde_json::to_string(&ReportJson::from(r)).expect("a report serializes")
@@ -297,13 +320,13 @@ impl Replay {
             retimed: self.retimed,
             flights: self.flights,
             flight: self.flight,
-            rejected: self
-                .rejected
-                .by_check()
-                .into_iter()
-                .chain([("outlier", self.outliers)])
-                .filter(|(_, n)| *n > 0)
-                .collect(),
+            rejected: {
+                let mut r = self.rejected.nonzero();
+                if self.outliers > 0 {
+                    r.insert("outlier", self.outliers);
+                }
+                r
+            },
             last: self.reports.last().map(|r| ReportJson::new(r, known)),
             replan_reports: self
                 .reports

@@ -98,12 +98,7 @@ impl LogJson {
             retimed: flight.time.retimed,
             flights: flight.time.flights.len(),
             flight: flight.chosen,
-            rejected: vehicle
-                .rejected
-                .by_check()
-                .into_iter()
-                .filter(|(_, n)| *n > 0)
-                .collect(),
+            rejected: vehicle.rejected.nonzero(),
             autopilot_energy_j: a.autopilot_energy_j,
             hotel_w: a.hotel_w,
             current_ned_mps: a.current_ned_mps,

@@ -47,6 +47,15 @@ impl Rejected {
         ]
     }
 
+    /// The checks that rejected something and how many, by name (`rejected` in the JSON of
+    /// `log` and `govern`).
+    pub fn nonzero(&self) -> std::collections::BTreeMap<&'static str, usize> {
+        self.by_check()
+            .into_iter()
+            .filter(|(_, n)| *n > 0)
+            .collect()
+    }
+
     /// All rejections.
     pub fn total(&self) -> usize {
         self.by_check().iter().map(|(_, n)| n).sum()
