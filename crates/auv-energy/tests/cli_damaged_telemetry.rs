@@ -285,3 +285,34 @@ fn return_without_command_is_refused() {
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("--reserve-action") && stderr(&r).contains("--command"));
 }
+
+/// `--flight K` beyond the log's flights is bad input naming the flag and how many there are;
+/// the log twice has two, and each reads as the undamaged log.
+#[test]
+fn a_flight_beyond_the_log_is_refused() {
+    let tl = repo("tests/fixtures/scripted_sub.tlog");
+    let r = run(&["log", tl.to_str().unwrap(), "--flight", "2"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("--flight 2") && stderr(&r).contains("1 flight"),
+        "{}",
+        stderr(&r)
+    );
+    let mut twice = fixture();
+    twice.extend(fixture());
+    let dir = temp_dir("flights");
+    let p = dir.join("twice.tlog");
+    std::fs::write(&p, tlog(&twice)).unwrap();
+    let j = |k: &str| -> Value {
+        let o = run(&["log", p.to_str().unwrap(), "--json", "--flight", k]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (a, b) = (j("1"), j("2"));
+    assert_eq!(
+        (a["flights"].as_u64(), a["flight"].as_u64()),
+        (Some(2), Some(1))
+    );
+    assert_eq!(b["flight"].as_u64(), Some(2));
+    assert_eq!(a["distance_m"], b["distance_m"]);
+}
