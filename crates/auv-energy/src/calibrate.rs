@@ -3,8 +3,8 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::{Context, Result};
+use auv_app::simulate_out::calibration_csv;
 use auv_core::sim::calibrate::{calibrate, CalibrationSettings};
-use auv_io::simulate_out::calibration_csv;
 use std::path::PathBuf;
 
 /// Flags of `calibrate`.

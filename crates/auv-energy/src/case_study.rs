@@ -3,7 +3,7 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::{Context, Result};
-use auv_io::case_study_report::{csv, json, run as run_cases, table, CaseStudy};
+use auv_app::case_study::{csv, json, run as run_cases, table, CaseStudy};
 use std::path::PathBuf;
 
 /// Flags of `case-study`.

@@ -1,11 +1,11 @@
 //! `auv-energy govern`: the energy governor (`auv_core::govern`) on a live MAVLink vehicle
-//! (`--connect`, `auv_io::govern_live`), or over a recorded telemetry log as if live
+//! (`--connect`, `auv_app::govern_live`), or over a recorded telemetry log as if live
 //! (`--replay`): what it estimates, advises, commands and warns.
 
 use crate::{args, emit, BadInput};
 use anyhow::Result;
-use auv_io::govern_live::{Event, LiveSettings, ReserveAction, Session};
-use auv_io::mavlink_link::{Incoming, Link};
+use auv_app::govern_live::{Event, LiveSettings, ReserveAction, Session};
+use auv_app::mavlink_link::{Incoming, Link};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -107,11 +107,11 @@ pub fn run(a: GovernArgs) -> Result<()> {
     let name = replay.display().to_string();
     let bytes = std::fs::read(replay).map_err(|e| BadInput(format!("{name}: cannot read: {e}")))?;
     let r =
-        auv_io::govern_report::replay_flight(&sc, &name, &bytes, a.flight, governor_settings(&a))?;
+        auv_app::govern_report::replay_flight(&sc, &name, &bytes, a.flight, governor_settings(&a))?;
     if let Some(p) = &a.log {
         let mut text = String::new();
         for rep in &r.reports {
-            text.push_str(&auv_io::govern_report::report_line_known(
+            text.push_str(&auv_app::govern_report::report_line_known(
                 rep,
                 r.energy_measured,
             ));
@@ -130,9 +130,8 @@ pub fn run(a: GovernArgs) -> Result<()> {
 /// `govern --connect`: the session on a live link until `--duration` of vehicle time, the
 /// link given up, or an interrupt.
 fn live(a: &GovernArgs, addr: &str) -> Result<()> {
-    let address = auv_io::mavlink_link::parse_address("--connect", addr)?;
-    let sc = auv_io::load_govern_scenario(&a.scenario)?
-        .resolve(auv_io::calibration_cache::calibrate_vehicle)?;
+    let address = auv_app::mavlink_link::parse_address("--connect", addr)?;
+    let sc = auv_app::load(&a.scenario, auv_app::Sections::Govern)?;
     let settings = LiveSettings {
         command: a.command,
         reserve_action: match a.reserve_action {
@@ -183,7 +182,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
     if sc.vehicle.as_ref().is_some_and(|v| v.thrusters.is_some()) {
         let scn = sc.clone();
         session = session.with_thrust(Box::new(move |p| {
-            auv_io::govern_report::thrust_estimator(&scn, p)
+            auv_app::govern_report::thrust_estimator(&scn, p)
         }));
     }
     // On the scenario's plane when its path is geographic: its forecast and path are then
@@ -221,7 +220,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
                 );
             }
             if let Some(w) = log.as_mut() {
-                writeln!(w, "{}", auv_io::govern_report::report_line(&r))?;
+                writeln!(w, "{}", auv_app::govern_report::report_line(&r))?;
                 w.flush()?;
             }
             reports.push(r);
@@ -275,7 +274,7 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
     if session.vehicle().is_none() {
         anyhow::bail!("--connect {addr}: no vehicle heard (no autopilot HEARTBEAT)");
     }
-    let run = auv_io::govern_report::Replay::of_session(&session, reports);
+    let run = auv_app::govern_report::Replay::of_session(&session, reports);
     if a.json {
         return emit(&format!("{}\n", run.json(addr)));
     }

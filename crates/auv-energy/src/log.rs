@@ -2,7 +2,7 @@
 
 use crate::{emit, BadInput};
 use anyhow::Result;
-use auv_io::log_report::{log_table, power_table_csv, LogJson};
+use auv_app::log_report::{log_table, power_table_csv, LogJson};
 use std::path::PathBuf;
 
 /// Flags of `log`.

@@ -1,6 +1,6 @@
-//! `auv-energy`: the command-line tool. Thin: parses flags (clap), reads files through
-//! `auv-io`, computes with `auv-core`, and maps failures to exit codes
-//! (0 ok, 2 bad input, 1 anything else).
+//! `auv-energy`: the command-line tool. Thin: parses flags (clap), calls the application
+//! layer (`auv-app`), prints, and maps failures to exit codes (0 ok, 2 bad input, 1 anything
+//! else).
 
 #![warn(missing_docs)]
 
@@ -104,7 +104,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
             if is_bad_input(&e) {
                 ExitCode::from(2)
             } else {
@@ -124,25 +124,29 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// Reads, validates and completes a scenario: its power curve calibrated from its vehicle
-/// (cached on disk) when the file gives none. Every command that plans starts here.
+/// Reads, validates and completes a scenario with a `[path]` (the application layer's
+/// [`auv_app::load`]). Every command that plans starts here.
 pub fn load_scenario(path: &std::path::Path) -> anyhow::Result<auv_io::Scenario> {
-    Ok(auv_io::load_scenario(path)?.resolve(auv_io::calibration_cache::calibrate_vehicle)?)
+    Ok(auv_app::load(path, auv_app::Sections::Path)?)
 }
 
-/// A planning failure for the scenario `file`: a current that cannot be evaluated on the way
-/// (outside the data, on land) or an impossible speed is bad input (exit 2); a plan that does
-/// not pass its audit is a failure of the program (exit 1), never printed as a plan.
-pub fn plan_error(file: &std::path::Path, e: auv_core::plan::PlanError) -> anyhow::Error {
-    let msg = format!("{}: {e}", file.display());
-    match e {
-        auv_core::plan::PlanError::AuditFailed { .. } => anyhow::anyhow!(msg),
-        _ => BadInput(msg).into(),
+/// The message of an error as the command line shows it: an argument the application layer
+/// refused is named as its flag (`--launch-window`).
+fn message(e: &anyhow::Error) -> String {
+    match e.downcast_ref::<auv_app::Error>() {
+        Some(a @ auv_app::Error::Argument { .. }) if e.chain().count() == 1 => {
+            a.message_with(|arg| format!("--{}", arg.replace('_', "-")))
+        }
+        _ => format!("{e:#}"),
     }
 }
 
 /// Whether an error comes from the user's input (files, flags) rather than a failure.
 fn is_bad_input(e: &anyhow::Error) -> bool {
-    e.chain()
-        .any(|c| c.is::<auv_io::InputError>() || c.is::<BadInput>())
+    e.chain().any(|c| {
+        c.is::<auv_io::InputError>()
+            || c.is::<BadInput>()
+            || c.downcast_ref::<auv_app::Error>()
+                .is_some_and(auv_app::Error::is_bad_input)
+    })
 }

@@ -2,10 +2,7 @@
 
 use crate::{emit, BadInput};
 use anyhow::Result;
-use auv_core::plan::route::RouteError;
-use auv_io::route_report::{
-    route_maps, route_scenario, route_scenario_text, route_table, RouteJson,
-};
+use auv_app::route_report::{route_maps, route_scenario_text, route_table, RouteJson};
 use std::path::{Path, PathBuf};
 
 /// Flags of `route`.
@@ -22,15 +19,6 @@ pub struct RouteArgs {
     write_scenario: Option<PathBuf>,
     #[command(flatten)]
     outputs: crate::report::Outputs,
-}
-
-/// A route failure for the scenario `file`: a plan that does not pass its audit is a failure
-/// of the program (exit 1); everything else comes from the input (exit 2).
-fn route_error(file: &Path, e: RouteError) -> anyhow::Error {
-    match e {
-        RouteError::Plan(p) => crate::plan_error(file, p),
-        other => BadInput(format!("{}: {other}", file.display())).into(),
-    }
 }
 
 /// Runs `route`.
@@ -53,10 +41,8 @@ pub fn run(a: RouteArgs) -> Result<()> {
             }
         }
     }
-    let sc = auv_io::scenario::load_route_scenario(&a.scenario)?
-        .resolve(auv_io::calibration_cache::calibrate_vehicle)?;
-    let (spec, result) = route_scenario(&a.scenario.display().to_string(), &sc)?;
-    let r = result.map_err(|e| route_error(&a.scenario, e))?;
+    let sc = auv_app::load(&a.scenario, auv_app::Sections::Route)?;
+    let (spec, r) = auv_app::route_report::route(&a.scenario.display().to_string(), &sc)?;
     let table = route_table(&sc.name, &r);
     if a.outputs.any() {
         let o = &r.plan.outcome;

@@ -3,8 +3,7 @@
 
 use crate::{emit, BadInput};
 use anyhow::{Context, Result};
-use auv_core::sim::mission::SetupError;
-use auv_io::simulate_out::{timeseries_header, write_sample, SummaryJson};
+use auv_app::simulate_out::{timeseries_header, write_sample};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
@@ -41,37 +40,15 @@ pub struct SimulateArgs {
 pub fn run(a: SimulateArgs) -> Result<()> {
     let src = a.scenario.display().to_string();
     let sc = crate::load_scenario(&a.scenario)?;
-    let vehicle_name = match &sc.vehicle {
-        Some(v) => v.params.name.clone(),
-        None => {
-            return Err(BadInput(format!(
-                "{src}: key `vehicle`: missing: simulate needs a [vehicle] (preset or file)"
-            ))
-            .into())
-        }
-    };
-    let mut prepared = sc
-        .mission_sim()
-        .map_err(|e| BadInput(e.to_string()))?
-        .prepare()
-        .map_err(|e| match e {
-            SetupError::Plan(p) => crate::plan_error(&a.scenario, p),
-            e => BadInput(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))).into(),
-        })?;
+    let mut run = auv_app::simulate::prepare(&sc, &src)?;
     if let Some(addr) = &a.mavlink {
-        return crate::simulate_mavlink::run(&sc, &prepared, addr, a.speedup, a.link_outage);
+        return crate::simulate_mavlink::run(&sc, &run.prepared, addr, a.speedup, a.link_outage);
     }
     if !a.allow_large {
-        auv_io::simulate_out::check_run_size(
-            &src,
-            &prepared,
-            &sc.simulation,
-            a.out.is_some(),
-            "pass --allow-large",
-        )?;
+        run.check_size(a.out.is_some(), "pass --allow-large")?;
     }
     // A torpedo's fins and propeller have states: three more columns.
-    let with_actuators = prepared.vehicle().kind.body().is_some();
+    let with_actuators = run.with_actuators();
     let mut series = match &a.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
@@ -84,7 +61,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         None => None,
     };
     let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(prepared.path().length_m().ceil() as u64);
+        let b = indicatif::ProgressBar::new(run.prepared.path().length_m().ceil() as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} m  {msg}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -94,7 +71,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let mut io_err = None;
     let mut store = auv_io::figures::SampleStore::new(4000);
     let keep = a.outputs.any();
-    let summary = prepared.simulation().run(&mut |s: &_| {
+    let mut observer = |s: &auv_core::sim::closed_loop::Sample| {
         if keep {
             store.push(s);
         }
@@ -111,7 +88,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 s.energy_j / 1e3
             ));
         }
-    });
+    };
+    // Ctrl-C is the process's handler's (main.rs): nothing to poll.
+    let summary = run
+        .fly(&mut observer, || Ok::<(), std::convert::Infallible>(()))
+        .unwrap_or_else(|never| match never {});
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -119,19 +100,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         return Err(e).context("writing timeseries.csv");
     }
     let m = &sc.mission;
-    let json = SummaryJson::new(
-        &sc.name,
-        &vehicle_name,
-        m.initial_energy_j,
-        &summary,
-        &prepared.launch,
-        &prepared.optimizer.replans_s,
-        &prepared.optimizer.changes_s,
-    );
+    let json = run.summary_json(&summary);
     let text = serde_json::to_string_pretty(&json)? + "\n";
     if keep {
         let rows = vec![
-            ("vehicle".to_string(), vehicle_name.clone()),
+            ("vehicle".to_string(), run.vehicle.clone()),
             (
                 "distance".to_string(),
                 format!("{:.1} m", summary.distance_m),
@@ -178,12 +151,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }?;
     // A numerical failure is not a result: the outputs say what happened, the exit status
     // says it failed.
-    if summary.stop_reason.is_failure() {
-        anyhow::bail!(
-            "{src}: the simulation failed ({}): {}",
-            summary.stop_reason.as_str(),
-            summary.fault.as_deref().unwrap_or("no detail")
-        );
+    match run.failure(&summary) {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
     }
-    Ok(())
 }

@@ -1,5 +1,5 @@
 //! `simulate SCENARIO --mavlink ADDR [--speedup X]`: the 6-DOF closed loop behaves as an
-//! ArduSub vehicle on a MAVLink link (`auv_io::mavlink_vehicle`), X times faster than real
+//! ArduSub vehicle on a MAVLink link (`auv_app::mavlink_vehicle`), X times faster than real
 //! time, so that `govern --connect` can be tested end to end without a vehicle.
 //!
 //! The vehicle flies the scenario's path at a constant water speed (the launch plan's first,
@@ -8,14 +8,14 @@
 
 use crate::emit;
 use anyhow::Result;
+use auv_app::mavlink_link::{Incoming, Link};
+use auv_app::mavlink_vehicle::{SimVehicle, State, GUIDED};
 use auv_core::control::reference::SmoothPath;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::current::CurrentField;
 use auv_core::sim::closed_loop::{ConstantSpeed, EnergySetup, Loop, LoopStop, Simulation};
 use auv_core::sim::mission::Prepared;
 use auv_core::Vector3;
-use auv_io::mavlink_link::{Incoming, Link};
-use auv_io::mavlink_vehicle::{SimVehicle, State, GUIDED};
 use std::time::{Duration, Instant};
 
 /// The plane's origin when the scenario's path is not geographic (Monterey Bay).
@@ -136,7 +136,7 @@ pub fn run(
     speedup: f64,
     outage: Option<(f64, f64)>,
 ) -> Result<()> {
-    let address = auv_io::mavlink_link::parse_address("--mavlink", addr)?;
+    let address = auv_app::mavlink_link::parse_address("--mavlink", addr)?;
     let (lat0, lon0) = sc.origin_geo.unwrap_or(DEFAULT_ORIGIN_GEO);
     let plane = LocalTangentPlane::new(lat0, lon0);
     let pts = sc.mission.path.points();

@@ -87,24 +87,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let scenarios = match &a.vehicles {
         None => vec![crate::load_scenario(&a.scenario)?],
         Some(list) => {
-            let src = a.scenario.display().to_string();
-            let text = std::fs::read_to_string(&a.scenario)
-                .map_err(|e| BadInput(format!("{src}: cannot read: {e}")))?;
-            let dir = a.scenario.parent().unwrap_or(std::path::Path::new("."));
-            let mut out = Vec::new();
-            for v in list.split(',').map(str::trim) {
-                if v.is_empty() {
-                    return Err(BadInput(format!("--vehicles: an empty name in `{list}`")).into());
-                }
-                out.push(auv_io::scenario::scenario_with_vehicle(
-                    &src,
-                    &text,
-                    dir,
-                    &Default::default(),
-                    v,
-                )?);
+            let names: Vec<String> = list.split(',').map(|v| v.trim().to_string()).collect();
+            if names.iter().any(String::is_empty) {
+                return Err(BadInput(format!("--vehicles: an empty name in `{list}`")).into());
             }
-            out
+            auv_app::Source::file(&a.scenario)?.per_vehicle(&names)?
         }
     };
     let sc = &scenarios[0];

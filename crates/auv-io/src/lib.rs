@@ -4,26 +4,16 @@
 
 #![warn(missing_docs)]
 
-pub mod calibration_cache;
-pub mod case_study_report;
 pub mod current_file;
 pub mod current_sample;
 pub mod curvilinear_file;
 pub mod error;
 pub mod figures;
-pub mod govern_live;
-pub mod govern_report;
 pub mod limits;
-pub mod log_report;
-pub mod mavlink_link;
-pub mod mavlink_vehicle;
 pub mod output;
-pub mod plan_report;
 pub mod plots;
 pub mod power_table;
-pub mod route_report;
 pub mod scenario;
-pub mod simulate_out;
 pub mod sweep_out;
 pub mod sweep_parquet;
 pub mod tlog;

@@ -1,6 +1,6 @@
 //! `auv_energy._core`: the Rust side of the Python package `auv_energy` (PyO3). Thin, like the
-//! command-line tool: it reads scenarios through `auv-io`, computes with `auv-core`, and hands
-//! back what the CLI prints (the same JSON, the same CSV rows), so that the Python API and the
+//! command-line tool: it calls the application layer (`auv-app`) and hands back what the CLI
+//! prints (the same JSON, the same CSV rows), so that the Python API and the
 //! CLI cannot disagree. The Python layer (`python/auv_energy`) turns those into objects,
 //! numpy arrays and pandas tables.
 //!
@@ -12,11 +12,10 @@
 
 #![warn(missing_docs)]
 
+use auv_app::choose::ChooseRequest;
+use auv_app::{Sections, Source};
 use auv_core::plan::optimal::Settings;
-use auv_core::plan::PlanError;
 use auv_core::sim::closed_loop::Sample;
-use auv_core::sim::mission::SetupError;
-use auv_io::plan_report::{ChooseError, ChooseRequest, PlanJson};
 use auv_io::scenario::MemoryFiles;
 use auv_io::sweep_out::{SweepRequest, COLUMNS};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -30,12 +29,9 @@ use std::sync::Arc;
 #[pyclass(module = "auv_energy._core", name = "Scenario", frozen)]
 struct Scenario {
     inner: auv_io::Scenario,
-    /// The name errors give (the file, or `<dict>`).
-    src: String,
-    /// Its TOML text, directory and in-memory data (to read it again with another vehicle).
-    text: String,
-    dir: String,
-    memory: MemoryFiles,
+    /// What it was read from (its name in errors, `<dict>` or the file; its text, directory
+    /// and in-memory data, to read it again with another vehicle).
+    source: Source,
 }
 
 /// In-memory current data as the library holds it.
@@ -50,13 +46,15 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// A planning failure: bad input (a current that cannot be evaluated, an impossible speed) is
-/// a `ValueError`; a plan that fails its audit is a `RuntimeError` (as the CLI's exit 2 and 1).
-fn plan_error(src: &str, e: PlanError) -> PyErr {
-    let msg = format!("{src}: {e}");
-    match e {
-        PlanError::AuditFailed { .. } => PyRuntimeError::new_err(msg),
-        _ => PyValueError::new_err(msg),
+/// The application layer's error as Python raises it: bad input (a file's key, an argument,
+/// a current that cannot be evaluated) is a `ValueError`; a failure of the program (a plan
+/// that fails its audit, a simulation that diverges) a `RuntimeError`, as the CLI's exit 2
+/// and 1.
+fn py_err(e: auv_app::Error) -> PyErr {
+    if e.is_bad_input() {
+        PyValueError::new_err(e.to_string())
+    } else {
+        PyRuntimeError::new_err(e.to_string())
     }
 }
 
@@ -70,44 +68,9 @@ fn parse_scenario(
     dir: String,
     memory: HashMap<String, Vec<u8>>,
 ) -> PyResult<Scenario> {
-    let memory = memory_files(memory);
-    let inner = py
-        .detach(|| {
-            read(
-                auv_io::scenario::parse_scenario_with,
-                &src,
-                &text,
-                &dir,
-                &memory,
-            )
-        })
-        .map_err(value_error)?;
-    Ok(Scenario {
-        inner,
-        src,
-        text,
-        dir,
-        memory,
-    })
-}
-
-/// A scenario file's parser (`parse_scenario_with`, or `parse_route_scenario` for a `[route]`).
-type Parse = fn(
-    &str,
-    &str,
-    &std::path::Path,
-    &MemoryFiles,
-) -> Result<auv_io::scenario::ScenarioFile, auv_io::InputError>;
-
-/// The scenario text read by `parse` and completed (its power curve calibrated if need be).
-fn read(
-    parse: Parse,
-    src: &str,
-    text: &str,
-    dir: &str,
-    memory: &MemoryFiles,
-) -> Result<auv_io::Scenario, auv_io::InputError> {
-    parse(src, text, dir.as_ref(), memory)?.resolve(auv_io::calibration_cache::calibrate_vehicle)
+    let source = Source::text(&src, &text, dir).with_memory(memory_files(memory));
+    let inner = py.detach(|| source.read(Sections::Path)).map_err(py_err)?;
+    Ok(Scenario { inner, source })
 }
 
 /// The route between a scenario's `[route]` ends, as `auv-energy route --json`: the
@@ -121,26 +84,14 @@ fn route_json(
     dir: String,
     memory: HashMap<String, Vec<u8>>,
 ) -> PyResult<String> {
-    let memory = memory_files(memory);
-    let sc = py
-        .detach(|| {
-            read(
-                auv_io::scenario::parse_route_scenario,
-                &src,
-                &text,
-                &dir,
-                &memory,
-            )
-        })
-        .map_err(value_error)?;
-    let (_, result) = py
-        .detach(|| auv_io::route_report::route_scenario(&src, &sc))
-        .map_err(value_error)?;
-    let r = result.map_err(|e| match e {
-        auv_core::plan::route::RouteError::Plan(p) => plan_error(&src, p),
-        other => value_error(format!("{src}: {other}")),
-    })?;
-    serde_json::to_string(&auv_io::route_report::RouteJson::new(&sc.name, &r)).map_err(value_error)
+    let source = Source::text(&src, &text, dir).with_memory(memory_files(memory));
+    py.detach(|| {
+        let sc = source.read(Sections::Route)?;
+        let (_, r) = auv_app::route_report::route(&src, &sc)?;
+        Ok(auv_app::route_report::RouteJson::new(&sc.name, &r))
+    })
+    .map_err(py_err)
+    .and_then(|j| serde_json::to_string(&j).map_err(value_error))
 }
 
 /// The scenario once per vehicle of `vehicles` (presets or vehicle files, each in place of
@@ -148,19 +99,7 @@ fn route_json(
 fn per_vehicle(sc: &Scenario, vehicles: Option<&[String]>) -> PyResult<Vec<auv_io::Scenario>> {
     match vehicles {
         None => Ok(vec![sc.inner.clone()]),
-        Some(list) => list
-            .iter()
-            .map(|v| {
-                auv_io::scenario::scenario_with_vehicle(
-                    &sc.src,
-                    &sc.text,
-                    sc.dir.as_ref(),
-                    &sc.memory,
-                    v,
-                )
-            })
-            .collect::<Result<_, _>>()
-            .map_err(value_error),
+        Some(list) => sc.source.per_vehicle(list).map_err(py_err),
     }
 }
 
@@ -285,16 +224,10 @@ impl Scenario {
 #[pyo3(signature = (sc, robust=None))]
 fn plan_json(py: Python<'_>, sc: &Scenario, robust: Option<&str>) -> PyResult<String> {
     let s = &sc.inner;
-    let statistic = robust
-        .map(auv_io::plan_report::parse_statistic)
-        .transpose()
-        .map_err(|e| value_error(format!("robust: {e}")))?;
     let p = py
-        .detach(|| auv_io::plan_report::plan_scenario(s, statistic))
-        .map_err(|e| plan_error(&sc.src, e))?;
-    let j =
-        PlanJson::new(&s.name, &s.mission, s.objective, &p.report).with_robust(p.robust.as_ref());
-    serde_json::to_string(&j).map_err(value_error)
+        .detach(|| auv_app::plan::plan(s, &sc.source.src, robust))
+        .map_err(py_err)?;
+    serde_json::to_string(&auv_app::plan::json(s, &p)).map_err(value_error)
 }
 
 /// The mean time (s) of `n` plans of the scenario in Rust alone (for the benchmark of the
@@ -309,16 +242,11 @@ fn time_plan(py: Python<'_>, sc: &Scenario, n: usize) -> PyResult<f64> {
                 s.planner
                     .plan(&s.mission, s.objective, &Settings::default()),
             )
-            .map_err(|e| plan_error(&sc.src, e))?;
+            .map_err(|e| py_err(auv_app::Error::plan(&sc.source.src, e)))?;
         }
         Ok(t0.elapsed().as_secs_f64() / n.max(1) as f64)
     })
 }
-
-/// How often a simulation looks at the clock (control ticks), and how often it then looks for
-/// Ctrl-C (wall time): about 20 times a second, whatever the steps per tick.
-const CLOCK_TICKS: u64 = 64;
-const SIGNAL_EVERY: std::time::Duration = std::time::Duration::from_millis(50);
 
 /// A simulation's outcome for Python: `summary.json` as text, the time series' columns, its
 /// values (row after row, native-endian f64), the number of rows, and the failure (a
@@ -334,74 +262,29 @@ fn simulate(
     series: bool,
     allow_large: bool,
 ) -> PyResult<SimulationOut> {
-    let s = &sc.inner;
-    let src = sc.src.as_str();
-    let Some(vehicle) = &s.vehicle else {
-        return Err(PyValueError::new_err(format!(
-            "{src}: key `vehicle`: missing: simulate needs a [vehicle] (preset or file)"
-        )));
-    };
     let (summary, columns, data, rows, failure) = py.detach(|| -> PyResult<_> {
-        let mut prepared =
-            s.mission_sim()
-                .map_err(value_error)?
-                .prepare()
-                .map_err(|e| match e {
-                    SetupError::Plan(p) => plan_error(src, p),
-                    e => value_error(format!("{src}: key `{}`: {e}", e.key().unwrap_or("path"))),
-                })?;
+        let mut run = auv_app::simulate::prepare(&sc.inner, &sc.source.src).map_err(py_err)?;
         if !allow_large {
-            auv_io::simulate_out::check_run_size(
-                src,
-                &prepared,
-                &s.simulation,
-                series,
-                "pass allow_large=True",
-            )
-            .map_err(value_error)?;
+            run.check_size(series, "pass allow_large=True")
+                .map_err(py_err)?;
         }
-        let actuators = prepared.vehicle().kind.body().is_some();
-        let columns: Vec<String> = auv_io::simulate_out::timeseries_header(actuators)
+        let actuators = run.with_actuators();
+        let columns: Vec<String> = auv_app::simulate_out::timeseries_header(actuators)
             .split(',')
             .map(str::to_string)
             .collect();
         let mut data: Vec<f64> = Vec::new();
         let mut rows = 0usize;
-        let run = {
-            let mut sim = prepared.simulation();
-            let mut observer = |x: &Sample| {
-                if series {
-                    auv_io::simulate_out::sample_values(x, actuators, &mut data);
-                    rows += 1;
-                }
-            };
-            let (mut ticks, mut last) = (0u64, std::time::Instant::now());
-            while sim.step(&mut observer).is_none() {
-                ticks += 1;
-                if ticks % CLOCK_TICKS == 0 && last.elapsed() >= SIGNAL_EVERY {
-                    Python::attach(|py| py.check_signals())?;
-                    last = std::time::Instant::now();
-                }
+        let mut observer = |x: &Sample| {
+            if series {
+                auv_app::simulate_out::sample_values(x, actuators, &mut data);
+                rows += 1;
             }
-            sim.summary()
         };
-        let json = auv_io::simulate_out::SummaryJson::new(
-            &s.name,
-            &vehicle.params.name,
-            s.mission.initial_energy_j,
-            &run,
-            &prepared.launch,
-            &prepared.optimizer.replans_s,
-            &prepared.optimizer.changes_s,
-        );
-        let failure = run.stop_reason.is_failure().then(|| {
-            format!(
-                "{src}: the simulation failed ({}): {}",
-                run.stop_reason.as_str(),
-                run.fault.as_deref().unwrap_or("no detail")
-            )
-        });
-        let text = serde_json::to_string(&json).map_err(value_error)?;
+        // Ctrl-C (KeyboardInterrupt) stops the run: looked for about 20 times a second.
+        let summary = run.fly(&mut observer, || Python::attach(|py| py.check_signals()))?;
+        let failure = run.failure(&summary).map(|e| e.to_string());
+        let text = serde_json::to_string(&run.summary_json(&summary)).map_err(value_error)?;
         let mut bytes = Vec::with_capacity(8 * data.len());
         for v in &data {
             bytes.extend_from_slice(&v.to_ne_bytes());
@@ -420,19 +303,10 @@ fn simulate(
 /// The case study (Section 4.1) as `case_study.json`'s text, reversals every `period_h` h.
 #[pyfunction]
 fn case_study_json(py: Python<'_>, period_h: f64) -> PyResult<String> {
-    let min_h = auv_io::scenario::MIN_CURRENT_PERIOD_S / 3600.0;
-    let max_h = 1e9 / 3600.0;
-    if !(period_h.is_finite() && (min_h..=max_h).contains(&period_h)) {
-        return Err(PyValueError::new_err(format!(
-            "period_h: must be a finite number within [{}, {}] (a current does not reverse faster than once a minute), got {period_h}",
-            auv_io::limits::num(min_h),
-            auv_io::limits::num(max_h)
-        )));
-    }
     let study = py
-        .detach(|| auv_io::case_study_report::run(period_h))
-        .map_err(|e| plan_error("case study", e))?;
-    Ok(auv_io::case_study_report::json(&study.rows, period_h))
+        .detach(|| auv_app::case_study::run(period_h))
+        .map_err(py_err)?;
+    Ok(auv_app::case_study::json(&study.rows, period_h))
 }
 
 /// `choose --json` of the scenario, as text.
@@ -451,12 +325,9 @@ fn choose_json(
         launch_window,
     };
     let results = py
-        .detach(|| request.compare(&sc.inner, &sc.src))
-        .map_err(|e| match e {
-            ChooseError::Plan(p) => plan_error(&sc.src, p),
-            e @ ChooseError::Request(..) => value_error(e),
-        })?;
-    Ok(auv_io::plan_report::choose_json(&sc.inner, &results))
+        .detach(|| request.compare(&sc.inner, &sc.source.src))
+        .map_err(py_err)?;
+    Ok(auv_app::choose::choose_json(&sc.inner, &results))
 }
 
 /// The columns of a sweep's rows (`sweep.csv`).

@@ -7,8 +7,8 @@
 //!    (`current.stretches[1].to_m`) and the reason.
 //! 2. [`ScenarioFile::resolve`] completes it into a [`Scenario`] (with the planner's
 //!    [`auv_core::plan::Mission`]): a scenario whose `[vehicle]` has no power curve gets one from
-//!    the calibration it is given, normally [`crate::calibration_cache::calibrate_vehicle`],
-//!    which the command that needs it calls.
+//!    the calibration it is given, normally the application layer's cached
+//!    calibration (`auv_app::calibration_cache`), which the command that needs it calls.
 //!
 //! ```
 //! let text = r#"
@@ -404,20 +404,6 @@ pub fn with_vehicle(src: &str, text: &str, vehicle: &str) -> Result<String, Inpu
     toml::to_string(&t).map_err(|e| InputError::file(src, e.to_string()))
 }
 
-/// The scenario `text` (named `src`, relative names against `dir`, in-memory currents in
-/// `memory`) flown by `vehicle` ([`with_vehicle`]), read and completed with its calibration
-/// (cached on disk): one vehicle of a sweep over vehicles.
-pub fn scenario_with_vehicle(
-    src: &str,
-    text: &str,
-    dir: &FsPath,
-    memory: &MemoryFiles,
-    vehicle: &str,
-) -> Result<Scenario, InputError> {
-    parse_scenario_with(src, &with_vehicle(src, text, vehicle)?, dir, memory)?
-        .resolve(crate::calibration_cache::calibrate_vehicle)
-}
-
 /// Current data held in memory, by the name a scenario's `file` key gives it (a NetCDF
 /// image each: see [`crate::current_file::Source::Memory`]).
 pub type MemoryFiles = std::collections::BTreeMap<String, Arc<[u8]>>;
@@ -444,6 +430,17 @@ pub fn parse_route_scenario(
     memory: &MemoryFiles,
 ) -> Result<ScenarioFile, InputError> {
     parse(src, text, dir, memory, Sections::PathOrRoute)
+}
+
+/// A scenario for `auv-energy govern`, whose `[path]` may be left out (the vehicle's mission
+/// is the path: see [`Scenario::path_given`]).
+pub fn parse_govern_scenario(
+    src: &str,
+    text: &str,
+    dir: &FsPath,
+    memory: &MemoryFiles,
+) -> Result<ScenarioFile, InputError> {
+    parse(src, text, dir, memory, Sections::PathOptional)
 }
 
 /// [`load_scenario`] for `auv-energy route`: the file may have a `[route]`.

@@ -10,10 +10,10 @@
 //! never reads another's calibration. The cache is best effort: a file that cannot be read,
 //! parsed or written is ignored (the calibration is run).
 
-use crate::vehicle_file::VehicleFile;
-use crate::InputError;
 use auv_core::sim::calibrate::{calibrate, Calibration, CalibrationPoint, CalibrationSettings};
 use auv_core::sim::closed_loop::Vehicle6;
+use auv_io::vehicle_file::VehicleFile;
+use auv_io::InputError;
 use std::path::PathBuf;
 
 /// The cache directory, or `None` when it is off or no place is known.
@@ -122,14 +122,14 @@ pub fn calibrate_cached(
     let c = calibrate(v6, hotel_w, settings);
     if std::fs::create_dir_all(&dir).is_ok() {
         if let Ok(text) = serde_json::to_vec(&Stored::from(&c)) {
-            let _ = crate::output::write_atomic(&file, text);
+            let _ = auv_io::output::write_atomic(&file, text);
         }
     }
     c
 }
 
 /// The calibration of `vehicle` at `hotel_w` with the default settings, cached on disk: what
-/// a command passes to [`crate::scenario::ScenarioFile::resolve`]. A vehicle the closed loop
+/// a command passes to [`auv_io::scenario::ScenarioFile::resolve`]. A vehicle the closed loop
 /// cannot fly is refused naming the key `vehicle`.
 pub fn calibrate_vehicle(vehicle: &VehicleFile, hotel_w: f64) -> Result<Calibration, InputError> {
     let v6 = vehicle

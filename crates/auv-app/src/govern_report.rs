@@ -1,11 +1,11 @@
 //! What `govern --replay` prints: the energy governor ([`auv_core::govern`]) run over a
 //! recorded telemetry log as if live, its reports as JSON lines, a summary and a table.
 
-use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::estimate::motors::{MotorParams, MotorThrust};
 use auv_core::govern::{Governor, Report, Settings};
 use auv_core::vehicle::VehicleModel;
+use auv_io::InputError;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -114,7 +114,7 @@ pub struct Replay {
     /// The flight replayed.
     pub flight: usize,
     /// Samples (or fields) rejected, by check.
-    pub rejected: crate::tlog::Rejected,
+    pub rejected: auv_io::tlog::Rejected,
     /// Samples whose velocity the governor left out as an outlier.
     pub outliers: usize,
     /// Whether the legs were inferred from the positions (the log has no MISSION_CURRENT).
@@ -126,7 +126,10 @@ pub struct Replay {
 
 /// The thrust estimator for a vehicle of the scenario's `[vehicle]` (eight thrusters) under
 /// the autopilot's motor parameters `params`, or why there is none.
-pub fn thrust_estimator(sc: &crate::Scenario, params: &MotorParams) -> Result<MotorThrust, String> {
+pub fn thrust_estimator(
+    sc: &auv_io::Scenario,
+    params: &MotorParams,
+) -> Result<MotorThrust, String> {
     let v = sc
         .vehicle
         .as_ref()
@@ -146,7 +149,7 @@ pub const THRUST_ON: &str = "on: the motor outputs (SERVO_OUTPUT_RAW) of a VECTO
 /// `name`): its mission is the one the log holds (MISSION_ITEM_INT), else the scenario path's
 /// NED waypoints from the log's first fix.
 pub fn replay(
-    sc: &crate::Scenario,
+    sc: &auv_io::Scenario,
     name: &str,
     bytes: &[u8],
     settings: Settings,
@@ -155,22 +158,22 @@ pub fn replay(
 }
 
 /// [`replay`] of one flight of the log (`flight`, 1-based; `None`: the one with the most
-/// position reports, see [`crate::tlog_time::read_flight`]).
+/// position reports, see [`auv_io::tlog_time::read_flight`]).
 pub fn replay_flight(
-    sc: &crate::Scenario,
+    sc: &auv_io::Scenario,
     name: &str,
     bytes: &[u8],
     flight: Option<usize>,
     settings: Settings,
 ) -> Result<Replay, InputError> {
-    let f = crate::tlog_time::read_flight(name, bytes, flight)?;
+    let f = auv_io::tlog_time::read_flight(name, bytes, flight)?;
     let checks = f.checks_line();
     let (samples, vehicle, items) = (f.samples, f.vehicle, f.mission);
     let plane = vehicle
         .origin_geo
         .map(|(lat, lon)| LocalTangentPlane::new(lat, lon));
     let from_log = plane
-        .map(|pl| crate::tlog::Waypoints::new(&items, &pl))
+        .map(|pl| auv_io::tlog::Waypoints::new(&items, &pl))
         .filter(|w| w.ned_m.len() >= 2);
     let depth_m = sc.mission.path.points().first().map_or(0.0, |p| p.z);
     let (waypoints, mission_from, depth_m) = match &from_log {

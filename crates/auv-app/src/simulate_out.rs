@@ -142,20 +142,20 @@ pub fn sample_values(s: &Sample, actuators: bool, out: &mut Vec<f64>) {
     }));
 }
 
-/// Refuses a run beyond [`crate::limits::MAX_RUN_STEPS`] integration steps, or, when it
-/// writes its time series (`writes_rows`), beyond [`crate::limits::MAX_RUN_ROWS`] rows, naming
+/// Refuses a run beyond [`auv_io::limits::MAX_RUN_STEPS`] integration steps, or, when it
+/// writes its time series (`writes_rows`), beyond [`auv_io::limits::MAX_RUN_ROWS`] rows, naming
 /// the key to change; `allow` says how to run it anyway (`pass --allow-large`).
 pub fn check_run_size(
     src: &str,
     prepared: &auv_core::sim::mission::Prepared,
-    settings: &crate::scenario::SimulationSettings,
+    settings: &auv_io::scenario::SimulationSettings,
     writes_rows: bool,
     allow: &str,
-) -> Result<(), crate::InputError> {
-    use crate::limits::{num, MAX_RUN_ROWS, MAX_RUN_STEPS};
+) -> Result<(), auv_io::InputError> {
+    use auv_io::limits::{num, MAX_RUN_ROWS, MAX_RUN_STEPS};
     let (steps, rows) = (prepared.steps(), prepared.rows());
     if steps > MAX_RUN_STEPS {
-        return Err(crate::InputError::key(
+        return Err(auv_io::InputError::key(
             src,
             "simulation.dt_s",
             format!(
@@ -167,7 +167,7 @@ pub fn check_run_size(
         ));
     }
     if writes_rows && rows > MAX_RUN_ROWS {
-        return Err(crate::InputError::key(
+        return Err(auv_io::InputError::key(
             src,
             "simulation.output_every_s",
             format!(

@@ -18,10 +18,10 @@
 //!   of the next SET_POSITION_TARGET_GLOBAL_INT (the launch point when none comes), AUTO (3)
 //!   is accepted while flying the mission; other commands are UNSUPPORTED.
 
-use crate::tlog::MissionItem;
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::frames::{rotation_body_to_ned, EulerTrig};
 use auv_core::{Vector12, Vector3};
+use auv_io::tlog::MissionItem;
 use mavlink::dialects::ardupilotmega::*;
 
 /// Rate of the telemetry other than the heartbeat (Hz, vehicle time).

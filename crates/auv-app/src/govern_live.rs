@@ -6,7 +6,7 @@
 //! What it does with an ArduSub (or any MAVLink) vehicle:
 //! - **Reads** HEARTBEAT (type, mode, armed), SYS_STATUS / BATTERY_STATUS (power, energy
 //!   consumed), GLOBAL_POSITION_INT (else LOCAL_POSITION_NED), ATTITUDE, VFR_HUD and
-//!   MISSION_CURRENT into [`auv_core::telemetry::Sample`]s ([`crate::tlog::Tracker`]), timed
+//!   MISSION_CURRENT into [`auv_core::telemetry::Sample`]s ([`auv_io::tlog::Tracker`]), timed
 //!   by the vehicle's `time_boot_ms`, never by the wall clock (a simulator may run faster
 //!   than real time).
 //! - **Downloads the mission** (MISSION_REQUEST_LIST, MISSION_COUNT, MISSION_REQUEST_INT /
@@ -36,12 +36,12 @@
 //!   (vehicle time and the energy count carry on, the mission is read again, the speed sent
 //!   again); a position older than the last (reordered) is dropped.
 
-use crate::tlog::{MissionItem, Tracker, Waypoints};
 use auv_core::current::grid::LocalTangentPlane;
 use auv_core::estimate::motors::{MotorParams, MotorThrust};
 use auv_core::govern::{Governor, Report, Settings};
 use auv_core::plan::planner::Planner;
 use auv_core::plan::{Mission, Objective};
+use auv_io::tlog::{MissionItem, Tracker, Waypoints};
 use mavlink::dialects::ardupilotmega::*;
 use std::sync::Arc;
 
@@ -274,7 +274,7 @@ impl Session {
     }
 
     /// Reads the motor outputs too: asks the autopilot for its motor parameters
-    /// (PARAM_REQUEST_READ of [`crate::tlog::MOTOR_PARAM_NAMES`], read-only) and, when they
+    /// (PARAM_REQUEST_READ of [`auv_io::tlog::MOTOR_PARAM_NAMES`], read-only) and, when they
     /// come, gives the governor the thrust estimator `builder` makes of them.
     pub fn with_thrust(mut self, builder: ThrustBuilder) -> Self {
         self.thrust_builder = Some(builder);
@@ -374,7 +374,7 @@ impl Session {
     }
 
     /// Samples (or their fields) rejected so far by the telemetry checks.
-    pub fn rejected(&self) -> crate::tlog::Rejected {
+    pub fn rejected(&self) -> auv_io::tlog::Rejected {
         self.tracker.rejected()
     }
 

@@ -1,15 +1,14 @@
 //! The README's "Use as a library", simulation: fly a vehicle scenario's closed loop tick by
 //! tick, watching it, then to the end. Run from the repository root:
-//! `cargo run -p auv-io --example simulate_a_scenario [SCENARIO.toml]`.
+//! `cargo run -p auv-app --example simulate_a_scenario [SCENARIO.toml]`.
 
 use auv_core::sim::closed_loop::Sample;
-use auv_io::calibration_cache::calibrate_vehicle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let file = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "examples/bluerov2-closed-loop.toml".into());
-    let sc = auv_io::load_scenario(file.as_ref())?.resolve(calibrate_vehicle)?;
+    let sc = auv_app::load(file.as_ref(), auv_app::Sections::Path)?;
     // Checked (battery, step, control rate), planned at launch, the outer loop built.
     let mut prepared = sc.mission_sim()?.prepare()?;
     println!(

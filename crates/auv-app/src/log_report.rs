@@ -2,8 +2,8 @@
 //! the contract (`docs/scenario.md`, "log"), a readable table, and the power table CSV
 //! (`speed_mps,power_w`, what `[power] table` reads).
 
-use crate::tlog_time::Flight;
 use auv_core::telemetry::Analysis;
+use auv_io::tlog_time::Flight;
 use serde::Serialize;
 use std::fmt::Write;
 

@@ -185,8 +185,24 @@ pub struct CaseStudy {
 
 /// Plans the paper's nine cases (Section 4.1) with reversals every `period_h` hours, by the
 /// paper's rule and by the optimal planner, on every core (the results in case order).
-pub fn run(period_h: f64) -> Result<CaseStudy, auv_core::plan::PlanError> {
-    let all = auv_core::plan::case_study::plan_all(period_h * 3600.0)?;
+/// A period outside one minute to about 32 years is refused, naming the argument `period_h`.
+pub fn run(period_h: f64) -> Result<CaseStudy, crate::Error> {
+    let (min_h, max_h) = (
+        auv_io::scenario::MIN_CURRENT_PERIOD_S / 3600.0,
+        1e9 / 3600.0,
+    );
+    if !(period_h.is_finite() && (min_h..=max_h).contains(&period_h)) {
+        return Err(crate::Error::argument(
+            "period_h",
+            format!(
+                "must be a finite number within [{}, {}] (a current does not reverse faster than once a minute), got {period_h}",
+                auv_io::limits::num(min_h),
+                auv_io::limits::num(max_h)
+            ),
+        ));
+    }
+    let all = auv_core::plan::case_study::plan_all(period_h * 3600.0)
+        .map_err(|e| crate::Error::plan("case study", e))?;
     let mut out = CaseStudy {
         rows: Vec::with_capacity(all.len()),
         curves: Vec::with_capacity(all.len()),

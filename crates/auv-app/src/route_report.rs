@@ -3,19 +3,19 @@
 //! the route as its path (`--write-scenario`).
 
 use crate::plan_report::{deadline, OutcomeJson, SegmentJson};
-use crate::plots::{Map, Series};
-use crate::scenario::route::RouteSpec;
-use crate::InputError;
 use auv_core::plan::route::{water_at, Level, RouteObjective, RouteReport};
 use auv_core::plan::Mission;
+use auv_io::plots::{Map, Series};
+use auv_io::scenario::route::RouteSpec;
+use auv_io::InputError;
 use serde::Serialize;
 use std::fmt::Write;
 
-/// Plans the route of a scenario read by [`crate::scenario::parse_route_scenario`] (named
+/// Plans the route of a scenario read by [`auv_io::scenario::parse_route_scenario`] (named
 /// `src` in errors): its `[route]` and the route, or an error naming the key when it has none.
 pub fn route_scenario<'a>(
     src: &str,
-    sc: &'a crate::Scenario,
+    sc: &'a auv_io::Scenario,
 ) -> Result<
     (
         &'a RouteSpec,
@@ -34,6 +34,20 @@ pub fn route_scenario<'a>(
         spec,
         auv_core::plan::route::route(&spec.problem(sc), &spec.settings),
     ))
+}
+
+/// Plans the route of `sc` (named `src`) as `route` does: its `[route]` and the route. A plan
+/// that fails its audit is a failure of the program; anything else comes from the input.
+pub fn route<'a>(
+    src: &str,
+    sc: &'a auv_io::Scenario,
+) -> Result<(&'a RouteSpec, RouteReport), crate::Error> {
+    let (spec, result) = route_scenario(src, sc)?;
+    let r = result.map_err(|e| match e {
+        auv_core::plan::route::RouteError::Plan(p) => crate::Error::plan(src, p),
+        other => crate::Error::Refused(format!("{src}: {other}")),
+    })?;
+    Ok((spec, r))
 }
 
 /// A schedule along a path in the JSON: the route's, and the straight line's.
@@ -475,7 +489,7 @@ pub fn route_scenario_text(
     spec: &RouteSpec,
     r: &RouteReport,
 ) -> Result<String, InputError> {
-    let mut t: toml::Table = crate::toml_util::parse_toml(src, text)?;
+    let mut t: toml::Table = auv_io::toml_util::parse_toml(src, text)?;
     t.remove("route");
     let num = |x: f64| toml::Value::Float(x);
     let rows = |v: Vec<[f64; 3]>| {

@@ -17,7 +17,7 @@
 //! (a vehicle that reboots, a router restarted) it connects again every second, so a link that
 //! comes back is used again without the user doing anything.
 
-use crate::InputError;
+use auv_io::InputError;
 use mavlink::dialects::ardupilotmega::MavMessage;
 use mavlink::error::MessageReadError;
 use mavlink::{MavConnection, MavHeader};

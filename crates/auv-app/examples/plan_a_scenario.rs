@@ -1,8 +1,7 @@
 //! The README's "Use as a library": load a scenario file and plan it. Run from the repository
-//! root: `cargo run -p auv-io --example plan_a_scenario [SCENARIO.toml]`.
+//! root: `cargo run -p auv-app --example plan_a_scenario [SCENARIO.toml]`.
 
 use auv_core::plan::optimal::Settings;
-use auv_io::calibration_cache::calibrate_vehicle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let file = std::env::args()
@@ -10,7 +9,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| "examples/tidal-out-and-back.toml".into());
     // Read and validate (no physics), then complete the power curve: calibrated from the
     // vehicle (cached on disk) only when the file gives none.
-    let sc = auv_io::load_scenario(file.as_ref())?.resolve(calibrate_vehicle)?;
+    let sc = auv_app::load(file.as_ref(), auv_app::Sections::Path)?;
     let report = sc
         .planner
         .plan(&sc.mission, sc.objective, &Settings::default())?;
