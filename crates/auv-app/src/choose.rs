@@ -66,7 +66,7 @@ impl ChooseRequest {
             }
         }
         if let Some(w @ [from, to, step]) = self.launch_window {
-            auv_io::sweep_out::launch_steps(w)
+            crate::sweep::launch_steps(w)
                 .map_err(|why| ChooseError::Request("launch_window", why))?;
             groups.push(("launch_time", launch_times(m, from, to, step)));
         }

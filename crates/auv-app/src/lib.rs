@@ -22,7 +22,9 @@ pub mod plan_report;
 pub mod route_report;
 pub mod scenario;
 pub mod simulate;
+pub mod simulate_mavlink;
 pub mod simulate_out;
+pub mod sweep;
 
 pub use error::{Error, Result};
 pub use scenario::{load, Sections, Source};

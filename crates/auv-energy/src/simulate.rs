@@ -42,7 +42,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let sc = crate::load_scenario(&a.scenario)?;
     let mut run = auv_app::simulate::prepare(&sc, &src)?;
     if let Some(addr) = &a.mavlink {
-        return crate::simulate_mavlink::run(&sc, &run.prepared, addr, a.speedup, a.link_outage);
+        let summary = auv_app::simulate_mavlink::run(
+            &sc,
+            &run.prepared,
+            ("--mavlink", addr),
+            a.speedup,
+            a.link_outage,
+            || eprintln!("simulate: the vehicle at {addr} (waiting for a ground station on tcpin)"),
+        )?;
+        return emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?));
     }
     if !a.allow_large {
         run.check_size(a.out.is_some(), "pass --allow-large")?;

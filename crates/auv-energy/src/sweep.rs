@@ -4,9 +4,9 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::Result;
-use auv_core::plan::optimal::Settings;
-use auv_core::plan::sweep::{blocks, run as run_sweep, shard};
-use auv_io::sweep_out::{merge, ShardInfo, SweepInputError, SweepRequest, SweepWriter};
+use auv_app::sweep::SweepRequest;
+use auv_core::plan::sweep::shard;
+use auv_io::sweep_out::{merge, ShardInfo};
 use std::path::PathBuf;
 
 /// Flags of `sweep`.
@@ -69,7 +69,6 @@ fn list_of<T: std::str::FromStr>(list: &str, flag: &str, what: &str) -> Result<V
 
 /// Runs `sweep`.
 pub fn run(a: SweepArgs) -> Result<()> {
-    let flag = |e: SweepInputError| BadInput::flag(e.argument, e.reason);
     let members = match a.members.as_deref().map(str::trim) {
         None | Some("all") => None,
         Some(list) => Some(list_of::<usize>(list, "--members", "a member number")?),
@@ -95,7 +94,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     };
     let sc = &scenarios[0];
-    let setup = request.setup_vehicles(&scenarios).map_err(flag)?;
+    let setup = request.setup_vehicles(&scenarios)?;
     let total = setup.combinations.len();
     let shard_info = match &a.shard {
         None => None,
@@ -126,35 +125,12 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     };
     let combos = match &shard_info {
-        Some(s) => shard(setup.combinations, s.k, s.n),
-        None => setup.combinations,
+        Some(s) => shard(setup.combinations.clone(), s.k, s.n),
+        None => setup.combinations.clone(),
     };
-    let settings = Settings::default();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.map_or(0, usize::from))
-        .build()?;
-    // Planned and written in blocks of whole launch times (at least BATCH combinations: few
-    // enough blocks that the cores seldom wait for a block's slowest plan, each a few MB of
-    // rows at most): the rows are not all kept, whatever the sweep's size.
-    const BATCH: usize = 4096;
-    let mut writer = SweepWriter::create(&a.out, &setup.vehicles)?;
-    let (mut planned, mut failed) = (0usize, 0usize);
-    for block in blocks(&combos, BATCH) {
-        let rows = pool.install(|| {
-            run_sweep(
-                &setup.members,
-                &combos[block],
-                &*sc.planner,
-                sc.objective,
-                &settings,
-            )
-        });
-        planned += rows.len();
-        failed += rows.iter().filter(|r| r.error.is_some()).count();
-        writer.push(&rows)?;
-    }
-    let summaries = writer.summaries().to_vec();
-    writer.finish(&sc.name, shard_info)?;
+    let pool = auv_app::sweep::pool(a.jobs.map(usize::from))?;
+    let written = setup.write(sc, &combos, &pool, &a.out, shard_info, |_| {})?;
+    let (planned, failed, summaries) = (written.planned, written.failed, written.summaries);
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir)
             .map_err(|e| BadInput(format!("--plot: cannot create {}: {e}", dir.display())))?;

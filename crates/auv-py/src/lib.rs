@@ -13,11 +13,12 @@
 #![warn(missing_docs)]
 
 use auv_app::choose::ChooseRequest;
+use auv_app::sweep::SweepRequest;
 use auv_app::{Sections, Source};
 use auv_core::plan::optimal::Settings;
 use auv_core::sim::closed_loop::Sample;
 use auv_io::scenario::MemoryFiles;
-use auv_io::sweep_out::{SweepRequest, COLUMNS};
+use auv_io::sweep_out::COLUMNS;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -351,7 +352,7 @@ fn sweep_setup(
     py: Python<'_>,
     sc: &Scenario,
     args: SweepArgs,
-) -> PyResult<(Vec<auv_io::Scenario>, auv_io::sweep_out::SweepSetup)> {
+) -> PyResult<(Vec<auv_io::Scenario>, auv_app::sweep::SweepSetup)> {
     let (launch_window, members, hotel_w, directions, vehicles) = args;
     let request = SweepRequest {
         launch_window,
@@ -360,7 +361,7 @@ fn sweep_setup(
         directions,
     };
     let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
-    let setup = request.setup_vehicles(&scenarios).map_err(value_error)?;
+    let setup = request.setup_vehicles(&scenarios).map_err(py_err)?;
     Ok((scenarios, setup))
 }
 
@@ -391,19 +392,8 @@ fn sweep_rows(
     }
     let s = &scenarios[0];
     py.detach(|| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.unwrap_or(0))
-            .build()
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let rows = pool.install(|| {
-            auv_core::plan::sweep::run(
-                &setup.members,
-                &setup.combinations[start..stop],
-                &*s.planner,
-                s.objective,
-                &Settings::default(),
-            )
-        });
+        let pool = auv_app::sweep::pool(jobs).map_err(py_err)?;
+        let rows = setup.rows(s, &setup.combinations[start..stop], &pool);
         Ok(auv_io::sweep_out::rows_csv(&rows, &setup.vehicles))
     })
 }
