@@ -1,0 +1,142 @@
+//! Each telemetry sample to the governor, and its reports published: NAMED_VALUE_FLOAT,
+//! the periodic STATUSTEXT, the reserve's warning and the return.
+
+use super::*;
+
+impl Session {
+    pub(super) fn on_sample(&mut self, mut s: auv_core::telemetry::Sample) {
+        // A HOME_POSITION heard after the mission was applied moves the launch point.
+        if self.mission_pending || self.home_moved() {
+            self.apply_mission();
+        }
+        let Some(w) = &self.waypoints else {
+            return;
+        };
+        s.mission_seq = if w.target_of_seq.is_empty() {
+            s.mission_seq
+        } else {
+            w.target(s.mission_seq)
+        };
+        let Some(g) = self.governor.as_mut() else {
+            return;
+        };
+        self.samples += 1;
+        let Some(r) = g.tick(&s) else {
+            return;
+        };
+        self.publish(&r);
+        self.reports.push(r);
+    }
+
+    pub(super) fn publish(&mut self, r: &Report) {
+        let wh = |j: f64| j / 3600.0;
+        let values = [
+            ("AE_CUR_N", r.current_ned_mps[0]),
+            ("AE_CUR_E", r.current_ned_mps[1]),
+            ("AE_SPEED", r.planned_speed_mps.unwrap_or(f64::NAN)),
+            ("AE_RANGE", r.planned_range_m),
+            ("AE_ENDUR", r.planned_endurance_s),
+            ("AE_E_LEFT", wh(r.energy_left_j)),
+            ("AE_E_HOME", wh(r.energy_home_j)),
+            ("AE_MARGIN", wh(r.reserve_margin_j)),
+        ];
+        // The learnt power curve, when the governor learns it (W, and a factor).
+        let learnt = [("AE_HOTEL", r.power_hotel_w), ("AE_PSCALE", r.power_scale)];
+        let learnt = learnt.into_iter().filter_map(|(n, v)| Some((n, v?)));
+        let ms = self.last_boot_ms.unwrap_or(0);
+        for (name, v) in values.into_iter().chain(learnt) {
+            self.out
+                .push(MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
+                    time_boot_ms: ms,
+                    value: f32s(v),
+                    name: name.into(),
+                }));
+        }
+        if r.t_s - self.last_status_s >= self.settings.status_period_s {
+            self.last_status_s = r.t_s;
+            let speed = r
+                .planned_speed_mps
+                .map_or("-".into(), |u| format!("{u:.2}"));
+            self.statustext(
+                MavSeverity::MAV_SEVERITY_INFO,
+                &format!(
+                    "AE cur {:.2}N {:.2}E spd {speed} rng {:.1}km mrg {:.0}Wh",
+                    r.current_ned_mps[0],
+                    r.current_ned_mps[1],
+                    r.planned_range_m / 1e3,
+                    wh(r.reserve_margin_j).max(-1e9),
+                ),
+            );
+        }
+        let live = self.lost_since_s.is_none();
+        if r.return_needed() {
+            if r.t_s - self.last_warn_s >= self.settings.warn_period_s {
+                self.last_warn_s = r.t_s;
+                let m = if r.reserve_margin_j.is_finite() {
+                    format!("{:.1} Wh short", -wh(r.reserve_margin_j))
+                } else {
+                    "cannot make it back".into()
+                };
+                self.statustext(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    &format!("AE: RESERVE LOW, return now ({m})"),
+                );
+                self.event(
+                    "return_needed",
+                    format!("the reserve asks for the return: {m} to come back with it"),
+                );
+            }
+            if live
+                && self.settings.command
+                && self.settings.reserve_action == ReserveAction::Return
+                && self.retur == Return::No
+                && self.pending.is_none()
+            {
+                self.retur = Return::ModeSent;
+                self.command(
+                    What::Mode,
+                    MavCmd::MAV_CMD_DO_SET_MODE,
+                    [
+                        MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32,
+                        ARDUSUB_GUIDED as f32,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                );
+                return;
+            }
+        }
+        if !(live && self.settings.command) || self.pending.is_some() {
+            return;
+        }
+        match self.retur {
+            Return::No => {
+                if let Some(u) = r.planned_speed_mps {
+                    if self
+                        .commanded_mps
+                        .is_none_or(|c| (c - u).abs() > 0.01 * u.max(0.1))
+                    {
+                        self.command_speed(u);
+                    }
+                }
+            }
+            Return::Returning { targets_sent } => {
+                if targets_sent < 3 {
+                    self.send_home_target();
+                }
+                if let Some(u) = r.home_speed_mps {
+                    if self
+                        .commanded_mps
+                        .is_none_or(|c| (c - u).abs() > 0.01 * u.max(0.1))
+                    {
+                        self.command_speed(u);
+                    }
+                }
+            }
+            Return::ModeSent => {}
+        }
+    }
+}
