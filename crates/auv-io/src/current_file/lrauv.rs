@@ -1,0 +1,321 @@
+//! The CSV layout of MBARI's LRAUV simulator: scattered points (time, latitude, longitude,
+//! depth, u, v) gridded by moving least squares.
+
+use super::*;
+
+/// The LRAUV simulator's CSV (`elapsed_time_second, latitude_degree, longitude_degree,
+/// depth_meter, eastward_sea_water_velocity_meter_per_sec,
+/// northward_sea_water_velocity_meter_per_sec`), on a full grid or scattered; times are
+/// mission seconds.
+pub(super) fn load_lrauv_csv(
+    path: &Path,
+    plane: LocalTangentPlane,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    let name = path.display().to_string();
+    // A file cut off in the middle of a row (a copy interrupted) would read its last number
+    // short (`-0.` for `-0.12`): a CSV must end with its line.
+    let bytes = std::fs::read(path).map_err(|e| err(&name, format!("cannot read: {e}")))?;
+    if bytes.last().is_some_and(|b| *b != b'\n') {
+        let line = bytes.iter().filter(|b| **b == b'\n').count() + 1;
+        return Err(err(
+            &name,
+            format!(
+                "line {line}: the file ends in the middle of a row (no final newline): truncated?"
+            ),
+        ));
+    }
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| err(&name, format!("cannot read: {e}")))?;
+    let headers = rdr
+        .headers()
+        .map_err(|e| err(&name, e.to_string()))?
+        .clone();
+    let cols = [
+        "elapsed_time_second",
+        "latitude_degree",
+        "longitude_degree",
+        "depth_meter",
+        "eastward_sea_water_velocity_meter_per_sec",
+        "northward_sea_water_velocity_meter_per_sec",
+    ];
+    let idx: Vec<usize> = cols
+        .iter()
+        .map(|c| {
+            headers
+                .iter()
+                .position(|h| h == *c)
+                .ok_or_else(|| InputError::key(&name, *c, "missing column"))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rows: Vec<[f64; 6]> = Vec::new();
+    for (r, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| err(&name, e.to_string()))?;
+        let mut row = [0.0; 6];
+        for (k, &i) in idx.iter().enumerate() {
+            row[k] = rec
+                .get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    InputError::key(&name, cols[k], format!("row {}: not a number", r + 1))
+                })?;
+            // Coordinates must be numbers; a velocity may be NaN (no data: the mask) but
+            // otherwise one an ocean has.
+            let bad = if k < 4 {
+                !row[k].is_finite()
+            } else {
+                !row[k].is_nan() && row[k].abs() > crate::limits::limit_for("velocity_mps").max_abs
+            };
+            if bad {
+                return Err(InputError::key(
+                    &name,
+                    cols[k],
+                    format!(
+                        "row {}: {} is not {}",
+                        r + 1,
+                        crate::limits::num(row[k]),
+                        if k < 4 {
+                            "a finite coordinate"
+                        } else {
+                            "a velocity any ocean has (bound 10 m/s; NaN marks no data)"
+                        }
+                    ),
+                ));
+            }
+        }
+        rows.push(row);
+    }
+    let uniq = |k: usize| {
+        let mut v: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (t, la, lo, z) = (uniq(0), uniq(1), uniq(2), uniq(3));
+    let n = t.len() * z.len() * la.len() * lo.len();
+    if rows.len() != n || n == 0 {
+        return scattered(&name, &rows, &t, plane);
+    }
+    let pos = |v: &[f64], x: f64| v.binary_search_by(|a| a.total_cmp(&x)).unwrap();
+    let mut e = vec![f64::NAN; n];
+    let mut nn = vec![f64::NAN; n];
+    for r in &rows {
+        let k = ((pos(&t, r[0]) * z.len() + pos(&z, r[3])) * la.len() + pos(&la, r[1])) * lo.len()
+            + pos(&lo, r[2]);
+        e[k] = r[4];
+        nn[k] = r[5];
+    }
+    let ax =
+        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(&name, er.to_string()));
+    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
+    let mut info = GridInfo {
+        format: "LRAUV CSV".into(),
+        variables: cols[4..].iter().map(|s| s.to_string()).collect(),
+        time: span(&t),
+        depth: span(&z),
+        lat: span(&la),
+        lon: span(&lo),
+        time_units: "seconds since the mission start".into(),
+        calendar: "none".into(),
+        masked_fraction: 0.0,
+        time_in_file: true,
+        depth_in_file: true,
+        grid: None,
+        members: 1,
+    };
+    let g = GridCurrent::new(
+        ax("time", t)?,
+        ax("depth", z)?,
+        ax("latitude", la)?,
+        ax("longitude", lo)?,
+        e,
+        nn,
+        None,
+        plane,
+    )
+    .map_err(|er| err(&name, er.to_string()))?;
+    info.masked_fraction = g.masked_fraction();
+    Ok((g, info))
+}
+
+/// Scattered LRAUV points onto a regular grid: at each of the file's times, every node gets
+/// the value at the node of a least-squares linear fit to its 12 nearest points (moving least
+/// squares, which reproduces linear fields exactly), in metres and with depth weighted as
+/// much as the horizontal extent.
+fn scattered(
+    name: &str,
+    rows: &[[f64; 6]],
+    times: &[f64],
+    plane: LocalTangentPlane,
+) -> Result<(GridCurrent, GridInfo), InputError> {
+    const K: usize = 12;
+    let (m_lat, m_lon) = plane.metres_per_degree();
+    let ext = |k: usize| {
+        rows.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                (a.0.min(r[k]), a.1.max(r[k]))
+            })
+    };
+    let ((la0, la1), (lo0, lo1), (z0, z1)) = (ext(1), ext(2), ext(3));
+    let per_time = rows.len() / times.len().max(1);
+    if per_time < K {
+        return Err(err(name, format!("scattered data need at least {K} points at each time, got {per_time} on average ({} times)", times.len())));
+    }
+    let nh = ((per_time as f64).sqrt().ceil() as usize).clamp(4, 40);
+    let nz = if z1 > z0 { 5 } else { 1 };
+    let lin = |a: f64, b: f64, n: usize| {
+        (0..n)
+            .map(|i| {
+                if n > 1 {
+                    a + (b - a) * i as f64 / (n - 1) as f64
+                } else {
+                    a
+                }
+            })
+            .collect::<Vec<f64>>()
+    };
+    let (lat, lon, dep) = (lin(la0, la1, nh), lin(lo0, lo1, nh), lin(z0, z1, nz));
+    let horiz = ((la1 - la0) * m_lat).max((lo1 - lo0) * m_lon).max(1.0);
+    let zscale = if z1 > z0 { horiz / (z1 - z0) } else { 1.0 };
+    let coords = |r: &[f64; 6]| [r[1] * m_lat, r[2] * m_lon, r[3] * zscale];
+    let mut e = Vec::with_capacity(times.len() * nz * nh * nh);
+    let mut nn = Vec::with_capacity(e.capacity());
+    for &t in times {
+        let at_t: Vec<&[f64; 6]> = rows.iter().filter(|r| r[0] == t).collect();
+        // NaN velocities mark no data (land): they mask the nodes nearest to them, and the fits
+        // use the points with data.
+        let pts: Vec<&[f64; 6]> = at_t
+            .iter()
+            .copied()
+            .filter(|r| !r[4].is_nan() && !r[5].is_nan())
+            .collect();
+        if pts.len() < K {
+            return Err(err(
+                name,
+                format!(
+                    "time {t} s has {} points; scattered data need at least {K} at each time",
+                    pts.len()
+                ),
+            ));
+        }
+        for &z in &dep {
+            for &la in &lat {
+                for &lo in &lon {
+                    let q = [la * m_lat, lo * m_lon, z * zscale];
+                    let d2 = |r: &[f64; 6]| {
+                        let c = coords(r);
+                        (c[0] - q[0]).powi(2) + (c[1] - q[1]).powi(2) + (c[2] - q[2]).powi(2)
+                    };
+                    let nearest = at_t
+                        .iter()
+                        .min_by(|a, b| d2(a).total_cmp(&d2(b)))
+                        .expect("points at this time");
+                    if nearest[4].is_nan() || nearest[5].is_nan() {
+                        e.push(f64::NAN);
+                        nn.push(f64::NAN);
+                        continue;
+                    }
+                    let mut near: Vec<(f64, &[f64; 6])> = pts
+                        .iter()
+                        .map(|r| {
+                            let c = coords(r);
+                            (
+                                (c[0] - q[0]).powi(2)
+                                    + (c[1] - q[1]).powi(2)
+                                    + (c[2] - q[2]).powi(2),
+                                *r,
+                            )
+                        })
+                        .collect();
+                    near.select_nth_unstable_by(K - 1, |a, b| a.0.total_cmp(&b.0));
+                    near.truncate(K);
+                    let fit = |col: usize| -> f64 {
+                        // Normal equations of v = a + b dx + c dy + d dz about the node.
+                        let mut ata = solve4::M4::zeros();
+                        let mut atb = [0.0; 4];
+                        for (_, r) in &near {
+                            let c = coords(r);
+                            let row = [
+                                1.0,
+                                (c[0] - q[0]) / horiz,
+                                (c[1] - q[1]) / horiz,
+                                (c[2] - q[2]) / horiz,
+                            ];
+                            for i in 0..4 {
+                                atb[i] += row[i] * r[col];
+                                for j in 0..4 {
+                                    ata.0[i][j] += row[i] * row[j];
+                                }
+                            }
+                        }
+                        ata.solve_first(atb).unwrap_or_else(|| {
+                            near.iter().map(|(_, r)| r[col]).sum::<f64>() / K as f64
+                        })
+                    };
+                    e.push(fit(4));
+                    nn.push(fit(5));
+                }
+            }
+        }
+    }
+    let ax =
+        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(name, er.to_string()));
+    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
+    let mut info = GridInfo {
+        format: format!(
+            "LRAUV CSV, scattered ({} points) gridded to {nh} x {nh} x {nz}",
+            rows.len()
+        ),
+        variables: vec![
+            "eastward_sea_water_velocity_meter_per_sec".into(),
+            "northward_sea_water_velocity_meter_per_sec".into(),
+        ],
+        time: span(times),
+        depth: span(&dep),
+        lat: span(&lat),
+        lon: span(&lon),
+        time_units: "seconds since the mission start".into(),
+        calendar: "none".into(),
+        masked_fraction: 0.0,
+        time_in_file: true,
+        depth_in_file: true,
+        grid: None,
+        members: 1,
+    };
+    let g = GridCurrent::new(
+        ax("time", times.to_vec())?,
+        ax("depth", dep)?,
+        ax("latitude", lat)?,
+        ax("longitude", lon)?,
+        e,
+        nn,
+        None,
+        plane,
+    )
+    .map_err(|er| err(name, er.to_string()))?;
+    info.masked_fraction = g.masked_fraction();
+    Ok((g, info))
+}
+
+/// The 4 x 4 normal equations of the moving least squares, solved by nalgebra's LU with
+/// partial pivoting.
+mod solve4 {
+    /// A 4 x 4 matrix.
+    pub struct M4(pub [[f64; 4]; 4]);
+    impl M4 {
+        pub fn zeros() -> Self {
+            Self([[0.0; 4]; 4])
+        }
+        /// The first unknown of `self x = b`, or `None` if (nearly) singular: a pivot below
+        /// 1e-12.
+        pub fn solve_first(self, b: [f64; 4]) -> Option<f64> {
+            let a = nalgebra::Matrix4::from_fn(|i, j| self.0[i][j]);
+            let lu = a.lu();
+            if lu.u().diagonal().iter().any(|d| d.abs() < 1e-12) {
+                return None;
+            }
+            lu.solve(&nalgebra::Vector4::from(b)).map(|x| x[0])
+        }
+    }
+}
