@@ -21,6 +21,43 @@ use super::grid::{iso_from_unix, Axis, GridError, LocalTangentPlane};
 use super::{CurrentError, CurrentField, CurrentSample};
 use crate::Vector3;
 
+/// ROMS's vertical coordinate transform (`Vtransform`), from the s-coordinate to the height
+/// above the mean surface (Shchepetkin and McWilliams 2005; the ROMS wiki's "Vertical S-coordinate").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RomsTransform {
+    /// Vtransform 1: `z0 = hc s + (h - hc) C(s)`, `z = z0 + zeta (1 + z0 / h)`.
+    One,
+    /// Vtransform 2: `z0 = (hc s + h C(s)) / (hc + h)`, `z = zeta + (zeta + h) z0`.
+    Two,
+}
+
+impl RomsTransform {
+    /// The height `z` (m, up, 0 at the mean surface) of the s-level `s` (in [-1, 0]) with
+    /// stretching `cs` = C(s), critical depth `hc_m`, water depth `h_m` and free surface
+    /// `zeta_m`.
+    ///
+    /// ```
+    /// use auv_core::current::curvilinear::RomsTransform;
+    /// // The bottom level lies on the sea floor, the top one on the free surface, either way.
+    /// for t in [RomsTransform::One, RomsTransform::Two] {
+    ///     assert!((t.height_m(-1.0, -1.0, 10.0, 100.0, 0.5) + 100.0).abs() < 1e-9);
+    ///     assert!((t.height_m(0.0, 0.0, 10.0, 100.0, 0.5) - 0.5).abs() < 1e-9);
+    /// }
+    /// ```
+    pub fn height_m(self, s: f64, cs: f64, hc_m: f64, h_m: f64, zeta_m: f64) -> f64 {
+        match self {
+            Self::One => {
+                let z0 = hc_m * s + (h_m - hc_m) * cs;
+                z0 + zeta_m * (1.0 + z0 / h_m)
+            }
+            Self::Two => {
+                let z0 = (hc_m * s + h_m * cs) / (hc_m + h_m);
+                zeta_m + (zeta_m + h_m) * z0
+            }
+        }
+    }
+}
+
 /// How the levels of a curvilinear grid lie in depth.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Levels {
