@@ -14,6 +14,7 @@ pub mod analytic;
 pub mod curvilinear;
 pub mod grid;
 pub mod perturbed;
+pub mod plane;
 
 /// Current and its rate of change along the vehicle's motion, both in NED.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
