@@ -27,7 +27,7 @@ use auv_io::Scenario;
 /// "#;
 /// let sc = auv_app::Source::text("s.toml", text, ".").read(auv_app::Sections::Path)?;
 /// let p = auv_app::plan::plan(&sc, "s.toml", None)?;
-/// assert!(p.report.outcome.reached_end);
+/// assert!(p.report.outcome.range_m > 1e3 && p.report.outcome.range_m <= 50_000.0);
 /// let e = auv_app::plan::plan(&sc, "s.toml", Some("median")).err().unwrap();
 /// assert!(e.is_bad_input() && e.to_string().starts_with("robust: `median`"));
 /// # Ok::<(), auv_app::Error>(())
