@@ -566,3 +566,29 @@ fn a_hundred_malformed_inputs_are_refused_by_name() {
         failures.join("\n")
     );
 }
+
+/// More energy at launch than the vehicle's battery holds is refused where the mission is
+/// built: `plan` refuses it as `simulate` does, with the same message (before, only the
+/// simulation checked it and `plan` planned a battery the vehicle cannot carry).
+#[test]
+fn plan_and_simulate_refuse_more_energy_than_the_battery_holds() {
+    let dir = temp_dir("too-much-energy");
+    let f = dir.join("s.toml");
+    std::fs::write(&f, with(SIM, "initial_energy_j", "5.0e7")).unwrap();
+    let path = f.to_str().unwrap();
+    let plan = run(&["plan", path]);
+    let sim = run(&["simulate", path]);
+    for o in [&plan, &sim] {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+        let e = stderr(o);
+        assert!(
+            e.contains("key `battery.initial_energy_j`")
+                && e.contains("more than the vehicle's battery holds when full"),
+            "{e}"
+        );
+    }
+    assert_eq!(stderr(&plan), stderr(&sim));
+    // Within the battery, both run.
+    std::fs::write(&f, SIM).unwrap();
+    assert!(run(&["plan", path]).status.success());
+}

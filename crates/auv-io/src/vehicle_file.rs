@@ -427,6 +427,14 @@ pub fn load_vehicle_file(name_or_path: &str) -> Result<VehicleFile, InputError> 
 }
 
 impl VehicleFile {
+    /// The energy its battery holds when full (J): the file's `[battery]`, else its kind's.
+    pub fn full_energy_j(&self) -> f64 {
+        match &self.battery {
+            Some(b) => b.full_energy_j(),
+            None => (self.kind.default_battery)().full_energy_j(),
+        }
+    }
+
     /// The vehicle for a closed-loop run, its kind built by its entry in [`KINDS`] (for
     /// `thrusters`, from the `[[thrusters]]` tables); the battery defaults to the BlueROV2's.
     pub fn vehicle6(&self) -> Result<Vehicle6, InputError> {

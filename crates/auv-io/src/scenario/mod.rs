@@ -520,6 +520,21 @@ fn parse(
             format!("the reserve {ee} J must be below the initial energy {e0} J"),
         ));
     }
+    // Checked here, where the mission is built, so that `plan` refuses what `simulate` would.
+    if let Some(v) = &vehicle {
+        let full_j = v.full_energy_j();
+        if e0 > full_j * (1.0 + 1e-9) {
+            return Err(InputError::key(
+                src,
+                "battery.initial_energy_j",
+                auv_core::sim::mission::SetupError::TooMuchEnergy {
+                    initial_j: e0,
+                    full_j,
+                }
+                .to_string(),
+            ));
+        }
+    }
     let leak = non_negative(src, "battery.leakage_w", b.leakage_w.unwrap_or(0.0))?;
     let (base_path, out_and_back, plane) = match (&raw.path, &route) {
         (Some(p), _) => (
