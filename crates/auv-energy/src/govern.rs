@@ -4,11 +4,9 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::Result;
-use auv_app::govern_live::{Event, LiveSettings, ReserveAction, Session};
-use auv_app::mavlink_link::{Incoming, Link};
+use auv_app::govern_live::{Event, Limits, LiveSettings, Progress, ReserveAction};
 use std::io::Write;
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
 
 /// What to do when the reserve is not enough to come back.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -56,7 +54,8 @@ pub struct GovernArgs {
     #[arg(long, value_name = "S", default_value_t = 3.0, requires = "connect",
           value_parser = |s: &str| args::within(s, 0.1, 3600.0, "s"))]
     link_timeout: f64,
-    /// Stop after this much vehicle time (s); default: run until interrupted.
+    /// Stop after governing this much vehicle time (s), counted from the first telemetry
+    /// sample (not from the vehicle's boot); default: run until interrupted.
     #[arg(long, value_name = "S", requires = "connect",
           value_parser = |s: &str| args::within(s, 0.0, 1e9, "s"))]
     duration: Option<f64>,
@@ -127,10 +126,9 @@ pub fn run(a: GovernArgs) -> Result<()> {
     emit(&r.table(&name))
 }
 
-/// `govern --connect`: the session on a live link until `--duration` of vehicle time, the
-/// link given up, or an interrupt.
+/// `govern --connect`: the session on a live link until `--duration` of vehicle time from
+/// the first sample governed, the link given up, or an interrupt (`auv_app::govern_live::run`).
 fn live(a: &GovernArgs, addr: &str) -> Result<()> {
-    let address = auv_app::mavlink_link::parse_address("--connect", addr)?;
     let sc = auv_app::load(&a.scenario, auv_app::Sections::Govern)?;
     let settings = LiveSettings {
         command: a.command,
@@ -142,139 +140,58 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         governor: governor_settings(a),
         ..LiveSettings::default()
     };
-    let (duration, give_up) = (a.duration, a.give_up_after);
-    let fallback = sc.path_given.then(|| {
-        sc.mission
-            .path
-            .points()
-            .iter()
-            .map(|p| [p.x, p.y, p.z])
-            .collect()
-    });
+    let limits = Limits {
+        duration_s: a.duration,
+        give_up_after_s: a.give_up_after,
+        connect_for_s: None,
+    };
     let mut log = match &a.log {
         Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(
             |e| BadInput(format!("--log: cannot write {}: {e}", p.display())),
         )?)),
         None => None,
     };
-    // The vehicle (or its router) may not be up yet: tried each second for 10 s, or for
-    // --give-up-after.
-    let wait_s = give_up.unwrap_or(10.0);
-    let t0 = Instant::now();
-    let link = loop {
-        match Link::connect(&address, settings.system_id, settings.component_id) {
-            Ok(l) => break l,
-            Err(e) if t0.elapsed().as_secs_f64() >= wait_s => {
-                anyhow::bail!("--connect {addr}: cannot connect: {e} (tried for {wait_s:.0} s)")
-            }
-            Err(_) => std::thread::sleep(Duration::from_secs(1)),
-        }
-    };
-    let mut session = Session::new(
-        sc.planning_mission(),
-        sc.planner.clone(),
-        sc.objective,
-        fallback,
-        settings,
-    );
-    // The thrust estimator on the motor outputs, when the scenario's vehicle has thrusters to
-    // match the autopilot's motors to.
-    if sc.vehicle.as_ref().is_some_and(|v| v.thrusters.is_some()) {
-        let scn = sc.clone();
-        session = session.with_thrust(Box::new(move |p| {
-            auv_app::govern_report::thrust_estimator(&scn, p)
-        }));
-    }
-    // On the scenario's plane when its path is geographic: its forecast and path are then
-    // where the vehicle is (else on the first fix's).
-    if let Some((lat, lon)) = sc.origin_geo {
-        session = session.on_plane(auv_core::current::grid::LocalTangentPlane::new(lat, lon));
-    }
     let mode = if a.command {
         "commanding"
     } else {
         "advising only (dry run: no --command)"
     };
-    say(&format!("govern: connected to {addr}, {mode}"), a.json);
-    let start = Instant::now();
-    let mut reports = Vec::new();
-    let mut closed = false;
-    loop {
-        let now = start.elapsed().as_secs_f64();
-        session.poll(now);
-        for m in session.take_outgoing() {
-            link.send(&m);
+    let mut write_log = |line: String| -> std::io::Result<()> {
+        if let Some(w) = log.as_mut() {
+            writeln!(w, "{line}")?;
+            w.flush()?;
         }
-        for e in session.take_events() {
-            say(&event_line(&e), a.json);
-            if let Some(w) = log.as_mut() {
-                writeln!(w, "{}", event_json(&e))?;
-                w.flush()?;
+        Ok(())
+    };
+    let failed = |e: std::io::Error| auv_app::Error::Failed(format!("--log: {e}"));
+    let run = auv_app::govern_live::run(&sc, ("--connect", addr), settings, limits, |p| {
+        match p {
+            Progress::Connected => say(&format!("govern: connected to {addr}, {mode}"), a.json),
+            Progress::Event(e) => {
+                say(&event_line(e), a.json);
+                write_log(event_json(e)).map_err(failed)?;
             }
-        }
-        for r in session.take_reports() {
-            if r.replanned {
-                say(
-                    &format!("{:>9.1} s  plan     {}", r.t_s, plan_words(&r)),
-                    a.json,
-                );
-            }
-            if let Some(w) = log.as_mut() {
-                writeln!(w, "{}", auv_app::govern_report::report_line(&r))?;
-                w.flush()?;
-            }
-            reports.push(r);
-        }
-        if duration.is_some_and(|d| session.t_s() >= d) {
-            break;
-        }
-        if let (Some(g), Some(since)) = (give_up, session.lost_for(now)) {
-            if since >= g {
-                say(
-                    &format!("govern: telemetry lost for {since:.0} s: stopping"),
-                    a.json,
-                );
-                break;
-            }
-        }
-        // Everything that came in (waiting a little when nothing did).
-        let mut first = true;
-        loop {
-            let got = if first {
-                link.incoming()
-                    .recv_timeout(Duration::from_millis(20))
-                    .map_err(|e| matches!(e, std::sync::mpsc::RecvTimeoutError::Disconnected))
-            } else {
-                link.incoming()
-                    .try_recv()
-                    .map_err(|e| matches!(e, std::sync::mpsc::TryRecvError::Disconnected))
-            };
-            first = false;
-            match got {
-                Ok(Incoming::Message(h, m)) => {
-                    let now = start.elapsed().as_secs_f64();
-                    session.receive(now, h.system_id as u8, h.component_id, &m);
+            Progress::Report(r) => {
+                if r.replanned {
+                    say(
+                        &format!("{:>9.1} s  plan     {}", r.t_s, plan_words(r)),
+                        a.json,
+                    );
                 }
-                Ok(Incoming::Down(why)) => say(
-                    &format!("govern: link down ({why}): connecting again"),
-                    a.json,
-                ),
-                Ok(Incoming::Up) => say("govern: link up again", a.json),
-                Err(false) => break,
-                Err(true) => {
-                    closed = true;
-                    break;
-                }
+                write_log(auv_app::govern_report::report_line(r)).map_err(failed)?;
             }
+            Progress::LinkDown(why) => say(
+                &format!("govern: link down ({why}): connecting again"),
+                a.json,
+            ),
+            Progress::LinkUp => say("govern: link up again", a.json),
+            Progress::GivingUp(since) => say(
+                &format!("govern: telemetry lost for {since:.0} s: stopping"),
+                a.json,
+            ),
         }
-        if closed {
-            break;
-        }
-    }
-    if session.vehicle().is_none() {
-        anyhow::bail!("--connect {addr}: no vehicle heard (no autopilot HEARTBEAT)");
-    }
-    let run = auv_app::govern_report::Replay::of_session(&session, reports);
+        Ok(())
+    })?;
     if a.json {
         return emit(&format!("{}\n", run.json(addr)));
     }

@@ -1,7 +1,8 @@
 //! `govern --connect`: the energy governor ([`auv_core::govern`]) on a live MAVLink vehicle,
 //! as a state machine without I/O ([`Session`]): messages in ([`Session::receive`]), the
 //! passing of wall-clock time in ([`Session::poll`]); messages to send, events and reports out.
-//! [`crate::mavlink_link`] carries the messages; the binary prints.
+//! [`crate::mavlink_link`] carries the messages; [`run`] pumps them between a link and the
+//! session and hands what happens to the front end, which prints it.
 //!
 //! What it does with an ArduSub (or any MAVLink) vehicle:
 //! - **Reads** HEARTBEAT (type, mode, armed), SYS_STATUS / BATTERY_STATUS (power, energy
@@ -581,6 +582,9 @@ mod commands;
 mod download;
 mod link;
 mod publish;
+mod run;
+
+pub use run::{run, Limits, Progress};
 
 use download::{request_item, request_item_float, request_list};
 
