@@ -51,8 +51,10 @@ cmp_run plan examples/bluerov2-reversing-optimal.toml --json
 cmp_run govern --scenario examples/mavlink/bluerov2-reversing.toml \
   --replay tests/fixtures/scripted_sub.tlog --json
 cmp_run log tests/fixtures/scripted_sub.tlog --json
-# The torpedo's derivative runs compiled for AVX on an x86-64 that has it, the baseline
-# elsewhere: the same operations in the same order, so the same bits here too.
+# The torpedo's derivative takes its sines, cosines, exponential and arctangent from the
+# platform's libm (glibc on both here, whose results agreed to the bit on these runs; another
+# libm may differ in the last bits). With the `elementary` feature they are the crate's own
+# arithmetic, the same bits by construction: checked below as well.
 cmp_run open-loop --vehicle remus100 --rudder-deg 5 --stern-deg -3 --rpm 1200 \
   --actuators0 0,0,1200 --eta0 0,0,10,0,0,0 --nu0 1.5,0,0,0,0,0 --current 0.3,0.2,0 \
   --duration 60
@@ -64,6 +66,27 @@ qemu-aarch64 -L /usr/aarch64-linux-gnu "$arm" simulate examples/remus100-lawnmow
 diff -r target/arm-sim target/x86-sim > /dev/null ||
   { echo "aarch64 and x86-64 outputs differ: simulate examples/remus100-lawnmower-tidal.toml" >&2; exit 1; }
 echo "-- same files on aarch64: auv-energy simulate examples/remus100-lawnmower-tidal.toml"
+
+# With `--features elementary` (the torpedo's own elementary functions, its derivative
+# compiled for AVX where the x86-64 has it): the same bytes by construction, whatever libm.
+# Built in the same target directory (only the four workspace crates compile again), the two
+# binaries copied aside, and the default x86-64 binary built back for what follows.
+mkdir -p target/elementary
+CARGO_PROFILE_RELEASE_DEBUG=false cargo build --release -q --target aarch64-unknown-linux-gnu \
+  -p auv-energy --bin auv-energy --features elementary
+cp target/aarch64-unknown-linux-gnu/release/auv-energy target/elementary/auv-energy-aarch64
+cargo build --release -q -p auv-energy --bin auv-energy --features elementary
+cp target/release/auv-energy target/elementary/auv-energy-x86_64
+cargo build --release -q -p auv-energy --bin auv-energy
+CARGO_PROFILE_RELEASE_DEBUG=false cargo build --release -q --target aarch64-unknown-linux-gnu \
+  -p auv-energy --bin auv-energy
+arm=target/elementary/auv-energy-aarch64
+x86=target/elementary/auv-energy-x86_64
+cmp_run open-loop --vehicle remus100 --rudder-deg 5 --stern-deg -3 --rpm 1200 \
+  --actuators0 0,0,1200 --eta0 0,0,10,0,0,0 --nu0 1.5,0,0,0,0,0 --current 0.3,0.2,0 \
+  --duration 60
+arm=target/aarch64-unknown-linux-gnu/release/auv-energy
+x86=target/release/auv-energy
 
 # Live: the aarch64 governor under qemu against pymavlink's scripted vehicle (the venv that
 # .ci/python.sh made): the mission downloaded, the current estimated, the planner's speeds

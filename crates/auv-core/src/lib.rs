@@ -11,6 +11,7 @@ pub use nalgebra;
 
 pub mod control;
 pub mod current;
+#[cfg(feature = "elementary")]
 mod elementary;
 pub mod energy;
 pub mod estimate;
@@ -18,6 +19,7 @@ pub mod frames;
 pub mod geodesy;
 pub mod govern;
 pub mod integrate;
+mod math;
 pub mod mission_legs;
 mod numeric;
 pub mod plan;

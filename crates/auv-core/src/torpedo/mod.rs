@@ -27,9 +27,9 @@
 //!   `V_a = 0.944 U`, thrust deduction 0.1; in reverse the `J_a` term is dropped. The
 //!   propeller torque, divided by 10, is the roll moment.
 
-use crate::elementary;
 use crate::frames::{EulerSingularity, EulerTrig, EULER_SINGULARITY_COS};
 use crate::integrate::Dynamics;
+use crate::math;
 use crate::{Matrix6, Vector3, Vector6};
 use nalgebra::SVector;
 
@@ -379,9 +379,9 @@ impl Remus100 {
         current: &HorizontalCurrent,
     ) -> (Vector6, Actuators) {
         let e = EulerTrig::from_sin_cos(
-            elementary::sin_cos(eta[3]),
-            elementary::sin_cos(eta[4]),
-            elementary::sin_cos(eta[5]),
+            math::sin_cos(eta[3]),
+            math::sin_cos(eta[4]),
+            math::sin_cos(eta[5]),
         );
         self.acceleration_with(&e, nu, a, cmd, current.north_east_mps())
     }
@@ -406,12 +406,12 @@ impl Remus100 {
         let (ur, vr, wr) = (nu_r[0], nu_r[1], nu_r[2]);
         // The angle of attack: `atan(w_r / u_r)` forward (the same angle as the reference's
         // `atan2`, to rounding, and cheaper), `atan2` otherwise. The sines, cosines,
-        // arctangent and exponential of this derivative are `crate::elementary`'s: written out
-        // in arithmetic, the same bits on every platform.
+        // arctangent and exponential of this derivative are `crate::math`'s: the platform's,
+        // or with the `elementary` feature written out in arithmetic.
         let alpha = if ur > 0.0 {
-            elementary::atan(wr / ur)
+            math::atan(wr / ur)
         } else {
-            elementary::atan2(wr, ur)
+            math::atan2(wr, ur)
         };
         let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
         let u_rh2 = ur * ur + vr * vr;
@@ -430,7 +430,7 @@ impl Remus100 {
         let lift_drag = self.lift_drag_at(alpha, (sa, ca), u_r2);
         let cross_flow = self.cross_flow(&nu_r);
         let tau = self.actuator_force_at(u_rh2, u_rv2, speed, &s);
-        let decay = elementary::exp(-3.0 * u_r);
+        let decay = math::exp(-3.0 * u_r);
         let d = &self.damping0;
         let c = self.coriolis(&nu_r);
         let r = &self.restoring_k;
@@ -667,13 +667,14 @@ impl Remus100 {
     /// kinematics, [`Self::acceleration`]'s `nu_dot`, the actuators' rates. An error when the
     /// pitch is at the Euler singularity or the attitude is not a number.
     ///
-    /// On x86-64 processors with AVX (the 2011 generation and later) the same arithmetic runs
-    /// compiled for AVX, chosen once at run time: the VEX encoding's three-operand
-    /// instructions spare the register copies of the SSE2 baseline (measured: 11 % of this
-    /// call).
-    /// Only the instruction encoding differs, never an operation or its order, so the numbers
-    /// are the same bits either way (a test holds the two paths to bit equality, and CI holds
-    /// a torpedo mission on x86-64 to its bytes on aarch64).
+    /// With the `elementary` feature, on x86-64 processors with AVX (the 2011 generation and
+    /// later) the same arithmetic runs compiled for AVX, chosen once at run time: the VEX
+    /// encoding's three-operand instructions spare the register copies of the SSE2 baseline
+    /// (measured: 11 % of this call). Only the instruction encoding differs, never an
+    /// operation or its order, so the numbers are the same bits either way (a test holds the
+    /// two paths to bit equality, and `.ci/arm.sh` a torpedo mission on x86-64 to its bytes on
+    /// aarch64). Without the feature the platform's `libm` answers, whose calls the encoding
+    /// does not speed up.
     #[inline]
     pub(crate) fn state_derivative(
         &self,
@@ -681,7 +682,7 @@ impl Remus100 {
         command: &Actuators,
         current_ne_mps: (f64, f64),
     ) -> Result<Vector15, EulerSingularity> {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", feature = "elementary"))]
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor has just been found to have AVX.
             return unsafe { self.state_derivative_avx(x, command, current_ne_mps) };
@@ -690,7 +691,7 @@ impl Remus100 {
     }
 
     /// [`Self::state_derivative_baseline`] compiled with AVX enabled.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "elementary"))]
     #[target_feature(enable = "avx")]
     fn state_derivative_avx(
         &self,
@@ -713,9 +714,9 @@ impl Remus100 {
         let a = Actuators::of_state(x);
         // The heading's first: every force waits for it (the current in the body frame), and
         // the compiler keeps the order written (measured: 6 ns of 69 when it came last).
-        let (spsi, cpsi) = elementary::sin_cos(x[5]);
-        let (sphi, cphi) = elementary::sin_cos(x[3]);
-        let (sth, cth) = elementary::sin_cos(x[4]);
+        let (spsi, cpsi) = math::sin_cos(x[5]);
+        let (sphi, cphi) = math::sin_cos(x[3]);
+        let (sth, cth) = math::sin_cos(x[4]);
         // A pitch at the singularity, or an attitude that is not a number.
         if cth.is_nan() || cth < EULER_SINGULARITY_COS || cphi.is_nan() || spsi.is_nan() {
             let theta_deg = if cphi.is_nan() || spsi.is_nan() {

@@ -60,6 +60,7 @@ fn cross_flow_in_closed_form_is_the_strip_sum() {
 
 /// States over the whole envelope and beyond it: any attitude (headings of several turns),
 /// forward and reverse flow, fins and propeller past their limits.
+#[cfg(all(target_arch = "x86_64", feature = "elementary"))]
 fn wide_states() -> impl Iterator<Item = (Vector15, (f64, f64))> {
     (0..400u64).map(|k| {
         let f = |i: u64| {
@@ -74,12 +75,17 @@ fn wide_states() -> impl Iterator<Item = (Vector15, (f64, f64))> {
     })
 }
 
+/// Needs a processor with AVX: ignored by default (a machine without it could not check it,
+/// and a pass there would be no check); CI runs it with `--features elementary -- --ignored`,
+/// where a processor without AVX fails it.
 #[test]
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", feature = "elementary"))]
+#[ignore = "needs AVX and the `elementary` feature: cargo test -p auv-core --features elementary -- --ignored"]
 fn avx_and_baseline_derivatives_are_the_same_bits() {
-    if !std::arch::is_x86_feature_detected!("avx") {
-        return;
-    }
+    assert!(
+        std::arch::is_x86_feature_detected!("avx"),
+        "this processor has no AVX: the AVX path cannot be checked here"
+    );
     let v = Remus100::new();
     let cmd = Actuators {
         rudder_rad: 0.2,

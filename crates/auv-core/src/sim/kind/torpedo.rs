@@ -44,9 +44,9 @@ use super::{
     ActuatedBody, Allocation, BodyTick, Commands, Controller, Memo, VehicleKind, Water,
     MAX_ACTUATORS,
 };
-use crate::control::reference::{PathPoint, Reference};
 use crate::control::tracking::Gains;
-use crate::frames::{rotation_body_to_ned, EulerSingularity, EulerTrig};
+use crate::control::ControlInput;
+use crate::frames::{rotation_body_to_ned, EulerSingularity};
 use crate::integrate::{rk4_step, Dynamics, StepError};
 use crate::sim::stability::StabilityError;
 use crate::sim::PlantError;
@@ -270,7 +270,7 @@ impl Torpedo {
         let a = Actuators::of_state(y);
         let c = water(&Vector3::new(y[0], y[1], y[2]), t_s).unwrap_or_else(|_| Vector3::zeros());
         // The relative velocity as the model flew it: the current turned by the heading only.
-        let (u_c, v_c) = current_in_body_mps((c.x, c.y), crate::elementary::sin_cos(y[5]));
+        let (u_c, v_c) = current_in_body_mps((c.x, c.y), crate::math::sin_cos(y[5]));
         let mut nu_r = nu;
         nu_r[0] -= u_c;
         nu_r[1] -= v_c;
@@ -381,17 +381,17 @@ fn wrap(a: f64) -> f64 {
 }
 
 impl Controller for Autopilot {
-    fn update(
-        &mut self,
-        model: &VehicleModel,
-        e: &EulerTrig,
-        eta: &Vector6,
-        nu: &Vector6,
-        r: &Reference,
-        pt: &PathPoint,
-        dt_s: f64,
-        integrate: bool,
-    ) -> Result<Vector6, EulerSingularity> {
+    fn update(&mut self, input: &ControlInput<'_>) -> Result<Vector6, EulerSingularity> {
+        let ControlInput {
+            model,
+            attitude: e,
+            eta,
+            nu,
+            reference: r,
+            path_point: pt,
+            dt_s,
+            integrate,
+        } = *input;
         let g = self.vehicle.gains;
         let m = model.mass_matrix();
         let p = model.params();
