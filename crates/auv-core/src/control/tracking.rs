@@ -18,7 +18,8 @@
 //! Coriolis and damping terms, which damping makes dissipative); the Lyapunov function
 //! `1/2 eta~^T eta~ + 1/2 nu~^T M nu~` decreases. `v_r_dot` is exact, from `d(J^-1)/dt`.
 
-use super::reference::Reference;
+use super::reference::{PathPoint, Reference};
+use super::ControlInput;
 use crate::frames::{euler_rate_matrix, rotation_body_to_ned, skew, EulerSingularity, EulerTrig};
 use crate::vehicle::{stack, VehicleModel};
 use crate::{Matrix3, Vector3, Vector6};
@@ -135,22 +136,42 @@ impl Tracker {
         integrate: bool,
     ) -> Result<Command, EulerSingularity> {
         let e = EulerTrig::new(eta[3], eta[4], eta[5]);
-        self.update_with(model, &e, eta, nu, r, dt_s, integrate)
+        // The tracker follows the whole reference pose; a path point at it, for the input.
+        let path_point = PathPoint {
+            position_m: Vector3::new(r.eta[0], r.eta[1], r.eta[2]),
+            tangent: Vector3::new(r.eta[5].cos(), r.eta[5].sin(), 0.0),
+            curvature: Vector3::zeros(),
+            heading_rad: r.eta[5],
+            heading_rate_rad_per_m: 0.0,
+            heading_accel_rad_per_m2: 0.0,
+            on_straight: true,
+        };
+        self.update_with(&ControlInput {
+            model,
+            attitude: &e,
+            eta,
+            nu,
+            reference: r,
+            path_point: &path_point,
+            dt_s,
+            integrate,
+        })
     }
 
-    /// [`Self::update`] with the sines and cosines `e` of `eta`'s attitude already known.
-    #[allow(clippy::too_many_arguments)]
-    pub fn update_with(
-        &mut self,
-        model: &VehicleModel,
-        e: &EulerTrig,
-        eta: &Vector6,
-        nu: &Vector6,
-        r: &Reference,
-        dt_s: f64,
-        integrate: bool,
-    ) -> Result<Command, EulerSingularity> {
-        let e = *e;
+    /// [`Self::update`] with the sines and cosines of the attitude already known (the tracker
+    /// does not use the input's path point: its reference is the whole pose).
+    pub fn update_with(&mut self, input: &ControlInput<'_>) -> Result<Command, EulerSingularity> {
+        let ControlInput {
+            model,
+            attitude,
+            eta,
+            nu,
+            reference: r,
+            dt_s,
+            integrate,
+            ..
+        } = *input;
+        let e = *attitude;
         let g = &self.gains;
         let rot = rotation_body_to_ned(&e);
         let t = euler_rate_matrix(&e)?;

@@ -466,14 +466,20 @@ where
         }
         let trig = super::trig_of(self.trig, &x);
         self.trig = Some(([x[3], x[4], x[5]], trig));
-        let demand =
-            match self
-                .controller
-                .update(model, &trig, &eta, &nu, &r, &pt, tick_s, !self.saturated)
-            {
-                Ok(c) => c,
-                Err(e) => return Err(self.fail(LoopStop::EulerSingularity, e.to_string())),
-            };
+        let input = crate::control::ControlInput {
+            model,
+            attitude: &trig,
+            eta: &eta,
+            nu: &nu,
+            reference: &r,
+            path_point: &pt,
+            dt_s: tick_s,
+            integrate: !self.saturated,
+        };
+        let demand = match self.controller.update(&input) {
+            Ok(c) => c,
+            Err(e) => return Err(self.fail(LoopStop::EulerSingularity, e.to_string())),
+        };
         if let Some(i) = demand.iter().position(|v| !v.is_finite()) {
             let why = format!(
                 "the controller's command tau[{i}] = {} is not a number (gains or vehicle parameters beyond what can be computed)",

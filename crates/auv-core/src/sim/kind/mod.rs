@@ -20,10 +20,10 @@ pub mod torpedo;
 use super::stability::StabilityError;
 use super::PlantError;
 pub use crate::control::actuators::{Commands, Memo, MAX_ACTUATORS};
-use crate::control::reference::{PathPoint, Reference};
 use crate::control::tracking::Gains;
+use crate::control::ControlInput;
 use crate::current::CurrentError;
-use crate::frames::{EulerSingularity, EulerTrig};
+use crate::frames::EulerSingularity;
 use crate::integrate::StepError;
 use crate::vehicle::VehicleModel;
 use crate::{Vector12, Vector3, Vector6};
@@ -41,22 +41,8 @@ pub struct Allocation {
 
 /// A controller: the generalized force that makes the vehicle follow the reference.
 pub trait Controller: Send + std::fmt::Debug {
-    /// One control tick at pose `eta` (its attitude's sines and cosines `e`) and velocity
-    /// `nu` over ground, toward the reference `r` at the path's point `pt`, over `dt_s`;
-    /// `integrate` is false while the actuators saturate (anti-windup). Returns the demanded
-    /// `tau`.
-    #[allow(clippy::too_many_arguments)]
-    fn update(
-        &mut self,
-        model: &VehicleModel,
-        e: &EulerTrig,
-        eta: &Vector6,
-        nu: &Vector6,
-        r: &Reference,
-        pt: &PathPoint,
-        dt_s: f64,
-        integrate: bool,
-    ) -> Result<Vector6, EulerSingularity>;
+    /// One control tick toward the input's reference: the demanded `tau`.
+    fn update(&mut self, input: &ControlInput<'_>) -> Result<Vector6, EulerSingularity>;
 
     /// The outer loop's estimate of the current (NED, m/s), for feed-forward.
     fn set_current_estimate(&mut self, _ned_mps: Vector3) {}

@@ -6,11 +6,10 @@
 
 use super::{Allocation, Commands, Controller, Memo, VehicleKind, MAX_ACTUATORS};
 use crate::control::allocation::{Allocator, Forces, N_THRUSTERS};
-use crate::control::reference::{PathPoint, Reference};
 use crate::control::thruster::ThrusterModel;
 use crate::control::tracking::{Gains, Tracker};
-use crate::frames::{EulerSingularity, EulerTrig};
-use crate::vehicle::VehicleModel;
+use crate::control::ControlInput;
+use crate::frames::EulerSingularity;
 use crate::{Vector3, Vector6};
 
 /// Thrusters at fixed places, each along a fixed direction.
@@ -55,19 +54,8 @@ impl VehicleKind for Thrusters {
 }
 
 impl Controller for Tracker {
-    fn update(
-        &mut self,
-        model: &VehicleModel,
-        e: &EulerTrig,
-        eta: &Vector6,
-        nu: &Vector6,
-        r: &Reference,
-        _pt: &PathPoint,
-        dt_s: f64,
-        integrate: bool,
-    ) -> Result<Vector6, EulerSingularity> {
-        self.update_with(model, e, eta, nu, r, dt_s, integrate)
-            .map(|c| c.tau)
+    fn update(&mut self, input: &ControlInput<'_>) -> Result<Vector6, EulerSingularity> {
+        self.update_with(input).map(|c| c.tau)
     }
 
     fn set_current_estimate(&mut self, ned_mps: Vector3) {
