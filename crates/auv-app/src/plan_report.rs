@@ -210,7 +210,7 @@ impl From<&MemberOutcome> for MemberJson {
             energy_used_j: o.energy_used_j,
             endurance_s: o.endurance_s,
             reached_end: o.reached_end,
-            stop_reason: o.stop_reason,
+            stop_reason: auv_core::plan::StopReason::name_or_error(o.stop_reason),
         }
     }
 }

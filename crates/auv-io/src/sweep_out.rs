@@ -10,7 +10,7 @@
 use crate::output::write_atomic;
 use crate::InputError;
 use auv_core::plan::sweep::{best_launches, summarize, Combination, Direction, Row, Summary};
-use std::fmt::Write;
+use auv_core::plan::StopReason;
 use std::path::Path;
 
 /// The columns of `sweep.csv`.
@@ -92,22 +92,127 @@ fn num(v: f64) -> String {
     }
 }
 
-fn quoted(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
-    } else {
-        s.to_string()
+/// CSV lines of `records` (no header): fields quoted by the csv crate where they need it
+/// (a delimiter, a quote, a line break), each line ended by `\n`.
+fn csv_lines<T: serde::Serialize>(records: impl IntoIterator<Item = T>) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    for r in records {
+        w.serialize(r)
+            .expect("a CSV record of plain values into memory");
+    }
+    String::from_utf8(w.into_inner().expect("a CSV buffer in memory")).expect("CSV of UTF-8 fields")
+}
+
+/// One line of `sweep.csv` as written, in its columns' order ([`COLUMNS`]); numbers in
+/// Rust's shortest form that reads back to the same `f64` (empty: not a number).
+#[derive(serde::Serialize)]
+struct RowOut<'a> {
+    combo: usize,
+    launch_s: String,
+    member: usize,
+    direction: &'a str,
+    hotel_w: String,
+    vehicle: &'a str,
+    mode: &'a str,
+    range_m: String,
+    endurance_s: String,
+    energy_used_j: String,
+    energy_left_j: String,
+    reached_end: bool,
+    stop_reason: &'a str,
+    error: &'a str,
+}
+
+impl<'a> RowOut<'a> {
+    fn new(r: &'a Row, vehicle: &'a str) -> Self {
+        let c = &r.combination;
+        Self {
+            combo: c.index,
+            launch_s: num(c.launch_s),
+            member: c.member,
+            direction: c.direction.as_str(),
+            hotel_w: num(r.hotel_w),
+            vehicle,
+            mode: r.mode,
+            range_m: num(r.range_m),
+            endurance_s: num(r.endurance_s),
+            energy_used_j: num(r.energy_used_j),
+            energy_left_j: num(r.energy_left_j),
+            reached_end: r.reached_end,
+            stop_reason: auv_core::plan::StopReason::name_or_error(r.stop_reason),
+            error: r.error.as_deref().unwrap_or(""),
+        }
+    }
+}
+
+/// One line of `sweep.csv` as read back, by column name: text, parsed and checked by
+/// [`RowReader::next`] so that an error names the row and the column.
+#[derive(serde::Deserialize)]
+struct RowIn {
+    combo: String,
+    launch_s: String,
+    member: String,
+    direction: String,
+    hotel_w: String,
+    vehicle: String,
+    mode: String,
+    range_m: String,
+    endurance_s: String,
+    energy_used_j: String,
+    energy_left_j: String,
+    reached_end: String,
+    stop_reason: String,
+    error: String,
+}
+
+/// One line of `summary.csv`, in its columns' order ([`SUMMARY_COLUMNS`]).
+#[derive(serde::Serialize)]
+struct SummaryOut<'a> {
+    launch_s: String,
+    direction: &'a str,
+    hotel_w: String,
+    members: usize,
+    failed: usize,
+    p_reach_end: String,
+    range_q10_m: String,
+    range_q50_m: String,
+    range_q90_m: String,
+    energy_left_q10_j: String,
+    energy_left_q50_j: String,
+    energy_left_q90_j: String,
+    vehicle: &'a str,
+}
+
+impl<'a> SummaryOut<'a> {
+    fn new(s: &'a Summary, vehicles: &'a [String]) -> Self {
+        Self {
+            launch_s: num(s.launch_s),
+            direction: s.direction.as_str(),
+            hotel_w: num(s.hotel_w),
+            members: s.members,
+            failed: s.failed,
+            p_reach_end: num(s.p_reach_end),
+            range_q10_m: num(s.range_q_m[0]),
+            range_q50_m: num(s.range_q_m[1]),
+            range_q90_m: num(s.range_q_m[2]),
+            energy_left_q10_j: num(s.energy_left_q_j[0]),
+            energy_left_q50_j: num(s.energy_left_q_j[1]),
+            energy_left_q90_j: num(s.energy_left_q_j[2]),
+            vehicle: vehicle_name(vehicles, s.vehicle),
+        }
     }
 }
 
 /// The lines of `sweep.csv` for `rows` (without the header, [`COLUMNS`]), `vehicles` the
 /// vehicles' names by index.
 pub fn rows_csv(rows: &[Row], vehicles: &[String]) -> String {
-    let mut text = String::with_capacity(128 * rows.len());
-    for r in rows {
-        row_line(&mut text, r, vehicle_name(vehicles, r.combination.vehicle));
-    }
-    text
+    csv_lines(
+        rows.iter()
+            .map(|r| RowOut::new(r, vehicle_name(vehicles, r.combination.vehicle))),
+    )
 }
 
 fn vehicle_name(vehicles: &[String], k: usize) -> &str {
@@ -143,10 +248,7 @@ impl Book {
     /// Adds a block (whole groups); its summaries' `summary.csv` lines.
     fn add(&mut self, rows: &[Row], vehicles: &[String]) -> String {
         let block = summarize(rows);
-        let mut text = String::new();
-        for s in &block {
-            summary_line(&mut text, s, vehicles);
-        }
+        let text = csv_lines(block.iter().map(|s| SummaryOut::new(s, vehicles)));
         self.count += rows.len();
         self.failed += rows.iter().filter(|r| r.error.is_some()).count();
         self.summaries.extend(block);
@@ -185,50 +287,6 @@ impl ReadBlocks {
     fn finish(&mut self) -> Option<Vec<Row>> {
         (!self.block.is_empty()).then(|| std::mem::take(&mut self.block))
     }
-}
-
-/// One line of `sweep.csv`.
-fn row_line(out: &mut String, r: &Row, vehicle: &str) {
-    let c = &r.combination;
-    let _ = writeln!(
-        out,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        c.index,
-        num(c.launch_s),
-        c.member,
-        c.direction.as_str(),
-        num(r.hotel_w),
-        quoted(vehicle),
-        r.mode,
-        num(r.range_m),
-        num(r.endurance_s),
-        num(r.energy_used_j),
-        num(r.energy_left_j),
-        r.reached_end,
-        r.stop_reason,
-        quoted(r.error.as_deref().unwrap_or(""))
-    );
-}
-
-/// One line of `summary.csv`.
-fn summary_line(out: &mut String, s: &Summary, vehicles: &[String]) {
-    let _ = writeln!(
-        out,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        num(s.launch_s),
-        s.direction.as_str(),
-        num(s.hotel_w),
-        s.members,
-        s.failed,
-        num(s.p_reach_end),
-        num(s.range_q_m[0]),
-        num(s.range_q_m[1]),
-        num(s.range_q_m[2]),
-        num(s.energy_left_q_j[0]),
-        num(s.energy_left_q_j[1]),
-        num(s.energy_left_q_j[2]),
-        quoted(vehicle_name(vehicles, s.vehicle))
-    );
 }
 
 /// `summary.json`: the sweep's size and the best launch per vehicle, direction and hotel
@@ -393,7 +451,7 @@ impl SweepWriter {
 /// The rows of a `sweep.csv`, read back exactly, one at a time.
 pub struct RowReader<R: std::io::Read = std::fs::File> {
     name: String,
-    records: csv::StringRecordsIntoIter<R>,
+    records: csv::DeserializeRecordsIntoIter<R, RowIn>,
     line: usize,
 }
 
@@ -434,7 +492,7 @@ impl<R: std::io::Read> RowReader<R> {
         }
         Ok(Self {
             name,
-            records: rdr.into_records(),
+            records: rdr.into_deserialize(),
             line: 0,
         })
     }
@@ -448,59 +506,57 @@ impl<R: std::io::Read> RowReader<R> {
         self.line += 1;
         let name = &self.name;
         let i = self.line;
-        let rec = rec.map_err(|e| InputError::file(name, e.to_string()))?;
+        let rec = rec.map_err(|e| match e.kind() {
+            csv::ErrorKind::Deserialize { .. } | csv::ErrorKind::UnequalLengths { .. } => {
+                InputError::file(name, format!("row {i}: bad number of columns"))
+            }
+            _ => InputError::file(name, e.to_string()),
+        })?;
         let bad = |what: &str| InputError::file(name, format!("row {i}: bad {what}"));
-        let col = |k: usize| COLUMNS.split(',').nth(k).unwrap_or("");
-        let f = |k: usize| -> Result<f64, InputError> {
-            let s = &rec[k];
-            if s.is_empty() {
+        let f = |v: &str, what: &str| -> Result<f64, InputError> {
+            if v.is_empty() {
                 Ok(f64::NAN)
             } else {
-                s.parse().map_err(|_| bad(col(k)))
+                v.parse().map_err(|_| bad(what))
             }
         };
-        let u = |k: usize| -> Result<usize, InputError> { rec[k].parse().map_err(|_| bad(col(k))) };
-        if rec.len() != COLUMNS.split(',').count() {
-            return Err(bad("number of columns"));
-        }
-        let direction = match &rec[3] {
+        let u =
+            |v: &str, what: &str| -> Result<usize, InputError> { v.parse().map_err(|_| bad(what)) };
+        let direction = match rec.direction.as_str() {
             "forward" => Direction::Forward,
             "reverse" => Direction::Reverse,
             _ => return Err(bad("direction")),
         };
-        let stop: &'static str = match &rec[12] {
-            "battery" => "battery",
-            "end_of_path" => "end_of_path",
-            "no_headway" => "no_headway",
-            "error" => "error",
-            _ => return Err(bad("stop_reason")),
+        let stop_reason = match rec.stop_reason.as_str() {
+            "error" => None,
+            other => Some(StopReason::parse(other).ok_or_else(|| bad("stop_reason"))?),
         };
         let mode: &'static str = auv_core::plan::planner::REGISTRY
             .iter()
             .map(|p| p.name)
-            .find(|n| *n == &rec[6])
+            .find(|n| *n == rec.mode)
             .ok_or_else(|| bad("mode"))?;
         let row = Row {
             combination: Combination {
-                index: u(0)?,
+                index: u(&rec.combo, "combo")?,
                 // The vehicle is its name (returned beside the row): the caller numbers it.
                 vehicle: 0,
-                launch_s: f(1)?,
-                member: u(2)?,
+                launch_s: f(&rec.launch_s, "launch_s")?,
+                member: u(&rec.member, "member")?,
                 direction,
                 hotel_w: None,
             },
-            hotel_w: f(4)?,
+            hotel_w: f(&rec.hotel_w, "hotel_w")?,
             mode,
-            range_m: f(7)?,
-            endurance_s: f(8)?,
-            energy_used_j: f(9)?,
-            energy_left_j: f(10)?,
-            reached_end: rec[11].eq_ignore_ascii_case("true"),
-            stop_reason: stop,
-            error: (!rec[13].is_empty()).then(|| rec[13].to_string()),
+            range_m: f(&rec.range_m, "range_m")?,
+            endurance_s: f(&rec.endurance_s, "endurance_s")?,
+            energy_used_j: f(&rec.energy_used_j, "energy_used_j")?,
+            energy_left_j: f(&rec.energy_left_j, "energy_left_j")?,
+            reached_end: rec.reached_end.eq_ignore_ascii_case("true"),
+            stop_reason,
+            error: (!rec.error.is_empty()).then_some(rec.error),
         };
-        Ok(Some((row, rec[5].to_string())))
+        Ok(Some((row, rec.vehicle)))
     }
 }
 
@@ -780,4 +836,71 @@ pub fn sweep_heatmaps(summaries: &[Summary]) -> Vec<crate::plots::Heatmap> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row written and read back is the same row, whatever its text holds: a vehicle's
+    /// name or an error with commas, quotes and line breaks (which used to become spaces).
+    #[test]
+    fn rows_read_back_exactly_whatever_their_text_holds() {
+        let combination = Combination {
+            index: 7,
+            vehicle: 0,
+            launch_s: 1800.5,
+            member: 2,
+            direction: Direction::Reverse,
+            hotel_w: None,
+        };
+        let ok = Row {
+            combination,
+            hotel_w: 20.0,
+            mode: "optimal",
+            range_m: 12_345.678_901_234_5,
+            endurance_s: 0.1 + 0.2,
+            energy_used_j: 1e-300,
+            energy_left_j: 3.0e5,
+            reached_end: true,
+            stop_reason: Some(StopReason::EndOfPath),
+            error: None,
+        };
+        let failed = Row {
+            range_m: f64::NAN,
+            reached_end: false,
+            stop_reason: None,
+            error: Some("the current, \"out of the data\",\r\nat 3 km".into()),
+            ..ok.clone()
+        };
+        let vehicle = "BlueROV2, \"heavy\"\nsecond line".to_string();
+        let text = format!(
+            "{COLUMNS}\n{}",
+            rows_csv(&[ok.clone(), failed.clone()], &[vehicle.clone()])
+        );
+        let mut r = RowReader::from_reader("t.csv", text.as_bytes()).unwrap();
+        for want in [ok, failed] {
+            let (got, v) = r.next().unwrap().unwrap();
+            assert_eq!(v, vehicle);
+            assert_eq!(got.error, want.error);
+            assert_eq!(got.stop_reason, want.stop_reason);
+            assert_eq!(got.combination, want.combination);
+            for (a, b) in [
+                (got.range_m, want.range_m),
+                (got.endurance_s, want.endurance_s),
+            ] {
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "{a} {b}"
+                );
+            }
+            assert_eq!(got.energy_used_j.to_bits(), want.energy_used_j.to_bits());
+        }
+        assert!(r.next().unwrap().is_none());
+        // A row with a column missing names its row.
+        let short = format!("{COLUMNS}\n1,0,0,forward,20\n");
+        let mut r = RowReader::from_reader("t.csv", short.as_bytes()).unwrap();
+        let e = r.next().err().expect("refused").to_string();
+        assert!(e.contains("row 1: bad number of columns"), "{e}");
+    }
 }

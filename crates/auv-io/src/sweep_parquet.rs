@@ -7,6 +7,7 @@
 
 use crate::InputError;
 use auv_core::plan::sweep::Row;
+use auv_core::plan::StopReason;
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
@@ -165,7 +166,7 @@ impl ParquetRows {
                     col.typed::<BoolType>().write_batch(&b, None, None)
                 }
                 12 => col.typed::<ByteArrayType>().write_batch(
-                    &strings(&|(r, _)| r.stop_reason.to_string()),
+                    &strings(&|(r, _)| StopReason::name_or_error(r.stop_reason).to_string()),
                     None,
                     None,
                 ),

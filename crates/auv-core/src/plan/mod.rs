@@ -113,6 +113,19 @@ impl StopReason {
             Self::NoHeadway => "no_headway",
         }
     }
+
+    /// The stop named `name` in the contract ([`Self::as_str`]), if it is one.
+    pub fn parse(name: &str) -> Option<Self> {
+        [Self::Battery, Self::EndOfPath, Self::NoHeadway]
+            .into_iter()
+            .find(|s| s.as_str() == name)
+    }
+
+    /// The name of a plan's stop in the tables: its stop, or `error` when the plan failed
+    /// (`None`).
+    pub fn name_or_error(stop: Option<Self>) -> &'static str {
+        stop.map_or("error", |s| s.as_str())
+    }
 }
 
 /// A stretch of the plan sailed at one water speed.

@@ -136,8 +136,9 @@ pub struct MemberOutcome {
     pub endurance_s: f64,
     /// Whether it reached the end of the path with the reserve intact.
     pub reached_end: bool,
-    /// Why it stopped (`error` when the current could not be evaluated on the way).
-    pub stop_reason: &'static str,
+    /// Why it stopped; `None` when the current could not be evaluated on the way (the
+    /// contract's `error`).
+    pub stop_reason: Option<StopReason>,
 }
 
 /// A statistic's view of one schedule over the members.
@@ -234,7 +235,7 @@ fn member_outcome(o: &super::Outcome) -> MemberOutcome {
         energy_used_j: o.energy_used_j,
         endurance_s: o.endurance_s,
         reached_end: o.reached_end && o.stop_reason == StopReason::EndOfPath,
-        stop_reason: o.stop_reason.as_str(),
+        stop_reason: Some(o.stop_reason),
     }
 }
 
@@ -247,7 +248,7 @@ fn outcome_of(r: Result<super::Outcome, PlanError>) -> Result<MemberOutcome, Pla
             energy_used_j: 0.0,
             endurance_s: 0.0,
             reached_end: false,
-            stop_reason: "error",
+            stop_reason: None,
         }),
         Err(e) => Err(e),
     }

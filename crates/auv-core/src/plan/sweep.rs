@@ -163,8 +163,8 @@ pub struct Row {
     /// Whether the plan reaches the end of the path (with the reserve intact: plans stop at
     /// the reserve).
     pub reached_end: bool,
-    /// `battery`, `end_of_path`, `no_headway`, or `error` when the plan failed.
-    pub stop_reason: &'static str,
+    /// Why the plan stopped; `None` when it failed (the tables' `error`).
+    pub stop_reason: Option<super::StopReason>,
     /// Why the plan failed, if it did.
     pub error: Option<String>,
 }
@@ -198,7 +198,7 @@ pub fn run(
                         energy_used_j: o.energy_used_j,
                         energy_left_j: m.initial_energy_j - o.energy_used_j,
                         reached_end: o.reached_end,
-                        stop_reason: o.stop_reason.as_str(),
+                        stop_reason: Some(o.stop_reason),
                         error: None,
                     }
                 }
@@ -211,7 +211,7 @@ pub fn run(
                     energy_used_j: f64::NAN,
                     energy_left_j: f64::NAN,
                     reached_end: false,
-                    stop_reason: "error",
+                    stop_reason: None,
                     error: Some(e.to_string()),
                 },
             }
