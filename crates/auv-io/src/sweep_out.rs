@@ -876,7 +876,10 @@ mod tests {
         let vehicle = "BlueROV2, \"heavy\"\nsecond line".to_string();
         let text = format!(
             "{COLUMNS}\n{}",
-            rows_csv(&[ok.clone(), failed.clone()], &[vehicle.clone()])
+            rows_csv(
+                &[ok.clone(), failed.clone()],
+                std::slice::from_ref(&vehicle)
+            )
         );
         let mut r = RowReader::from_reader("t.csv", text.as_bytes()).unwrap();
         for want in [ok, failed] {
@@ -900,7 +903,7 @@ mod tests {
         // A row with a column missing names its row.
         let short = format!("{COLUMNS}\n1,0,0,forward,20\n");
         let mut r = RowReader::from_reader("t.csv", short.as_bytes()).unwrap();
-        let e = r.next().err().expect("refused").to_string();
+        let e = r.next().expect_err("refused").to_string();
         assert!(e.contains("row 1: bad number of columns"), "{e}");
     }
 }
