@@ -10,9 +10,12 @@
 use crate::Vector3;
 use std::f64::consts::PI;
 
+pub use kind::{CurrentKind, Stretch};
+
 pub mod analytic;
 pub mod curvilinear;
 pub mod grid;
+pub mod kind;
 pub mod perturbed;
 pub mod plane;
 

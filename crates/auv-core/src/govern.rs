@@ -27,10 +27,11 @@
 //! the propulsion from steady stretches): the power estimator and every plan use it, and a
 //! learnt curve that moves the power at the planned speed by more than 2 % plans again.
 
+use crate::current::CurrentKind;
 use crate::estimate::motors::MotorThrust;
 use crate::estimate::power_curve::{self, PowerCalibrator};
 use crate::estimate::{CurrentFilter, Cusum};
-use crate::plan::along::{CurrentKind, PathCurrent};
+use crate::plan::along::PathCurrent;
 use crate::plan::optimal::{Optimal, Settings as PlanSettings};
 use crate::plan::path::Path;
 use crate::plan::planner::Planner;

@@ -10,47 +10,11 @@
 
 use super::optimum::PathComponents;
 use super::path::Path;
-use crate::current::{Alternating, CurrentError, CurrentField, Tidal};
+use crate::current::{CurrentError, CurrentField};
 use crate::Vector3;
 use std::sync::Arc;
 
-/// A constant current over `from_m <= s < to_m` of the path.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Stretch {
-    /// Start (m along the path).
-    pub from_m: f64,
-    /// End (m along the path), > `from_m`.
-    pub to_m: f64,
-    /// Water velocity (m/s, NED).
-    pub velocity_ned_mps: Vector3,
-}
-
-/// The kinds of current a mission can have.
-#[derive(Clone)]
-pub enum CurrentKind {
-    /// The same everywhere, always.
-    Uniform(Vector3),
-    /// Velocities taking turns in time.
-    Alternating(Alternating),
-    /// Tidal harmonics, uniform in space.
-    Tidal(Tidal),
-    /// Piecewise constant along the path (sorted, not overlapping).
-    Stretches(Vec<Stretch>),
-    /// Any field in space and time (e.g. gridded forecast data).
-    Field(Arc<dyn CurrentField>),
-}
-
-impl std::fmt::Debug for CurrentKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Uniform(v) => write!(f, "Uniform({v:?})"),
-            Self::Alternating(a) => write!(f, "{a:?}"),
-            Self::Tidal(t) => write!(f, "{t:?}"),
-            Self::Stretches(s) => write!(f, "Stretches({s:?})"),
-            Self::Field(_) => write!(f, "Field(..)"),
-        }
-    }
-}
+pub use crate::current::kind::{CurrentKind, Stretch};
 
 /// A current seen along a path, its clock started at `launch_time_s` of the current's own
 /// time axis.
@@ -441,6 +405,7 @@ pub fn split(v: &Vector3, tan: &Vector3) -> PathComponents {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::current::Alternating;
 
     #[test]
     fn components_and_events() {
