@@ -99,8 +99,8 @@ impl Run<'_> {
             sc.mission.initial_energy_j,
             summary,
             &self.prepared.launch,
-            &self.prepared.optimizer.replans_s,
-            &self.prepared.optimizer.changes_s,
+            &self.prepared.outer_loop.replans_s,
+            &self.prepared.outer_loop.changes_s,
         )
     }
 

@@ -1,5 +1,5 @@
 //! Sine and cosine, exponential and arctangent written out in arithmetic, for the REMUS 100's
-//! derivative (`crate::torpedo`), which takes five of them a call.
+//! derivative (`crate::remus100`), which takes five of them a call.
 //!
 //! Why not the platform's `libm`: a call into it is one the compiler cannot see through, so
 //! every value the derivative holds in a register across it is saved and restored (the vector

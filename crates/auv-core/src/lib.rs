@@ -23,9 +23,9 @@ mod math;
 pub mod mission_legs;
 mod numeric;
 pub mod plan;
+pub mod remus100;
 pub mod sim;
 pub mod telemetry;
-pub mod torpedo;
 pub mod vehicle;
 
 /// Fixed-size vectors and matrices used throughout.

@@ -1,4 +1,4 @@
-//! The elementary functions of the REMUS 100's derivative (`crate::torpedo`), which takes
+//! The elementary functions of the REMUS 100's derivative (`crate::remus100`), which takes
 //! five of them a call: the platform's (`std`, hence the system's `libm`) by default; with the
 //! cargo feature `elementary`, the hand-written ones of `crate::elementary` (minimax
 //! polynomials within 2 units in the last place).

@@ -8,7 +8,7 @@ use auv_core::plan::path::Path;
 use auv_core::plan::power::Cubic;
 use auv_core::plan::{Mission, Mode, Objective};
 use auv_core::sim::closed_loop::{EnergySetup, Loop, LoopConfig, Sample, Simulation};
-use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
+use auv_core::sim::outer_loop::{EstimatorSettings, OuterLoop};
 use auv_core::Vector3;
 use std::sync::Arc;
 
@@ -74,7 +74,7 @@ fn each_estimator_finds_a_steady_current_within_a_minute() {
         ("thrust", only(false, true, false)),
         ("dvl", only(false, false, true)),
     ] {
-        let mut opt = Optimizer::new(
+        let mut opt = OuterLoop::new(
             v.clone(),
             blind_mission(&path),
             Mode::Constant(0.4).planner(),
@@ -135,7 +135,7 @@ fn a_reversal_is_detected_within_30_s() {
         velocities_ned_mps: vec![Vector3::new(0.2, 0.0, 0.0), Vector3::new(-0.2, 0.0, 0.0)],
         period_s: 600.0,
     };
-    let mut opt = Optimizer::new(
+    let mut opt = OuterLoop::new(
         v.clone(),
         blind_mission(&path),
         Mode::Constant(0.4).planner(),
@@ -192,7 +192,7 @@ fn no_false_alarm_in_an_hour_of_steady_current() {
     let water = Uniform::new(truth);
     let mut m = blind_mission(&path);
     m.current = PathCurrent::new(CurrentKind::Uniform(truth));
-    let mut opt = Optimizer::new(
+    let mut opt = OuterLoop::new(
         v.clone(),
         m,
         Mode::Constant(0.4).planner(),
@@ -257,7 +257,7 @@ mod against_the_planner {
         }
     }
 
-    fn fly(m: &Mission, mode: Mode) -> (Summary, Optimizer) {
+    fn fly(m: &Mission, mode: Mode) -> (Summary, OuterLoop) {
         let v = auv_core::sim::presets::bluerov2_heavy();
         let smooth = SmoothPath::new(m.path.points(), 5.0).unwrap();
         let field = m.current.field(&m.path);
@@ -267,7 +267,7 @@ mod against_the_planner {
             hotel_w: 20.0,
             leakage_w: 0.0,
         };
-        let mut opt = Optimizer::new(
+        let mut opt = OuterLoop::new(
             v.clone(),
             m.clone(),
             mode.planner(),
@@ -392,6 +392,6 @@ mod against_the_planner {
     }
 
     use auv_core::plan::along::Stretch;
+    use auv_core::plan::best_speed::{best_speed, PathComponents};
     use auv_core::plan::optimal::{plan, Settings};
-    use auv_core::plan::optimum::{best_speed, PathComponents};
 }

@@ -82,7 +82,7 @@ fn an_outer_loop_tick_does_not_allocate() {
     use auv_core::plan::power::Cubic;
     use auv_core::plan::{Mission, Mode, Objective};
     use auv_core::sim::closed_loop::{Observation, SpeedSchedule};
-    use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
+    use auv_core::sim::outer_loop::{EstimatorSettings, OuterLoop};
     use auv_core::Vector6;
     use std::sync::Arc;
     let v = auv_core::sim::presets::bluerov2_heavy();
@@ -104,7 +104,7 @@ fn an_outer_loop_tick_does_not_allocate() {
         quiet_s: 0.0,
         ..EstimatorSettings::default()
     };
-    let mut opt = Optimizer::new(
+    let mut opt = OuterLoop::new(
         v.clone(),
         m,
         Mode::Paper.planner(),

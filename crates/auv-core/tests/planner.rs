@@ -3,8 +3,10 @@
 
 use auv_core::current::{Alternating, Constituent, Tidal};
 use auv_core::plan::along::{CurrentKind, PathCurrent, Stretch};
+use auv_core::plan::best_speed::{
+    best_speed, no_current_range_m, no_current_speed, PathComponents,
+};
 use auv_core::plan::optimal::{plan, score, Settings};
-use auv_core::plan::optimum::{best_speed, no_current_range_m, no_current_speed, PathComponents};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::{Cubic, PowerModel, Table};
 use auv_core::plan::propagate::{run, Options, Policy};

@@ -5,7 +5,7 @@
 //! model is within about 1e-7 of it; a term wrong anywhere shows far above the tolerance.
 
 use auv_core::integrate::rk4_step;
-use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
+use auv_core::remus100::{Actuators, HorizontalCurrent, Remus100, Remus100Plant, Vector15};
 
 fn reference() -> Vec<Vec<f64>> {
     include_str!("../../../tests/data/remus100_turn-climb.csv")

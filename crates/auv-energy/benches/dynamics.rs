@@ -64,15 +64,15 @@ fn rk4_step_6dof(bencher: divan::Bencher) {
 
 /// The REMUS 100 (Fossen 2021, 8.4.2) in a 0.3 m/s current, turning and climbing: one
 /// derivative of its 15 states (pose, velocity, rudder, stern planes, propeller).
-fn remus_state() -> auv_core::torpedo::Vector15 {
-    auv_core::torpedo::Vector15::from_column_slice(&[
+fn remus_state() -> auv_core::remus100::Vector15 {
+    auv_core::remus100::Vector15::from_column_slice(&[
         3.0, 1.0, 10.0, 0.02, 0.05, 0.7, 1.6, 0.05, -0.02, 0.01, -0.02, 0.05, 0.08, -0.05, 1200.0,
     ])
 }
 
 /// One REMUS 100 derivative at [`remus_state`] turned to heading `psi_rad`.
 fn bench_remus100(bencher: divan::Bencher, psi_rad: f64) {
-    use auv_core::torpedo::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
+    use auv_core::remus100::{Actuators, HorizontalCurrent, Remus100, Remus100Plant};
     let model = Remus100::new();
     let plant = Remus100Plant::new(
         &model,

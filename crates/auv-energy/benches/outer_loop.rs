@@ -7,7 +7,7 @@ use auv_core::plan::along::CurrentKind;
 use auv_core::plan::path::Path;
 use auv_core::plan::{Mission, Mode, Objective};
 use auv_core::sim::closed_loop::{Observation, SpeedSchedule};
-use auv_core::sim::optimizer::{EstimatorSettings, Optimizer};
+use auv_core::sim::outer_loop::{EstimatorSettings, OuterLoop};
 use auv_core::{Vector3, Vector6};
 
 fn main() {
@@ -25,12 +25,12 @@ fn mission(kind: CurrentKind) -> Mission {
     }
 }
 
-fn optimizer(kind: CurrentKind, mode: Mode, settings: EstimatorSettings) -> Optimizer {
+fn optimizer(kind: CurrentKind, mode: Mode, settings: EstimatorSettings) -> OuterLoop {
     let v = auv_io::load_vehicle_file("bluerov2-heavy")
         .unwrap()
         .vehicle6()
         .unwrap();
-    Optimizer::new(
+    OuterLoop::new(
         v,
         mission(kind),
         mode.planner(),

@@ -8,8 +8,8 @@
 
 use auv_core::current::{Alternating, Constituent, Tidal};
 use auv_core::plan::along::{CurrentKind, PathCurrent};
+use auv_core::plan::best_speed::{along_current_speed, best_speed, PathComponents};
 use auv_core::plan::optimal::{plan, Settings};
-use auv_core::plan::optimum::{along_current_speed, best_speed, PathComponents};
 use auv_core::plan::path::Path;
 use auv_core::plan::power::Cubic;
 use auv_core::plan::{Mission, Mode, Objective};

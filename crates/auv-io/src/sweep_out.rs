@@ -84,7 +84,9 @@ pub fn sweep_digest(scenario: &Path, axes: &str, total: usize) -> Result<String,
     Ok(format!("{h:016x}"))
 }
 
-fn num(v: f64) -> String {
+/// A number as the tables hold it: Rust's shortest form that reads back to the same `f64`
+/// (empty for not a number). Not [`crate::limits::num`], which writes bounds for people to read.
+fn exact(v: f64) -> String {
     if v.is_nan() {
         String::new()
     } else {
@@ -131,16 +133,16 @@ impl<'a> RowOut<'a> {
         let c = &r.combination;
         Self {
             combo: c.index,
-            launch_s: num(c.launch_s),
+            launch_s: exact(c.launch_s),
             member: c.member,
             direction: c.direction.as_str(),
-            hotel_w: num(r.hotel_w),
+            hotel_w: exact(r.hotel_w),
             vehicle,
             mode: r.mode,
-            range_m: num(r.range_m),
-            endurance_s: num(r.endurance_s),
-            energy_used_j: num(r.energy_used_j),
-            energy_left_j: num(r.energy_left_j),
+            range_m: exact(r.range_m),
+            endurance_s: exact(r.endurance_s),
+            energy_used_j: exact(r.energy_used_j),
+            energy_left_j: exact(r.energy_left_j),
             reached_end: r.reached_end,
             stop_reason: auv_core::plan::StopReason::name_or_error(r.stop_reason),
             error: r.error.as_deref().unwrap_or(""),
@@ -189,18 +191,18 @@ struct SummaryOut<'a> {
 impl<'a> SummaryOut<'a> {
     fn new(s: &'a Summary, vehicles: &'a [String]) -> Self {
         Self {
-            launch_s: num(s.launch_s),
+            launch_s: exact(s.launch_s),
             direction: s.direction.as_str(),
-            hotel_w: num(s.hotel_w),
+            hotel_w: exact(s.hotel_w),
             members: s.members,
             failed: s.failed,
-            p_reach_end: num(s.p_reach_end),
-            range_q10_m: num(s.range_q_m[0]),
-            range_q50_m: num(s.range_q_m[1]),
-            range_q90_m: num(s.range_q_m[2]),
-            energy_left_q10_j: num(s.energy_left_q_j[0]),
-            energy_left_q50_j: num(s.energy_left_q_j[1]),
-            energy_left_q90_j: num(s.energy_left_q_j[2]),
+            p_reach_end: exact(s.p_reach_end),
+            range_q10_m: exact(s.range_q_m[0]),
+            range_q50_m: exact(s.range_q_m[1]),
+            range_q90_m: exact(s.range_q_m[2]),
+            energy_left_q10_j: exact(s.energy_left_q_j[0]),
+            energy_left_q50_j: exact(s.energy_left_q_j[1]),
+            energy_left_q90_j: exact(s.energy_left_q_j[2]),
             vehicle: vehicle_name(vehicles, s.vehicle),
         }
     }
@@ -238,13 +240,13 @@ impl VehicleNames {
 /// The summaries of a sweep's blocks of rows as they come, and its counts: what
 /// `summary.csv` and `summary.json` are made of, for [`SweepWriter`] and [`summaries_of`].
 #[derive(Default)]
-struct Book {
+struct Tally {
     summaries: Vec<Summary>,
     count: usize,
     failed: usize,
 }
 
-impl Book {
+impl Tally {
     /// Adds a block (whole groups); its summaries' `summary.csv` lines.
     fn add(&mut self, rows: &[Row], vehicles: &[String]) -> String {
         let block = summarize(rows);
@@ -335,7 +337,7 @@ pub struct SweepWriter {
     rows: crate::output::AtomicFile,
     parquet: crate::sweep_parquet::ParquetRows,
     summary: crate::output::AtomicFile,
-    book: Book,
+    book: Tally,
     /// Last, so that it is dropped after the files: the directory removed when this writer
     /// created it and did not finish.
     dir_guard: DirGuard,
@@ -387,7 +389,7 @@ impl SweepWriter {
             rows: open("sweep.csv", COLUMNS)?,
             parquet: crate::sweep_parquet::ParquetRows::create(&dir.join("sweep.parquet"))?,
             summary: open("summary.csv", SUMMARY_COLUMNS)?,
-            book: Book::default(),
+            book: Tally::default(),
             dir_guard,
         })
     }
@@ -570,7 +572,7 @@ pub fn summaries_of(
     sweep_name: &str,
 ) -> Result<(String, String), InputError> {
     let mut reader = RowReader::from_reader(name, text.as_bytes())?;
-    let (mut blocks, mut book) = (ReadBlocks::default(), Book::default());
+    let (mut blocks, mut book) = (ReadBlocks::default(), Tally::default());
     let mut csv_text = format!("{SUMMARY_COLUMNS}\n");
     while let Some((row, vehicle)) = reader.next()? {
         if let Some(b) = blocks.push(row, &vehicle) {

@@ -146,7 +146,7 @@ pub struct Vehicle {
 /// Builds [`Sample`]s from one vehicle's messages as they come (a log's, or a live link's):
 /// one sample per position report, with the latest of the others.
 #[derive(Clone, Debug, Default)]
-pub struct Tracker {
+pub struct SampleAssembler {
     cur: Sample,
     plane: Option<LocalTangentPlane>,
     /// A GLOBAL_POSITION_INT with a fix was seen: LOCAL_POSITION_NED is then left out.
@@ -286,7 +286,7 @@ const DVL_STALE_S: f64 = 2.0;
 /// A VISION_POSITION_DELTA below this confidence (percent) is not a bottom lock.
 const DVL_MIN_CONFIDENCE: f32 = 50.0;
 
-impl Tracker {
+impl SampleAssembler {
     /// A tracker that already knows whether the vehicle sends GLOBAL_POSITION_INT and
     /// ATTITUDE (a whole log read ahead); a live link learns them as they come.
     pub fn new(global: bool, attitude: bool) -> Self {
@@ -626,7 +626,7 @@ pub fn samples(log: &Log) -> Option<(Vec<Sample>, Vehicle)> {
             .iter()
             .any(|p| p.system_id == system_id && f(&p.message))
     };
-    let mut tracker = Tracker::new(
+    let mut tracker = SampleAssembler::new(
         sent(|m| matches!(m, MavMessage::GLOBAL_POSITION_INT(g) if g.lat != 0 || g.lon != 0)),
         sent(|m| matches!(m, MavMessage::ATTITUDE(_))),
     );
@@ -694,7 +694,7 @@ mod tests {
                 ..Default::default()
             })
         };
-        let mut t = Tracker::default();
+        let mut t = SampleAssembler::default();
         assert_eq!(t.missing_motor_params().len(), 25);
         t.update(0.0, &param("FRAME_CONFIG", 2.0));
         t.update(0.0, &param("SERVO3_REVERSED", 1.0));
@@ -724,7 +724,7 @@ mod tests {
             hdg: u16::MAX,
             ..Default::default()
         });
-        let mut t = Tracker::default();
+        let mut t = SampleAssembler::default();
         let s = t.update(0.1, &no_fix).unwrap();
         assert_eq!((s.position_ned_m, s.velocity_ned_mps), (None, None));
         assert_eq!(t.plane(), None);
@@ -732,7 +732,7 @@ mod tests {
         let s = t.update(0.2, &position(200)).unwrap();
         assert_eq!(s.position_ned_m, Some([0.0, 0.0]));
         // With local positions driving the samples, a global report without a fix makes none.
-        let mut t = Tracker::default();
+        let mut t = SampleAssembler::default();
         let local = MavMessage::LOCAL_POSITION_NED(
             mavlink::dialects::ardupilotmega::LOCAL_POSITION_NED_DATA {
                 x: 3.0,
@@ -751,7 +751,7 @@ mod tests {
     /// sample's velocity over ground; one below 50 % confidence, or older than 2 s, is not.
     #[test]
     fn a_dvl_bottom_track_is_the_velocity_over_ground() {
-        let mut t = Tracker::default();
+        let mut t = SampleAssembler::default();
         let yaw = std::f32::consts::FRAC_PI_2; // heading east
         t.update(
             0.0,

@@ -1,6 +1,6 @@
 //! The bounds a telemetry sample is checked against as it is read ([`crate::limits::TELEMETRY`]):
 //! what is rejected, counted by check, and the checks of single readings the tracker
-//! ([`crate::tlog::Tracker`]) makes.
+//! ([`crate::tlog::SampleAssembler`]) makes.
 
 use crate::limits::{TELEMETRY_CURRENT_A, TELEMETRY_MAX_SPEED_MPS, TELEMETRY_VOLTAGE_V};
 
@@ -119,7 +119,7 @@ mod tests {
         assert!(speed_ok([19.9, -19.9]) && !speed_ok([20.1, 0.0]) && !speed_ok([f64::NAN, 0.0]));
     }
 
-    use crate::tlog::Tracker;
+    use crate::tlog::SampleAssembler;
     use mavlink::dialects::ardupilotmega::{
         MavMessage, BATTERY_STATUS_DATA, GLOBAL_POSITION_INT_DATA,
     };
@@ -146,7 +146,7 @@ mod tests {
     /// A fix 1000 km off is rejected; five in a row that agree are a new place (a reset).
     #[test]
     fn a_position_jump_is_rejected_until_it_is_confirmed() {
-        let mut t = Tracker::default();
+        let mut t = SampleAssembler::default();
         assert!(t.update(0.0, &fix(36.0)).is_some());
         assert!(t.update(1.0, &fix(45.0)).is_none());
         assert!(t.update(2.0, &fix(36.00001)).is_some());
@@ -163,8 +163,8 @@ mod tests {
     /// that falls and carries on from there is a restart (a reboot), added to what came before.
     #[test]
     fn energy_counts_are_checked_and_restarts_confirmed() {
-        let mut t = Tracker::default();
-        let consumed = |t: &mut Tracker, s: f64, hj: i32| {
+        let mut t = SampleAssembler::default();
+        let consumed = |t: &mut SampleAssembler, s: f64, hj: i32| {
             t.update(s, &count(hj));
             t.update(s, &fix(36.0)).and_then(|x| x.consumed_j)
         };

@@ -211,7 +211,7 @@ fn parse_torpedo_file(src: &str, text: &str) -> Result<VehicleFile, InputError> 
             format!("unknown torpedo model `{model}`: expected remus100"),
         ));
     }
-    let hull = auv_core::torpedo::Remus100::new();
+    let hull = auv_core::remus100::Remus100::new();
     let mut params = hull.equivalent_params();
     params.name = raw.name;
     let drive_efficiency = match &raw.propulsion {
@@ -385,7 +385,7 @@ fn torpedo_kind(v: &VehicleFile) -> Result<Arc<dyn VehicleKind>, InputError> {
         InputError::key(&v.source, "kind", "a torpedo needs a torpedo vehicle file")
     })?;
     Ok(Arc::new(Torpedo {
-        hull: auv_core::torpedo::Remus100::new(),
+        hull: auv_core::remus100::Remus100::new(),
         drive_efficiency: t.drive_efficiency,
         min_speed_mps: t.min_speed_mps,
         gains: PilotGains::default(),

@@ -16,15 +16,15 @@ impl Session {
             MavResult::MAV_RESULT_ACCEPTED => {
                 self.pending = None;
                 match p.what {
-                    What::Speed(u) => {
+                    Commanded::Speed(u) => {
                         self.commanded_mps = Some(u);
                         self.event(
                             "command",
                             format!("speed {u:.3} m/s through the water accepted"),
                         );
                     }
-                    What::Mode => {
-                        self.retur = Return::Returning { targets_sent: 0 };
+                    Commanded::Mode => {
+                        self.return_state = Return::Returning { targets_sent: 0 };
                         self.event(
                             "return",
                             "GUIDED accepted: returning to the launch point".into(),
@@ -41,10 +41,10 @@ impl Session {
             }
             r => {
                 self.pending = None;
-                if p.what == What::Mode {
-                    self.retur = Return::No;
+                if p.what == Commanded::Mode {
+                    self.return_state = Return::NotAsked;
                 }
-                if let What::Speed(u) = p.what {
+                if let Commanded::Speed(u) = p.what {
                     // Not asked again for the same speed.
                     self.commanded_mps = Some(u);
                 }
@@ -56,7 +56,7 @@ impl Session {
         }
     }
 
-    pub(super) fn command(&mut self, what: What, command: MavCmd, params: [f32; 7]) {
+    pub(super) fn command(&mut self, what: Commanded, command: MavCmd, params: [f32; 7]) {
         let (ts, tc) = self.target();
         let message = COMMAND_LONG_DATA {
             param1: params[0],
@@ -82,9 +82,9 @@ impl Session {
 
     pub(super) fn command_speed(&mut self, u: f64) {
         self.command(
-            What::Speed(u),
+            Commanded::Speed(u),
             MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-            [0.0, f32s(u), -1.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, mavlink_f32(u), -1.0, 0.0, 0.0, 0.0, 0.0],
         );
     }
 
@@ -103,7 +103,7 @@ impl Session {
                 time_boot_ms: self.last_boot_ms.unwrap_or(0),
                 lat_int: (lat * 1e7).round() as i32,
                 lon_int: (lon * 1e7).round() as i32,
-                alt: f32s(-w.depth_m),
+                alt: mavlink_f32(-w.depth_m),
                 vx: 0.0,
                 vy: 0.0,
                 vz: 0.0,
@@ -125,7 +125,7 @@ impl Session {
                 coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
             },
         ));
-        if let Return::Returning { targets_sent } = &mut self.retur {
+        if let Return::Returning { targets_sent } = &mut self.return_state {
             *targets_sent += 1;
         }
     }

@@ -7,7 +7,7 @@
 //! What it does with an ArduSub (or any MAVLink) vehicle:
 //! - **Reads** HEARTBEAT (type, mode, armed), SYS_STATUS / BATTERY_STATUS (power, energy
 //!   consumed), GLOBAL_POSITION_INT (else LOCAL_POSITION_NED), ATTITUDE, VFR_HUD and
-//!   MISSION_CURRENT into [`auv_core::telemetry::Sample`]s ([`auv_io::tlog::Tracker`]), timed
+//!   MISSION_CURRENT into [`auv_core::telemetry::Sample`]s ([`auv_io::tlog::SampleAssembler`]), timed
 //!   by the vehicle's `time_boot_ms`, never by the wall clock (a simulator may run faster
 //!   than real time).
 //! - **Downloads the mission** (MISSION_REQUEST_LIST, MISSION_COUNT, MISSION_REQUEST_INT /
@@ -42,7 +42,7 @@ use auv_core::estimate::motors::{MotorParams, MotorThrust};
 use auv_core::govern::{Governor, Report, Settings};
 use auv_core::plan::planner::Planner;
 use auv_core::plan::{Mission, Objective};
-use auv_io::tlog::{MissionItem, Tracker, Waypoints};
+use auv_io::tlog::{MissionItem, SampleAssembler, Waypoints};
 use mavlink::dialects::ardupilotmega::*;
 use std::sync::Arc;
 
@@ -140,23 +140,26 @@ enum Download {
     },
 }
 
+/// What a command in flight asks of the vehicle (to check its acknowledgement against).
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum What {
+enum Commanded {
     Speed(f64),
     Mode,
 }
 
 #[derive(Clone, Debug)]
 struct Pending {
-    what: What,
+    what: Commanded,
     message: COMMAND_LONG_DATA,
     sent_s: f64,
     tries: u32,
 }
 
+/// Where the reserve-aware return stands: not asked for, GUIDED asked for, or under way
+/// (its position targets sent so far).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Return {
-    No,
+    NotAsked,
     ModeSent,
     Returning { targets_sent: u32 },
 }
@@ -172,7 +175,7 @@ pub struct Session {
     fallback: Option<Vec<[f64; 3]>>,
     settings: LiveSettings,
     vehicle: Option<(u8, u8)>,
-    tracker: Tracker,
+    tracker: SampleAssembler,
     governor: Option<Governor>,
     waypoints: Option<Waypoints>,
     items: Option<Vec<MissionItem>>,
@@ -190,7 +193,7 @@ pub struct Session {
     back: Option<(f64, f64)>,
     pending: Option<Pending>,
     commanded_mps: Option<f64>,
-    retur: Return,
+    return_state: Return,
     last_warn_s: f64,
     last_status_s: f64,
     vehicle_mode: Option<u32>,
@@ -219,7 +222,8 @@ pub type ThrustBuilder = Box<dyn Fn(&MotorParams) -> Result<MotorThrust, String>
 /// Motor parameters asked for this many times (every 5 s) before the thrust estimator is off.
 const PARAM_TRIES: u32 = 3;
 
-fn f32s(x: f64) -> f32 {
+/// A value for a MAVLink field of type `float` (single precision, as the protocol sends it).
+fn mavlink_f32(x: f64) -> f32 {
     x as f32
 }
 
@@ -240,7 +244,7 @@ impl Session {
             fallback,
             settings,
             vehicle: None,
-            tracker: Tracker::default(),
+            tracker: SampleAssembler::default(),
             governor: None,
             waypoints: None,
             items: None,
@@ -257,7 +261,7 @@ impl Session {
             back: None,
             pending: None,
             commanded_mps: None,
-            retur: Return::No,
+            return_state: Return::NotAsked,
             last_warn_s: f64::NEG_INFINITY,
             last_status_s: f64::NEG_INFINITY,
             vehicle_mode: None,
@@ -290,7 +294,7 @@ impl Session {
     /// Positions on `plane` (the scenario's path's, `Scenario::origin_geo`) instead of the
     /// first fix's: the scenario's forecast and fallback path are then where the vehicle is.
     pub fn on_plane(mut self, plane: LocalTangentPlane) -> Self {
-        self.tracker = Tracker::on_plane(plane);
+        self.tracker = SampleAssembler::on_plane(plane);
         self
     }
 
@@ -413,8 +417,8 @@ impl Session {
                         "command_failed",
                         format!("no COMMAND_ACK after {retries} sends of {what:?}: not set"),
                     );
-                    if what == What::Mode {
-                        self.retur = Return::No;
+                    if what == Commanded::Mode {
+                        self.return_state = Return::NotAsked;
                     }
                 } else {
                     p.tries += 1;

@@ -48,7 +48,7 @@ impl Session {
             self.out
                 .push(MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
                     time_boot_ms: ms,
-                    value: f32s(v),
+                    value: mavlink_f32(v),
                     name: name.into(),
                 }));
         }
@@ -89,12 +89,12 @@ impl Session {
             if live
                 && self.settings.command
                 && self.settings.reserve_action == ReserveAction::Return
-                && self.retur == Return::No
+                && self.return_state == Return::NotAsked
                 && self.pending.is_none()
             {
-                self.retur = Return::ModeSent;
+                self.return_state = Return::ModeSent;
                 self.command(
-                    What::Mode,
+                    Commanded::Mode,
                     MavCmd::MAV_CMD_DO_SET_MODE,
                     [
                         MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32,
@@ -112,8 +112,8 @@ impl Session {
         if !(live && self.settings.command) || self.pending.is_some() {
             return;
         }
-        match self.retur {
-            Return::No => {
+        match self.return_state {
+            Return::NotAsked => {
                 if let Some(u) = r.planned_speed_mps {
                     if self
                         .commanded_mps

@@ -8,7 +8,7 @@
 //! A corner of the path is also a change of the current for the vehicle when the current is
 //! not zero there: the drag comes from another direction (Section 3.2).
 
-use super::optimum::PathComponents;
+use super::best_speed::PathComponents;
 use super::path::Path;
 use crate::current::{CurrentError, CurrentField};
 use crate::Vector3;

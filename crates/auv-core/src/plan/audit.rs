@@ -17,7 +17,7 @@
 //! or refused, never printed (see [`super::optimal::plan`]).
 
 use super::along::CurrentKind;
-use super::optimum::PathComponents;
+use super::best_speed::PathComponents;
 use super::{Mission, Outcome};
 use crate::current::CurrentError;
 use crate::integrate::{rk4_step, Scalar, StepError};

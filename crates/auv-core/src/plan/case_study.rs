@@ -6,7 +6,7 @@
 //! 9 keep the no-current optimum speed `(p_ns / 2c)^(1/3)` whatever the current.
 
 use super::along::{CurrentKind, PathCurrent};
-use super::optimum::no_current_speed;
+use super::best_speed::no_current_speed;
 use super::path::Path;
 use super::power::Cubic;
 use super::{Mission, Mode};

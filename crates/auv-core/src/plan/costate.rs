@@ -9,7 +9,7 @@
 //! change in time, and at an abrupt change in time it jumps so that `H` is continuous
 //! ([`jump_mu`]). [`super::propagate`] integrates it; [`super::optimal`] searches its launch value.
 
-use super::optimum::{best_speed, PathComponents};
+use super::best_speed::{best_speed, PathComponents};
 use super::Mission;
 
 /// The planner's Hamiltonian `H = min_u (P(u) + alpha_b + mu) / g(u)` (J/m), or `None` without

@@ -16,19 +16,19 @@
 //! independent integration, and a plan it does not reproduce within 0.1 % is refined or
 //! refused ([`PlanError::AuditFailed`]).
 //!
-//! Modules: [`power`] (power curves), [`optimum`] (closed forms and 1-D optima), [`path`],
+//! Modules: [`power`] (power curves), [`best_speed`] (the best speed for a current: closed forms and 1-D optima), [`path`],
 //! [`along`] (the current seen along the path), [`propagate`] (running a schedule exactly),
 //! [`costate`] (the value of time), [`planner`] (the seam and its registry), the planners
 //! [`constant`], [`paper`] and [`optimal`], [`audit`], [`choose`] (mission choices).
 
 pub mod along;
 pub mod audit;
+pub mod best_speed;
 pub mod case_study;
 pub mod choose;
 pub mod constant;
 pub mod costate;
 pub mod optimal;
-pub mod optimum;
 pub mod paper;
 pub mod path;
 pub mod planner;

@@ -21,7 +21,7 @@
 //! the integration step is halved until the range changes by less than 0.1 %, and the
 //! remaining change is reported as the discretization error.
 
-use super::optimum::{extra_load_for_speed, PathComponents};
+use super::best_speed::{extra_load_for_speed, PathComponents};
 use super::planner::{audit_failed, audited, halvings, refined, report, Planner, Registration};
 use super::propagate::{run, Options, Policy};
 use super::{Mission, Mode, Objective, Outcome, PlanError};

@@ -1,10 +1,10 @@
 //! The `paper` planner: Section 4 of the paper as published (steps 5-7). Whenever the current
 //! changes, the water speed that would maximize the range if the present current lasted to the
-//! end: the corrected closed forms of eq. 28-31 ([`super::optimum::best_speed`]). Myopic, and
+//! end: the corrected closed forms of eq. 28-31 ([`super::best_speed::best_speed`]). Myopic, and
 //! optimal only for currents frozen in time (errata 5 of `docs/paper-notes.md`).
 
+use super::best_speed::{best_speed, PathComponents};
 use super::optimal::{PlanReport, Settings};
-use super::optimum::{best_speed, PathComponents};
 use super::planner::{audited_policy, InFlight, ParamError, Params, Planner, Registration};
 use super::propagate::Policy;
 use super::{Mission, Objective, PlanError};

@@ -48,8 +48,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use super::best_speed::PathComponents;
 use super::optimal::{PlanReport, Settings};
-use super::optimum::PathComponents;
 use super::propagate::{run, Options, Policy};
 use super::{Mission, Objective, Outcome, PlanError};
 use crate::plan::audit::{audit, Audit};
@@ -77,7 +77,7 @@ pub trait Planner: Send + Sync + std::fmt::Debug {
     }
 }
 
-/// What the outer loop does with a planner in flight (see [`crate::sim::optimizer`]).
+/// What the outer loop does with a planner in flight (see [`crate::sim::outer_loop`]).
 #[derive(Clone, Copy, Debug)]
 pub enum InFlight {
     /// Fly the plan's schedule (holding station where it holds); after a detected change of

@@ -9,8 +9,8 @@
 //! co-state (see [`super::costate`]) by the midpoint rule; events, the end of headway and the
 //! battery's reserve inside a step are located by regula falsi (Illinois).
 
+use super::best_speed::{best_speed, NoHeadway, PathComponents};
 use super::costate::jump_mu;
-use super::optimum::{best_speed, NoHeadway, PathComponents};
 use super::{Mission, Outcome, PlanError, Segment, StopReason};
 use crate::integrate::{rk4_step, Scalar, StepError};
 use crate::numeric::{illinois, Probe};

@@ -21,8 +21,8 @@
 //! (waiting in a current it cannot stem) are not carried over.
 
 use super::along::{CurrentKind, PathCurrent};
+use super::best_speed::{best_speed, PathComponents};
 use super::optimal::{PlanReport, Settings};
-use super::optimum::{best_speed, PathComponents};
 use super::propagate::{run, Options, Policy, SpeedByDistance};
 use super::sweep::quantile;
 use super::{Mission, Mode, Objective, PlanError, StopReason};

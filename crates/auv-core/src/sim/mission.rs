@@ -2,11 +2,11 @@
 //! vehicle along one path. [`MissionSim::prepare`] checks what can be checked before flying
 //! (the battery holds the energy asked for, the integration step and the control rate suit
 //! the vehicle, [`super::stability`]), plans at launch with the mission's planner, and builds
-//! the outer loop ([`super::optimizer::Optimizer`]); [`Prepared::simulation`] gives the
+//! the outer loop ([`super::outer_loop::OuterLoop`]); [`Prepared::simulation`] gives the
 //! steppable closed loop ([`super::closed_loop::Simulation`]).
 
 use super::closed_loop::{EnergySetup, Loop, LoopConfig, Simulation, Vehicle6};
-use super::optimizer::{EstimatorSettings, Optimizer};
+use super::outer_loop::{EstimatorSettings, OuterLoop};
 use super::stability::StabilityError;
 use crate::control::reference::{SmoothPath, SmoothPathError};
 use crate::current::CurrentField;
@@ -107,7 +107,7 @@ pub struct Prepared {
     /// How long the run may be: the plan's endurance with a margin, at most the loop's cap (s).
     pub horizon_s: f64,
     /// The outer loop (its re-plans and detected changes are public).
-    pub optimizer: Optimizer,
+    pub outer_loop: OuterLoop,
     vehicle: Vehicle6,
     path: SmoothPath,
     current: Arc<dyn CurrentField>,
@@ -145,7 +145,7 @@ impl MissionSim {
             .max_duration_s
             .min((2.0 * launch.outcome.endurance_s).max(3600.0));
         let path = self.turnable_path(&launch)?;
-        let optimizer = Optimizer::new(
+        let outer_loop = OuterLoop::new(
             self.vehicle.clone(),
             self.planning.clone(),
             self.planner.clone(),
@@ -156,7 +156,7 @@ impl MissionSim {
         Ok(Prepared {
             launch,
             horizon_s,
-            optimizer,
+            outer_loop,
             forecast: self.planning.current.field(&self.planning.path),
             current: m.current.field(&m.path),
             energy: EnergySetup {
@@ -355,7 +355,7 @@ impl Prepared {
     }
 
     /// The closed loop, at launch, with the outer loop as its speed schedule.
-    pub fn simulation(&mut self) -> Simulation<'_, dyn CurrentField, dyn CurrentField, Optimizer> {
+    pub fn simulation(&mut self) -> Simulation<'_, dyn CurrentField, dyn CurrentField, OuterLoop> {
         Simulation::new(
             Loop {
                 vehicle: &self.vehicle,
@@ -365,7 +365,7 @@ impl Prepared {
                 energy: self.energy,
                 config: self.config,
             },
-            &mut self.optimizer,
+            &mut self.outer_loop,
         )
     }
 }

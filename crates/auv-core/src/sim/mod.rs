@@ -16,7 +16,7 @@ pub mod calibrate;
 pub mod closed_loop;
 pub mod kind;
 pub mod mission;
-pub mod optimizer;
+pub mod outer_loop;
 pub mod presets;
 pub mod stability;
 

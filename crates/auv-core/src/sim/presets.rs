@@ -54,7 +54,7 @@ pub fn params(name: &str) -> Option<VehicleParams> {
     match name {
         "bluerov2-heavy" => Some(bluerov2_heavy_params()),
         "bluerov2-heavy-wu2018" => Some(bluerov2_heavy_wu2018_params()),
-        "remus100" => Some(crate::torpedo::Remus100::new().equivalent_params()),
+        "remus100" => Some(crate::remus100::Remus100::new().equivalent_params()),
         _ => None,
     }
 }
@@ -122,7 +122,7 @@ pub const REMUS100_HOTEL_W: f64 = 13.6;
 pub const REMUS100_MIN_SPEED_MPS: f64 = 0.5;
 
 /// The REMUS 100 as a torpedo for the closed loop: Fossen's model term by term
-/// ([`crate::torpedo::Remus100`]), a 1 kWh battery ([`remus100_battery`]), a 90 % drive and a
+/// ([`crate::remus100::Remus100`]), a 1 kWh battery ([`remus100_battery`]), a 90 % drive and a
 /// 13.6 W hotel load. The published endurance, about 22 h at about 1.4 m/s cruise on 1 kWh
 /// (`docs/vehicle-model.md`), is 45.5 W in all. The drive efficiency is taken as 0.9 (a
 /// brushless motor and its controller); the hotel load is then what is left: with it the
@@ -130,7 +130,7 @@ pub const REMUS100_MIN_SPEED_MPS: f64 = 0.5;
 /// remus100`, then a constant-speed plan). Give a vehicle's own hotel load and efficiency in a
 /// vehicle file (`kind = "torpedo"`).
 pub fn remus100() -> Vehicle6 {
-    let hull = crate::torpedo::Remus100::new();
+    let hull = crate::remus100::Remus100::new();
     Vehicle6 {
         model: VehicleModel::new(hull.equivalent_params()).expect("the equivalent model is valid"),
         kind: std::sync::Arc::new(Torpedo {

@@ -5,7 +5,7 @@
 use super::{non_negative, positive};
 use crate::InputError;
 use auv_core::sim::closed_loop::SensorNoise;
-use auv_core::sim::optimizer::EstimatorSettings;
+use auv_core::sim::outer_loop::EstimatorSettings;
 use serde::Deserialize;
 
 /// The estimators' names in the file.

@@ -50,7 +50,7 @@ use auv_core::plan::power::PowerModel;
 use auv_core::plan::{Mission, Objective};
 use auv_core::sim::calibrate::Calibration;
 use auv_core::sim::mission::MissionSim;
-use auv_core::sim::optimizer::EstimatorSettings;
+use auv_core::sim::outer_loop::EstimatorSettings;
 use auv_core::Vector3;
 use serde::Deserialize;
 use std::path::{Path as FsPath, PathBuf};

@@ -1,6 +1,6 @@
 //! The cost of sailing a straight leg in the plane at the route's depth, integrated along the
 //! leg: the vehicle crabs to stay on the leg (ground speed `g = w + sqrt(u^2 - w_perp^2)`, the
-//! planner's kinematics, `plan::optimum`), and
+//! planner's kinematics, `plan::best_speed`), and
 //!
 //! - `dt/ds = 1 / g`,
 //! - `dE/ds = (P(u) + alpha_b) / g`,
@@ -14,7 +14,7 @@
 //! finite differences need).
 
 use super::super::along::PathCurrent;
-use super::super::optimum::{best_speed, PathComponents};
+use super::super::best_speed::{best_speed, PathComponents};
 use super::super::power::PowerModel;
 use crate::current::CurrentError;
 use crate::Vector3;

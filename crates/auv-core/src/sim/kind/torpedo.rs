@@ -1,5 +1,5 @@
 //! `kind = "torpedo"`: an underactuated, torpedo-shaped AUV (the REMUS 100 of
-//! [`crate::torpedo`]): one propeller, a tail rudder and stern planes, each a first-order lag
+//! [`crate::remus100`]): one propeller, a tail rudder and stern planes, each a first-order lag
 //! toward its command. It cannot hold station or move sideways: it follows the path by
 //! line-of-sight guidance and holds its water speed with the propeller.
 //!
@@ -18,14 +18,14 @@
 //!   `psi_d`, the model's linear yaw damping cancelled; pitch through the stern planes,
 //!   `M = m55 (-w^2 (theta - theta_d) - 2 zeta w q) + d55 q`; speed through the propeller,
 //!   `X = R(u_d) / 0.9 + m11 (k_u e_u + int k_i e_u)`: the steady map between water speed and
-//!   thrust ([`crate::torpedo::Remus100::resistance_n`], the hull's resistance over one less the
+//!   thrust ([`crate::remus100::Remus100::resistance_n`], the hull's resistance over one less the
 //!   thrust deduction) with a PI correction on the speed over ground along the path. The desired
 //!   speed `u_d` is the reference's, less `k_a` times the along-track error, so the vehicle keeps
 //!   pace with the scheduled reference as the thruster vehicle does.
 //! - **Allocation** ([`Torpedo`]'s [`VehicleKind::allocate`]): the demanded yaw and pitch
 //!   moments become fin angles through the fins' lift at the present speed
-//!   ([`crate::torpedo::Remus100::fin_moment_per_rad`]), the surge force a propeller speed
-//!   through the inverse of its thrust ([`crate::torpedo::Remus100::rpm_for_thrust`]); each is
+//!   ([`crate::remus100::Remus100::fin_moment_per_rad`]), the surge force a propeller speed
+//!   through the inverse of its thrust ([`crate::remus100::Remus100::rpm_for_thrust`]); each is
 //!   limited (15 deg, 1525 rpm), and a limited command is saturation.
 //! - **Power**: the propeller's shaft power `2 pi n Q` through a motor and controller efficiency
 //!   `drive_efficiency`, drawn from the battery with the hotel load by the same ledger as the
@@ -48,9 +48,9 @@ use crate::control::tracking::Gains;
 use crate::control::ControlInput;
 use crate::frames::{rotation_body_to_ned, EulerSingularity};
 use crate::integrate::{rk4_step, Dynamics, StepError};
+use crate::remus100::{current_in_body_mps, Actuators, Remus100, Vector15};
 use crate::sim::stability::StabilityError;
 use crate::sim::PlantError;
-use crate::torpedo::{current_in_body_mps, Actuators, Remus100, Vector15};
 use crate::vehicle::VehicleModel;
 use crate::{Vector12, Vector3, Vector6};
 
@@ -207,7 +207,7 @@ impl VehicleKind for Torpedo {
             stern_rad: 0.0,
             propeller_rpm: rpm,
         };
-        let plant = crate::torpedo::Remus100Plant::new(h, command, Default::default());
+        let plant = crate::remus100::Remus100Plant::new(h, command, Default::default());
         let mut x = Vector15::zeros();
         x[6] = u;
         x[14] = rpm;

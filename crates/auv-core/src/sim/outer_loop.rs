@@ -82,7 +82,7 @@ struct Window {
 }
 
 /// The outer loop.
-pub struct Optimizer {
+pub struct OuterLoop {
     vehicle: Vehicle6,
     mission: Mission,
     planner: Arc<dyn Planner>,
@@ -114,7 +114,7 @@ pub struct Optimizer {
     last_tangent: Vector3,
 }
 
-impl Optimizer {
+impl OuterLoop {
     /// An outer loop for `mission` (its current is the forecast) in `mode`, with the vehicle's
     /// model for the estimators. Plans at launch.
     pub fn new(
@@ -296,7 +296,7 @@ impl Optimizer {
     }
 }
 
-impl SpeedSchedule for Optimizer {
+impl SpeedSchedule for OuterLoop {
     fn water_speed_mps(&self, t_s: f64, s_m: f64) -> f64 {
         match self.flight {
             InFlight::WaterSpeed(u) => u,

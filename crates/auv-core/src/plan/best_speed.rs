@@ -93,7 +93,7 @@ pub struct NoHeadway {
 ///
 /// ```
 /// // The case study's anchor: 20 W hotel, c = 24 kg/m.
-/// let u = auv_core::plan::optimum::no_current_speed(20.0, 24.0);
+/// let u = auv_core::plan::best_speed::no_current_speed(20.0, 24.0);
 /// assert!((u - 0.7469).abs() < 1e-4);
 /// ```
 pub fn no_current_speed(hotel_w: f64, c: f64) -> f64 {
@@ -111,7 +111,7 @@ pub fn no_current_range_m(energy_j: f64, hotel_w: f64, c: f64) -> f64 {
 /// `p <= 0` the optimum is to drift (`0`) in a favourable current and `-1.5 w` against it.
 ///
 /// ```
-/// use auv_core::plan::optimum::{along_current_speed, no_current_speed};
+/// use auv_core::plan::best_speed::{along_current_speed, no_current_speed};
 /// // Faster against the current, slower with it (errata 4: eq. 30-31 as printed are wrong).
 /// let still = no_current_speed(20.0, 24.0);
 /// assert!(along_current_speed(20.0, 24.0, -0.2) > still);
@@ -180,7 +180,7 @@ pub fn along_current_speed(p: f64, c: f64, w: f64) -> f64 {
 /// of `d(g/P)/du` otherwise.
 ///
 /// ```
-/// use auv_core::plan::optimum::{best_speed, PathComponents};
+/// use auv_core::plan::best_speed::{best_speed, PathComponents};
 /// use auv_core::plan::power::Cubic;
 /// let power = Cubic { hotel_w: 20.0, coefficient: 24.0, max_speed_mps: 2.0 };
 /// // A cross current costs speed: the vehicle crabs to stay on the path.
