@@ -3,7 +3,38 @@
 //! to Achieve Maximal Autonomy of AUVs in the Presence of Perturbing Flow Field*.
 //!
 //! Everything here is in SI units (f64), the unit in the name (`speed_mps`, `energy_j`). Nothing
-//! in this crate reads files or prints: that is `auv-io` and the binary.
+//! in this crate reads files or prints: that is `auv-io` (the formats), `auv-app` (the
+//! commands) and the front ends.
+//!
+//! A mission built in code and planned: 10 km against a 0.2 m/s head current, the paper's
+//! cubic power curve, the optimal planner (its schedule has passed its audit).
+//!
+//! ```
+//! use auv_core::current::CurrentKind;
+//! use auv_core::plan::along::PathCurrent;
+//! use auv_core::plan::optimal::{plan, Settings};
+//! use auv_core::plan::path::Path;
+//! use auv_core::plan::power::Cubic;
+//! use auv_core::plan::{Mission, Mode, Objective};
+//! use auv_core::Vector3;
+//! use std::sync::Arc;
+//!
+//! let mission = Mission {
+//!     path: Path::straight(10_000.0)?,
+//!     current: PathCurrent::new(CurrentKind::Uniform(Vector3::new(-0.2, 0.0, 0.0))),
+//!     power: Arc::new(Cubic { hotel_w: 20.0, coefficient: 24.0, max_speed_mps: 2.0 }),
+//!     leakage_w: 0.0,
+//!     initial_energy_j: 1.0e6,
+//!     final_energy_j: 0.0,
+//!     transient_j: 0.0,
+//! };
+//! let r = plan(&mission, Mode::Optimal, Objective::MaxRange, &Settings::default())?;
+//! assert!(r.outcome.reached_end);
+//! // Against the current it pays to go faster than in still water, (20 / 48)^(1/3) m/s.
+//! let u = r.outcome.segments[0].water_speed_mps;
+//! assert!(u > (20.0f64 / 48.0).cbrt());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 

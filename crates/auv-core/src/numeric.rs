@@ -1,8 +1,11 @@
 //! Root finding shared across the crate, allocation-free: regula falsi in its Illinois form
 //! (the retained end's value halved when the same end is kept twice), which keeps the bracket
 //! and converges superlinearly, for the propagator and the audit (where a step meets an event
-//! or the reserve); and bisection on a monotone predicate, for the battery's state of charge,
-//! the jump of the value of time and the paper's power estimator.
+//! or the reserve); Newton's method kept inside a shrinking bracket, for the best speed in a
+//! current; and bisection on a monotone predicate, plain ([`bisect`]: the battery's state of
+//! charge, the jump of the value of time, the paper's power estimator) or fallible and
+//! observed ([`try_bisect`]: the planner's edges between numbers of transients, the route's
+//! value of time).
 
 /// Bisection for the boundary of a monotone predicate on `[lo, hi]`: `below(x)` is true on
 /// the lower side. At most `iterations` halvings, fewer once the midpoint no longer splits the
@@ -24,6 +27,62 @@ pub(crate) fn bisect(
         }
     }
     0.5 * (lo + hi)
+}
+
+/// [`bisect`] whose predicate may fail (its error ends the search and is returned) and may
+/// record what it evaluates: the final bracket `(lo, hi)`, `below` true at `lo`'s side.
+pub(crate) fn try_bisect<E>(
+    (mut lo, mut hi): (f64, f64),
+    iterations: usize,
+    mut below: impl FnMut(f64) -> Result<bool, E>,
+) -> Result<(f64, f64), E> {
+    for _ in 0..iterations {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok((lo, hi))
+}
+
+/// A root of `f` in `[lo, hi]`, `f` increasing there (`f(lo) < 0 < f(hi)`), by Newton's
+/// method from `u0` kept inside the bracket: each evaluation shrinks it, and a step that would
+/// leave it, or a derivative that is not positive, bisects instead. Stops at a zero (or a
+/// value that is not a number), when a step moves less than `step_tol` times the point, or
+/// when the bracket is narrower than `bracket_tol` times its upper end; at most `iterations`
+/// evaluations. `f` gives the value and the derivative.
+pub(crate) fn safeguarded_newton(
+    (mut lo, mut hi): (f64, f64),
+    u0: f64,
+    iterations: usize,
+    (step_tol, bracket_tol): (f64, f64),
+    mut f: impl FnMut(f64) -> (f64, f64),
+) -> f64 {
+    let mut u = u0;
+    for _ in 0..iterations {
+        let (fu, d) = f(u);
+        if fu < 0.0 {
+            lo = u;
+        } else if fu > 0.0 {
+            hi = u;
+        } else {
+            return u;
+        }
+        let mut next = u - fu / d;
+        if !(next > lo && next < hi) || d <= 0.0 {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - u).abs() <= step_tol * u.abs() || hi - lo <= bracket_tol * hi {
+            return next;
+        }
+        u = next;
+    }
+    u
 }
 
 /// One evaluation inside the bracket.

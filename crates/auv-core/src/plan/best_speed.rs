@@ -127,8 +127,8 @@ pub fn along_current_speed(p: f64, c: f64, w: f64) -> f64 {
     let df = |u: f64| 6.0 * c * u * (u + w);
     // Bracket: f(lo) < 0 <= f(hi) (see the module doc).
     let u0 = (p / (2.0 * c)).cbrt();
-    let mut lo = (-w).max(0.0);
-    let mut hi = u0 + (-1.5 * w).max(0.0);
+    let lo = (-w).max(0.0);
+    let hi = u0 + (-1.5 * w).max(0.0);
     // Cardano on the depressed cubic y^3 + P y + Q = 0 with u = y - w/2.
     let pp = -0.75 * w * w;
     let qq = 0.25 * w * w * w - p / (2.0 * c);
@@ -151,28 +151,10 @@ pub fn along_current_speed(p: f64, c: f64, w: f64) -> f64 {
     if !(u > lo && u < hi) {
         u = 0.5 * (lo + hi);
     }
-    // Safeguarded Newton: bisect when a step leaves the bracket.
-    for _ in 0..100 {
-        let fu = f(u);
-        if fu == 0.0 {
-            return u;
-        }
-        if fu < 0.0 {
-            lo = u;
-        } else {
-            hi = u;
-        }
-        let d = df(u);
-        let mut next = u - fu / d;
-        if !(next > lo && next < hi) || d <= 0.0 {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - u).abs() <= 4.0 * f64::EPSILON * u.abs() || hi - lo <= f64::EPSILON * hi {
-            return next;
-        }
-        u = next;
-    }
-    u
+    // Newton's method, bisecting when a step would leave the bracket.
+    crate::numeric::safeguarded_newton((lo, hi), u, 100, (4.0 * f64::EPSILON, f64::EPSILON), |u| {
+        (f(u), df(u))
+    })
 }
 
 /// The range-optimal water speed for `power + extra_w` in a current, bounded by the vehicle's
@@ -258,29 +240,17 @@ fn optimum_by_derivative<P: PowerModel + ?Sized>(
     if h_and_dh(u_max).0 >= 0.0 {
         return u_max;
     }
-    let (mut lo, mut hi) = (u_lo, u_max);
-    let mut u = 0.5 * (lo + hi);
-    for _ in 0..200 {
-        let (h, dh) = h_and_dh(u);
-        if h > 0.0 {
-            lo = u;
-        } else if h < 0.0 {
-            hi = u;
-        } else {
-            return u;
-        }
-        let newton = u - h / dh;
-        let next = if dh < 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - u).abs() <= 2.0 * f64::EPSILON * u || hi - lo <= 2.0 * f64::EPSILON * hi {
-            return next;
-        }
-        u = next;
-    }
-    u
+    // `h` decreases: Newton on `-h`, which increases, kept inside the bracket.
+    crate::numeric::safeguarded_newton(
+        (u_lo, u_max),
+        0.5 * (u_lo + u_max),
+        200,
+        (2.0 * f64::EPSILON, 2.0 * f64::EPSILON),
+        |u| {
+            let (h, dh) = h_and_dh(u);
+            (-h, -dh)
+        },
+    )
 }
 
 /// The extra load `x` (W, on top of `power`) for which `u` is the range-optimal water speed:

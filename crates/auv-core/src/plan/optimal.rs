@@ -442,20 +442,15 @@ where
     });
     edges.truncate(edges_max);
     for &i in &edges {
-        let (mut lo, mut hi) = (xs[i], xs[i + 1]);
         let t_lo = transients[i];
-        for _ in 0..16 {
-            let mid = 0.5 * (lo + hi);
+        // Each point bisected is a candidate too.
+        crate::numeric::try_bisect::<PlanError>((xs[i], xs[i + 1]), 16, |mid| {
             let p = policy(mid);
             let (s, o) = eval(p)?;
             let same = o.transients == t_lo;
             keep(s, p, o, &mut best);
-            if same {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
+            Ok(same)
+        })?;
     }
     // Local maxima of the scan (plateaus count once), best first.
     let mut maxima: Vec<usize> = (0..n)

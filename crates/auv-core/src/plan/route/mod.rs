@@ -424,14 +424,13 @@ pub fn route(problem: &RouteProblem, settings: &RouteSettings) -> Result<RouteRe
                 hi *= 4.0;
             }
             if bracketed {
-                for _ in 0..8 {
-                    let mid = 0.5 * (lo + hi);
-                    searches += 1;
-                    match crun(mid) {
-                        Ok(f) if f.cost.time_s <= deadline => hi = mid,
-                        _ => lo = mid,
-                    }
-                }
+                // Late (or no route) below, on time above.
+                (_, hi) =
+                    crate::numeric::try_bisect::<std::convert::Infallible>((lo, hi), 8, |mid| {
+                        searches += 1;
+                        Ok(!matches!(crun(mid), Ok(f) if f.cost.time_s <= deadline))
+                    })
+                    .unwrap_or_else(|never| match never {});
             }
             let mut on_time = None;
             for _ in 0..6 {
