@@ -18,6 +18,7 @@ pub mod grid;
 pub mod kind;
 pub mod perturbed;
 pub mod plane;
+pub mod scattered;
 
 /// Current and its rate of change along the vehicle's motion, both in NED.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

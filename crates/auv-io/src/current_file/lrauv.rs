@@ -141,15 +141,15 @@ pub(super) fn load_lrauv_csv(
 
 /// Scattered LRAUV points onto a regular grid: at each of the file's times, every node gets
 /// the value at the node of a least-squares linear fit to its 12 nearest points (moving least
-/// squares, which reproduces linear fields exactly), in metres and with depth weighted as
-/// much as the horizontal extent.
+/// squares, `auv_core::current::scattered`, which reproduces linear fields exactly), in metres
+/// and with depth weighted as much as the horizontal extent.
 fn scattered(
     name: &str,
     rows: &[[f64; 6]],
     times: &[f64],
     plane: LocalTangentPlane,
 ) -> Result<(GridCurrent, GridInfo), InputError> {
-    const K: usize = 12;
+    const K: usize = auv_core::current::scattered::NEAREST;
     let (m_lat, m_lon) = plane.metres_per_degree();
     let ext = |k: usize| {
         rows.iter()
@@ -190,6 +190,9 @@ fn scattered(
             .copied()
             .filter(|r| !r[4].is_nan() && !r[5].is_nan())
             .collect();
+        // The points with data, in metres, for the fits.
+        let samples: Vec<auv_core::current::scattered::Sample2> =
+            pts.iter().map(|r| (coords(r), [r[4], r[5]])).collect();
         if pts.len() < K {
             return Err(err(
                 name,
@@ -216,45 +219,10 @@ fn scattered(
                         nn.push(f64::NAN);
                         continue;
                     }
-                    let mut near: Vec<(f64, &[f64; 6])> = pts
-                        .iter()
-                        .map(|r| {
-                            let c = coords(r);
-                            (
-                                (c[0] - q[0]).powi(2)
-                                    + (c[1] - q[1]).powi(2)
-                                    + (c[2] - q[2]).powi(2),
-                                *r,
-                            )
-                        })
-                        .collect();
-                    near.select_nth_unstable_by(K - 1, |a, b| a.0.total_cmp(&b.0));
-                    near.truncate(K);
-                    let fit = |col: usize| -> f64 {
-                        // Normal equations of v = a + b dx + c dy + d dz about the node.
-                        let mut ata = solve4::M4::zeros();
-                        let mut atb = [0.0; 4];
-                        for (_, r) in &near {
-                            let c = coords(r);
-                            let row = [
-                                1.0,
-                                (c[0] - q[0]) / horiz,
-                                (c[1] - q[1]) / horiz,
-                                (c[2] - q[2]) / horiz,
-                            ];
-                            for i in 0..4 {
-                                atb[i] += row[i] * r[col];
-                                for j in 0..4 {
-                                    ata.0[i][j] += row[i] * row[j];
-                                }
-                            }
-                        }
-                        ata.solve_first(atb).unwrap_or_else(|| {
-                            near.iter().map(|(_, r)| r[col]).sum::<f64>() / K as f64
-                        })
-                    };
-                    e.push(fit(4));
-                    nn.push(fit(5));
+                    let v = auv_core::current::scattered::fit_at(&samples, q, horiz)
+                        .expect("at least NEAREST points with data, checked above");
+                    e.push(v[0]);
+                    nn.push(v[1]);
                 }
             }
         }
@@ -296,26 +264,4 @@ fn scattered(
     .map_err(|er| err(name, er.to_string()))?;
     info.masked_fraction = g.masked_fraction();
     Ok((g, info))
-}
-
-/// The 4 x 4 normal equations of the moving least squares, solved by nalgebra's LU with
-/// partial pivoting.
-mod solve4 {
-    /// A 4 x 4 matrix.
-    pub struct M4(pub [[f64; 4]; 4]);
-    impl M4 {
-        pub fn zeros() -> Self {
-            Self([[0.0; 4]; 4])
-        }
-        /// The first unknown of `self x = b`, or `None` if (nearly) singular: a pivot below
-        /// 1e-12.
-        pub fn solve_first(self, b: [f64; 4]) -> Option<f64> {
-            let a = nalgebra::Matrix4::from_fn(|i, j| self.0[i][j]);
-            let lu = a.lu();
-            if lu.u().diagonal().iter().any(|d| d.abs() < 1e-12) {
-                return None;
-            }
-            lu.solve(&nalgebra::Vector4::from(b)).map(|x| x[0])
-        }
-    }
 }
