@@ -308,12 +308,6 @@ pub const TELEMETRY: &[TelemetryLimit] = &[
         then: "that count is not used",
     },
     TelemetryLimit {
-        check: "water_speed",
-        fields: "VFR_HUD `airspeed`",
-        bound: "finite, 0 to 20 m/s",
-        then: "no water speed in the sample",
-    },
-    TelemetryLimit {
         check: "mission_seq",
         fields: "MISSION_CURRENT `seq` (`govern --replay`)",
         bound: "an item of the mission the log holds, or one past its last (the mission done)",

@@ -7,11 +7,13 @@
 //! position report (GLOBAL_POSITION_INT, else LOCAL_POSITION_NED), with the latest of the
 //! others: heading (ATTITUDE, else the position's `hdg`), battery voltage and current
 //! (SYS_STATUS, else BATTERY_STATUS), the energy consumed (BATTERY_STATUS `energy_consumed`),
-//! the mission item (MISSION_CURRENT), arming (HEARTBEAT), a water speed (VFR_HUD
-//! `airspeed`, when the vehicle reports one above zero; ArduSub reports 0), and a DVL's
+//! the mission item (MISSION_CURRENT), arming (HEARTBEAT), and a DVL's
 //! velocity over ground (VISION_POSITION_DELTA with a confidence of 50 % or more, its
 //! body-frame position change over its time rotated by ATTITUDE; or VISION_SPEED_ESTIMATE,
-//! NED as MAVLink defines it), kept while it is younger than 2 s.
+//! NED as MAVLink defines it), kept while it is younger than 2 s. No speed through the water
+//! is read: VFR_HUD `airspeed` is, on ArduSub, an estimate equal to the speed over the ground,
+//! not a measurement (the samples' `water_speed_mps` stays empty; the governor estimates it
+//! from the power and the thrust).
 
 use crate::InputError;
 use auv_core::current::grid::LocalTangentPlane;
@@ -506,15 +508,12 @@ impl SampleAssembler {
                     self.rejected.dvl += 1;
                 }
             }
-            MavMessage::VFR_HUD(v) => {
-                let u = v.airspeed as f64;
-                if !u.is_finite() || u > TELEMETRY_MAX_SPEED_MPS {
-                    self.rejected.water_speed += 1;
-                    cur.water_speed_mps = None;
-                } else {
-                    cur.water_speed_mps = (u > 0.0).then_some(u);
-                }
-            }
+            // VFR_HUD `airspeed` is not read as a speed through the water: ArduSub reports its
+            // AHRS's airspeed estimate there, which with no wind estimate is the speed over
+            // the ground (0.96-1.00 m/s at 1 m/s over ground in SITL); taking it as a water
+            // speed would pull the current's estimate toward zero. The water speed comes from
+            // the power and thrust (`auv_core::govern`), or a DVL's velocity gives the ground
+            // speed directly.
             MavMessage::MISSION_CURRENT(m) => cur.mission_seq = Some(m.seq),
             MavMessage::SERVO_OUTPUT_RAW(o) if o.port == 0 => {
                 cur.servo_pwm_us = Some([
@@ -681,6 +680,27 @@ mod tests {
             confidence,
             ..Default::default()
         })
+    }
+
+    /// VFR_HUD `airspeed` is not a speed through the water (ArduSub's is its AHRS estimate,
+    /// equal to the speed over the ground): a sample never takes it as one, however plausible.
+    #[test]
+    fn the_hud_airspeed_is_not_a_water_speed() {
+        let mut t = SampleAssembler::default();
+        for (k, airspeed) in [0.5f32, 1.0, 0.0].into_iter().enumerate() {
+            t.update(
+                k as f64,
+                &MavMessage::VFR_HUD(mavlink::dialects::ardupilotmega::VFR_HUD_DATA {
+                    airspeed,
+                    groundspeed: airspeed,
+                    ..Default::default()
+                }),
+            );
+            let s = t
+                .update(k as f64 + 0.5, &position(1000 * k as u32 + 500))
+                .expect("a sample per position");
+            assert_eq!(s.water_speed_mps, None, "airspeed {airspeed}");
+        }
     }
 
     /// The motor configuration from PARAM_VALUE: none until the frame and the eight

@@ -22,8 +22,6 @@ pub struct Rejected {
     pub current: usize,
     /// An energy count negative, rising too fast or falling unconfirmed: unused.
     pub energy_count: usize,
-    /// A water speed not finite or beyond the speed bound: none in the sample.
-    pub water_speed: usize,
     /// A DVL velocity not finite or beyond the speed bound: unused.
     pub dvl: usize,
     /// A mission item beyond the mission (MISSION_CURRENT): the last one kept.
@@ -32,7 +30,7 @@ pub struct Rejected {
 
 impl Rejected {
     /// Each check's name (as in [`crate::limits::TELEMETRY`]) and its count.
-    pub fn by_check(&self) -> [(&'static str, usize); 10] {
+    pub fn by_check(&self) -> [(&'static str, usize); 9] {
         [
             ("position", self.position),
             ("position_jump", self.position_jump),
@@ -41,7 +39,6 @@ impl Rejected {
             ("voltage", self.voltage),
             ("current", self.current),
             ("energy_count", self.energy_count),
-            ("water_speed", self.water_speed),
             ("dvl", self.dvl),
             ("mission_seq", self.mission_seq),
         ]
