@@ -337,15 +337,18 @@ fn sweep_columns() -> &'static str {
     COLUMNS
 }
 
-/// A sweep as the Python layer asks for it: launch window, members, hotel loads, both
-/// directions, vehicles (the CLI's flags).
-type SweepArgs = (
-    Option<[f64; 3]>,
-    Option<Vec<usize>>,
-    Option<Vec<f64>>,
-    bool,
-    Option<Vec<String>>,
-);
+/// A sweep as the Python layer asks for it, a dict with the CLI's flags by name
+/// (`launch_window`, `members`, `hotel_w`, `directions`, `vehicles`): plain Python values, so
+/// that it pickles to Dask's workers.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct SweepArgs {
+    launch_window: Option<[f64; 3]>,
+    members: Option<Vec<usize>>,
+    hotel_w: Option<Vec<f64>>,
+    directions: bool,
+    vehicles: Option<Vec<String>>,
+}
 
 /// The scenarios (one per vehicle) and the checked sweep of `args`.
 fn sweep_setup(
@@ -353,14 +356,13 @@ fn sweep_setup(
     sc: &Scenario,
     args: SweepArgs,
 ) -> PyResult<(Vec<auv_io::Scenario>, auv_app::sweep::SweepSetup)> {
-    let (launch_window, members, hotel_w, directions, vehicles) = args;
     let request = SweepRequest {
-        launch_window,
-        members,
-        hotel_w,
-        directions,
+        launch_window: args.launch_window,
+        members: args.members,
+        hotel_w: args.hotel_w,
+        directions: args.directions,
     };
-    let scenarios = py.detach(|| per_vehicle(sc, vehicles.as_deref()))?;
+    let scenarios = py.detach(|| per_vehicle(sc, args.vehicles.as_deref()))?;
     let setup = request.setup_vehicles(&scenarios).map_err(py_err)?;
     Ok((scenarios, setup))
 }

@@ -106,37 +106,7 @@ pub(super) fn load_lrauv_csv(
         e[k] = r[4];
         nn[k] = r[5];
     }
-    let ax =
-        |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(&name, er.to_string()));
-    let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
-    let mut info = GridInfo {
-        format: "LRAUV CSV".into(),
-        variables: cols[4..].iter().map(|s| s.to_string()).collect(),
-        time: span(&t),
-        depth: span(&z),
-        lat: span(&la),
-        lon: span(&lo),
-        time_units: "seconds since the mission start".into(),
-        calendar: "none".into(),
-        masked_fraction: 0.0,
-        time_in_file: true,
-        depth_in_file: true,
-        grid: None,
-        members: 1,
-    };
-    let g = GridCurrent::new(
-        ax("time", t)?,
-        ax("depth", z)?,
-        ax("latitude", la)?,
-        ax("longitude", lo)?,
-        e,
-        nn,
-        None,
-        plane,
-    )
-    .map_err(|er| err(&name, er.to_string()))?;
-    info.masked_fraction = g.masked_fraction();
-    Ok((g, info))
+    lrauv_grid(&name, "LRAUV CSV".into(), (t, z, la, lo), e, nn, plane)
 }
 
 /// Scattered LRAUV points onto a regular grid: at each of the file's times, every node gets
@@ -227,22 +197,42 @@ fn scattered(
             }
         }
     }
+    lrauv_grid(
+        name,
+        format!(
+            "LRAUV CSV, scattered ({} points) gridded to {nh} x {nh} x {nz}",
+            rows.len()
+        ),
+        (times.to_vec(), dep, lat, lon),
+        e,
+        nn,
+        plane,
+    )
+}
+
+/// The grid of an LRAUV file's velocities `e`, `n` on the axes `(time, depth, latitude,
+/// longitude)`, and what `current-info` says of it (`format`).
+fn lrauv_grid(
+    name: &str,
+    format: String,
+    (t, z, la, lo): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>),
+    e: Vec<f64>,
+    n: Vec<f64>,
+    plane: LocalTangentPlane,
+) -> Result<(GridCurrent, GridInfo), InputError> {
     let ax =
         |nm: &'static str, v: Vec<f64>| Axis::new(nm, v).map_err(|er| err(name, er.to_string()));
     let span = |v: &[f64]| (v[0], v[v.len() - 1], v.len());
     let mut info = GridInfo {
-        format: format!(
-            "LRAUV CSV, scattered ({} points) gridded to {nh} x {nh} x {nz}",
-            rows.len()
-        ),
+        format,
         variables: vec![
             "eastward_sea_water_velocity_meter_per_sec".into(),
             "northward_sea_water_velocity_meter_per_sec".into(),
         ],
-        time: span(times),
-        depth: span(&dep),
-        lat: span(&lat),
-        lon: span(&lon),
+        time: span(&t),
+        depth: span(&z),
+        lat: span(&la),
+        lon: span(&lo),
         time_units: "seconds since the mission start".into(),
         calendar: "none".into(),
         masked_fraction: 0.0,
@@ -252,12 +242,12 @@ fn scattered(
         members: 1,
     };
     let g = GridCurrent::new(
-        ax("time", times.to_vec())?,
-        ax("depth", dep)?,
-        ax("latitude", lat)?,
-        ax("longitude", lon)?,
+        ax("time", t)?,
+        ax("depth", z)?,
+        ax("latitude", la)?,
+        ax("longitude", lo)?,
         e,
-        nn,
+        n,
         None,
         plane,
     )

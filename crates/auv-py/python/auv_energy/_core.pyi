@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension module (used through the package's Python API)."""
 
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple, TypedDict
 
 __version__: str
 
@@ -31,9 +31,12 @@ def choose_json(
     sc: Scenario, directions: bool, starts: bool, launch_window: Optional[List[float]]
 ) -> str: ...
 def sweep_columns() -> str: ...
-_SweepArgs = Tuple[
-    Optional[List[float]], Optional[List[int]], Optional[List[float]], bool, Optional[List[str]]
-]
+class _SweepArgs(TypedDict):
+    launch_window: Optional[List[float]]
+    members: Optional[List[int]]
+    hotel_w: Optional[List[float]]
+    directions: bool
+    vehicles: Optional[List[str]]
 
 def sweep_count(sc: Scenario, args: _SweepArgs) -> int: ...
 def sweep_rows(sc: Scenario, args: _SweepArgs, start: int, stop: int, jobs: Optional[int]) -> str: ...

@@ -6,15 +6,14 @@ from __future__ import annotations
 import io
 import json
 import math
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Union
 
 from . import _core
 from ._results import _check_scenario, _window
 from ._scenario import Scenario
 
-_Request = Tuple[
-    Optional[List[float]], Optional[List[int]], Optional[List[float]], bool, Optional[List[str]]
-]
+if TYPE_CHECKING:
+    from ._core import _SweepArgs as _Request
 
 
 def _request(
@@ -38,7 +37,13 @@ def _request(
     if isinstance(vehicles, str):
         raise ValueError(f"vehicles: expected a list of presets or vehicle files, got {vehicles!r}")
     vs = None if vehicles is None else [str(v) for v in vehicles]
-    return (_window(launch_window), ms, hs, bool(directions), vs)
+    return {
+        "launch_window": _window(launch_window),
+        "members": ms,
+        "hotel_w": hs,
+        "directions": bool(directions),
+        "vehicles": vs,
+    }
 
 
 def _rows(scenario: Scenario, req: _Request, start: int, stop: int, jobs: Optional[int]) -> str:
