@@ -40,3 +40,7 @@ PY
 # the current, the commanded speeds, the reserve, lost ACKs and links, reboots, a changed
 # mission, and the recorded log read back.
 "$venv/bin/python" -m pytest -q tests/mavlink
+# The governor against ArduSub itself (SITL, ../shared/sitl beside the clone): the mission
+# read, each command acknowledged and flown, --duration from the first sample. Required here
+# (CI=true makes its absence a failure, not a skip).
+"$venv/bin/python" -m pytest -q -rs tests/sitl
