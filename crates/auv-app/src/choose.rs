@@ -16,36 +16,15 @@ pub struct ChooseRequest {
     pub launch_window: Option<[f64; 3]>,
 }
 
-/// Why a comparison cannot be made: a request that does not fit the scenario (which argument,
-/// and why), or a plan that failed.
-#[derive(Debug, thiserror::Error)]
-enum ChooseError {
-    /// The argument (as the Python package names it: `starts`, `launch_window`) and why.
-    #[error("{0}: {1}")]
-    Request(&'static str, String),
-    /// A plan failed.
-    #[error(transparent)]
-    Plan(#[from] auv_core::plan::PlanError),
-}
-
 /// One group of compared alternatives: what is chosen, each alternative planned, the best.
 pub type Comparison = (&'static str, Vec<auv_core::plan::choose::Compared>, usize);
 
 impl ChooseRequest {
     /// Plans the alternatives asked for (nothing asked: the directions, and the start points
     /// when the path has them); `file` names the scenario in errors.
+    /// A request that does not fit the scenario names its argument (`starts`,
+    /// `launch_window`); a plan that fails is [`Error::Plan`].
     pub fn compare(&self, sc: &auv_io::Scenario, file: &str) -> Result<Vec<Comparison>, Error> {
-        self.compare_plans(sc, file).map_err(|e| match e {
-            ChooseError::Plan(p) => Error::plan(file, p),
-            ChooseError::Request(argument, why) => Error::argument(argument, why),
-        })
-    }
-
-    fn compare_plans(
-        &self,
-        sc: &auv_io::Scenario,
-        file: &str,
-    ) -> Result<Vec<Comparison>, ChooseError> {
         use auv_core::plan::choose::{compare, directions, launch_times, start_points};
         let m = &sc.mission;
         let mut groups = Vec::new();
@@ -58,7 +37,7 @@ impl ChooseRequest {
             match starts {
                 Some(s) => groups.push(("start", s)),
                 None => {
-                    return Err(ChooseError::Request(
+                    return Err(Error::argument(
                         "starts",
                         format!("{file}: the path is neither a closed loop nor an out-and-back (return_to_start)"),
                     ))
@@ -66,14 +45,14 @@ impl ChooseRequest {
             }
         }
         if let Some(w @ [from, to, step]) = self.launch_window {
-            crate::sweep::launch_steps(w)
-                .map_err(|why| ChooseError::Request("launch_window", why))?;
+            crate::sweep::launch_steps(w).map_err(|why| Error::argument("launch_window", why))?;
             groups.push(("launch_time", launch_times(m, from, to, step)));
         }
         let settings = auv_core::plan::optimal::Settings::default();
         let mut out = Vec::with_capacity(groups.len());
         for (what, alts) in &groups {
-            let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)?;
+            let (res, best) = compare(alts, &*sc.planner, sc.objective, &settings)
+                .map_err(|e| Error::plan(file, e))?;
             out.push((*what, res, best));
         }
         Ok(out)

@@ -11,7 +11,7 @@ use auv_io::InputError;
 use serde::Serialize;
 use std::fmt::Write;
 
-/// Plans the route of a scenario read by [`auv_io::scenario::parse_route_scenario`] (named
+/// Plans the route of a scenario read with [`auv_io::scenario::Sections::Route`] (named
 /// `src` in errors): its `[route]` and the route, or an error naming the key when it has none.
 pub fn route_scenario<'a>(
     src: &str,

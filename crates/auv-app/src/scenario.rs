@@ -30,15 +30,7 @@ use std::path::{Path, PathBuf};
 
 /// Which sections a command reads: a `[path]` (plan, simulate, choose, sweep), a `[route]`
 /// (route), or a scenario whose path may come from the autopilot's mission (govern).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sections {
-    /// A `[path]`.
-    Path,
-    /// A `[route]` (or a `[path]`).
-    Route,
-    /// A `[path]`, or none (the vehicle's mission gives it).
-    Govern,
-}
+pub use auv_io::scenario::Sections;
 
 /// Where a scenario's text came from: kept so that it can be read again (with another
 /// vehicle in a sweep over vehicles).
@@ -106,12 +98,7 @@ impl Source {
     }
 
     fn parse(&self, text: &str, sections: Sections) -> Result<ScenarioFile, InputError> {
-        let (src, dir, memory) = (&self.src, &self.dir, &self.memory);
-        match sections {
-            Sections::Path => auv_io::scenario::parse_scenario_with(src, text, dir, memory),
-            Sections::Route => auv_io::scenario::parse_route_scenario(src, text, dir, memory),
-            Sections::Govern => auv_io::scenario::parse_govern_scenario(src, text, dir, memory),
-        }
+        auv_io::scenario::parse_sections(&self.src, text, &self.dir, &self.memory, sections)
     }
 }
 

@@ -233,8 +233,7 @@ impl SweepSetup {
 
     /// Plans `combos` and writes them into `dir` (`sweep.csv`, `sweep.parquet`,
     /// `summary.csv`, `summary.json`, and `shard.json` for a shard), in blocks of whole
-    /// launch times, so that the rows are not all kept whatever the sweep's size; `progress`
-    /// is told the combinations planned so far after each block.
+    /// launch times, so that the rows are not all kept whatever the sweep's size.
     pub fn write(
         &self,
         sc: &Scenario,
@@ -242,7 +241,6 @@ impl SweepSetup {
         pool: &rayon::ThreadPool,
         dir: &Path,
         shard: Option<ShardInfo>,
-        mut progress: impl FnMut(usize),
     ) -> Result<Written, Error> {
         let mut writer = SweepWriter::create(dir, &self.vehicles)?;
         let (mut planned, mut failed) = (0usize, 0usize);
@@ -251,7 +249,6 @@ impl SweepSetup {
             planned += rows.len();
             failed += rows.iter().filter(|r| r.error.is_some()).count();
             writer.push(&rows)?;
-            progress(planned);
         }
         let summaries = writer.summaries().to_vec();
         writer.finish(&sc.name, shard)?;

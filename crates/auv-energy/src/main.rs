@@ -75,7 +75,7 @@ impl BadInput {
     /// A request the library refused, naming its argument as the library does
     /// (`launch_window`): here the flag (`--launch-window`).
     pub fn flag(argument: &str, reason: impl std::fmt::Display) -> Self {
-        Self(format!("--{}: {reason}", argument.replace('_', "-")))
+        Self(format!("{}: {reason}", flag_name(argument)))
     }
 }
 
@@ -130,12 +130,18 @@ pub fn load_scenario(path: &std::path::Path) -> anyhow::Result<auv_io::Scenario>
     Ok(auv_app::load(path, auv_app::Sections::Path)?)
 }
 
+/// The flag of an argument the library names in snake case: `launch_window` is
+/// `--launch-window`.
+fn flag_name(argument: &str) -> String {
+    format!("--{}", argument.replace('_', "-"))
+}
+
 /// The message of an error as the command line shows it: an argument the application layer
 /// refused is named as its flag (`--launch-window`).
 fn message(e: &anyhow::Error) -> String {
     match e.downcast_ref::<auv_app::Error>() {
         Some(a @ auv_app::Error::Argument { .. }) if e.chain().count() == 1 => {
-            a.message_with(|arg| format!("--{}", arg.replace('_', "-")))
+            a.message_with(flag_name)
         }
         _ => format!("{e:#}"),
     }

@@ -94,7 +94,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     };
     let sc = &scenarios[0];
-    let setup = request.setup_vehicles(&scenarios)?;
+    let mut setup = request.setup_vehicles(&scenarios)?;
     let total = setup.combinations.len();
     let shard_info = match &a.shard {
         None => None,
@@ -124,12 +124,13 @@ pub fn run(a: SweepArgs) -> Result<()> {
             })
         }
     };
+    // The combinations move out of the setup: `write` is given the ones this process plans.
     let combos = match &shard_info {
-        Some(s) => shard(setup.combinations.clone(), s.k, s.n),
-        None => setup.combinations.clone(),
+        Some(s) => shard(std::mem::take(&mut setup.combinations), s.k, s.n),
+        None => std::mem::take(&mut setup.combinations),
     };
     let pool = auv_app::sweep::pool(a.jobs.map(usize::from))?;
-    let written = setup.write(sc, &combos, &pool, &a.out, shard_info, |_| {})?;
+    let written = setup.write(sc, &combos, &pool, &a.out, shard_info)?;
     let (planned, failed, summaries) = (written.planned, written.failed, written.summaries);
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir)

@@ -39,5 +39,5 @@ pub mod trajectory;
 pub mod vehicle_file;
 
 pub use error::InputError;
-pub use scenario::{load_govern_scenario, load_scenario, parse_scenario, Scenario};
+pub use scenario::{load_scenario, parse_scenario, Scenario};
 pub use vehicle_file::{load_vehicle, load_vehicle_file, parse_vehicle, VehicleFile, PRESETS};

@@ -67,11 +67,11 @@ pub fn run(
         .connect_for_s
         .or(limits.give_up_after_s)
         .unwrap_or(10.0);
-    let t0 = Instant::now();
+    let tried = Instant::now();
     let link = loop {
         match Link::connect(&parsed, settings.system_id, settings.component_id) {
             Ok(l) => break l,
-            Err(e) if t0.elapsed().as_secs_f64() >= wait_s => {
+            Err(e) if tried.elapsed().as_secs_f64() >= wait_s => {
                 return Err(Error::Failed(format!(
                     "{flag} {address}: cannot connect: {e} (tried for {wait_s:.0} s)"
                 )))
@@ -120,8 +120,8 @@ pub fn run(
         }
         if session.samples() > 0 {
             let t = session.t_s();
-            let t0 = *first_t_s.get_or_insert(t);
-            if limits.duration_s.is_some_and(|d| t - t0 >= d) {
+            let first = *first_t_s.get_or_insert(t);
+            if limits.duration_s.is_some_and(|d| t - first >= d) {
                 break;
             }
         }

@@ -126,11 +126,11 @@ pub struct Scenario {
     /// `[ensemble] robust`: what `plan` picks a robust schedule by (`None`: no ensemble, or
     /// `"off"`).
     pub robust: Option<auv_core::plan::robust::Statistic>,
-    /// `[route]` in place of `[path]` (read only by [`parse_route_scenario`]): the ends of a
+    /// `[route]` in place of `[path]` (read only with [`Sections::Route`]): the ends of a
     /// route to plan; the mission's path is then the straight line between them.
     pub route: Option<route::RouteSpec>,
     /// Whether the file has a `[path]` (or a `[route]`): false only for a scenario read by
-    /// [`load_govern_scenario`] without one, whose mission's path is then a 1 m placeholder
+    /// [`Sections::Govern`] without one, whose mission's path is then a 1 m placeholder
     /// (the vehicle's own mission is the path).
     pub path_given: bool,
     /// The origin `(lat, lon)` (deg) of the plane the path's NED coordinates are on
@@ -318,34 +318,25 @@ impl ScenarioFile {
 
 /// Reads and validates a scenario file (no calibration: see [`ScenarioFile::resolve`]).
 pub fn load_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    load(path, Sections::Path)
-}
-
-/// [`load_scenario`] for `auv-energy govern`: the `[path]` may be left out, since the
-/// vehicle's mission is the path (see [`Scenario::path_given`]).
-pub fn load_govern_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    load(path, Sections::PathOptional)
-}
-
-/// Which of `[path]` and `[route]` a command takes.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Sections {
-    /// A `[path]`.
-    Path,
-    /// A `[path]` or a `[route]`.
-    PathOrRoute,
-    /// A `[path]` or none.
-    PathOptional,
-}
-
-/// Reads the scenario file at `path` (its name for errors, relative names against its
-/// directory), `[route]` allowed or not.
-fn load(path: &FsPath, sections: Sections) -> Result<ScenarioFile, InputError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::file(&name, format!("cannot read: {e}")))?;
     let dir = path.parent().unwrap_or(FsPath::new("."));
-    parse(&name, &text, dir, &MemoryFiles::new(), sections)
+    parse_sections(&name, &text, dir, &MemoryFiles::new(), Sections::Path)
+}
+
+/// Which of `[path]` and `[route]` a command takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sections {
+    /// A `[path]` (plan, simulate, choose, sweep).
+    Path,
+    /// A `[route]` in place of the `[path]`, for `auv-energy route` (a `[path]` is accepted
+    /// too: the route between its ends is then not asked for, and [`Scenario::route`] is
+    /// `None`).
+    Route,
+    /// A `[path]`, or none, for `auv-energy govern`: the vehicle's mission is the path (see
+    /// [`Scenario::path_given`]).
+    Govern,
 }
 
 /// Parses and validates scenario text; relative file names resolve against `dir`.
@@ -417,38 +408,13 @@ pub fn parse_scenario_with(
     dir: &FsPath,
     memory: &MemoryFiles,
 ) -> Result<ScenarioFile, InputError> {
-    parse(src, text, dir, memory, Sections::Path)
+    parse_sections(src, text, dir, memory, Sections::Path)
 }
 
-/// A scenario with a `[route]` in place of its `[path]`, for `auv-energy route` (a `[path]`
-/// is accepted too: the route between its ends is then not asked for, and
-/// [`Scenario::route`] is `None`).
-pub fn parse_route_scenario(
-    src: &str,
-    text: &str,
-    dir: &FsPath,
-    memory: &MemoryFiles,
-) -> Result<ScenarioFile, InputError> {
-    parse(src, text, dir, memory, Sections::PathOrRoute)
-}
-
-/// A scenario for `auv-energy govern`, whose `[path]` may be left out (the vehicle's mission
-/// is the path: see [`Scenario::path_given`]).
-pub fn parse_govern_scenario(
-    src: &str,
-    text: &str,
-    dir: &FsPath,
-    memory: &MemoryFiles,
-) -> Result<ScenarioFile, InputError> {
-    parse(src, text, dir, memory, Sections::PathOptional)
-}
-
-/// [`load_scenario`] for `auv-energy route`: the file may have a `[route]`.
-pub fn load_route_scenario(path: &FsPath) -> Result<ScenarioFile, InputError> {
-    load(path, Sections::PathOrRoute)
-}
-
-fn parse(
+/// Parses and validates scenario text (named `src`, relative file names against `dir`, a
+/// current's `file` found in `memory` first) with the sections `sections` allows: what every
+/// reader of scenario text comes to.
+pub fn parse_sections(
     src: &str,
     text: &str,
     dir: &FsPath,
@@ -456,7 +422,7 @@ fn parse(
     sections: Sections,
 ) -> Result<ScenarioFile, InputError> {
     let raw: RawScenario = parse_toml(src, text)?;
-    let allow_route = sections == Sections::PathOrRoute;
+    let allow_route = sections == Sections::Route;
     let route = match (&raw.path, &raw.route) {
         (Some(_), Some(_)) => {
             return Err(InputError::key(
@@ -465,7 +431,7 @@ fn parse(
                 "give [path] (a fixed path) or [route] (its ends, for `auv-energy route`), not both",
             ))
         }
-        (None, None) if sections != Sections::PathOptional => {
+        (None, None) if sections != Sections::Govern => {
             return Err(InputError::key(
                 src,
                 "path",
