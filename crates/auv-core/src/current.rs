@@ -19,6 +19,7 @@ pub mod kind;
 pub mod perturbed;
 pub mod plane;
 pub mod scattered;
+pub mod tabulated;
 
 /// Current and its rate of change along the vehicle's motion, both in NED.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -58,6 +59,21 @@ pub trait CurrentField: Send + Sync {
         t_s: f64,
         motion_ned_mps: &Vector3,
     ) -> Result<CurrentSample, CurrentError>;
+
+    /// The field as [`std::any::Any`], for the kinds that have a faster form for the planner
+    /// (an ensemble member: [`perturbed::Perturbed`] becomes a [`tabulated::Tabulated`]);
+    /// `None` for the others.
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
+
+    /// Whether [`Self::sample`]'s rate with no motion is the time derivative of a field
+    /// continuously differentiable in time, which the planner then takes instead of a finite
+    /// difference (ensemble members: a sum of Fourier modes); `false` for data interpolated
+    /// in time, whose derivative jumps at the data's times.
+    fn has_time_derivative(&self) -> bool {
+        false
+    }
 }
 
 impl<C: CurrentField + ?Sized> CurrentField for &C {
@@ -91,6 +107,10 @@ impl CurrentField for Uniform {
             velocity_ned_mps: self.velocity_ned_mps,
             rate_ned_mps2: Vector3::zeros(),
         })
+    }
+
+    fn has_time_derivative(&self) -> bool {
+        true
     }
 }
 
@@ -186,6 +206,10 @@ impl CurrentField for Tidal {
             velocity_ned_mps: v,
             rate_ned_mps2: dv,
         })
+    }
+
+    fn has_time_derivative(&self) -> bool {
+        true
     }
 }
 

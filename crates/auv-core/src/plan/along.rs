@@ -93,8 +93,9 @@ impl PathCurrent {
         Ok(split(&v, &dir))
     }
 
-    /// The components at `(s, t)` and their time derivative: analytic for tides, a central
-    /// difference of 1 s for fields (one-sided at the ends of their data), zero for
+    /// The components at `(s, t)` and their time derivative: analytic for tides and for fields
+    /// that give it ([`CurrentField::has_time_derivative`]: ensemble members), a central
+    /// difference of 1 s for other fields (one-sided at the ends of their data), zero for
     /// piecewise-constant kinds.
     pub fn components_with_rate(
         &self,
@@ -103,30 +104,15 @@ impl PathCurrent {
         s_m: f64,
         t_s: f64,
     ) -> Result<(PathComponents, PathComponents), CurrentError> {
-        let tan = path.direction_at(leg, s_m);
         match &self.kind {
             CurrentKind::Tidal(tide) => {
                 let (v, dv) = tide.velocity_and_rate(t_s + self.launch_time_s);
-                let along = v.dot(&tan);
-                let cross_v = v - tan * along;
-                let cross = cross_v.norm();
-                let d_along = dv.dot(&tan);
-                let d_cross_v = dv - tan * d_along;
-                let d_cross = if cross > 1e-12 {
-                    cross_v.dot(&d_cross_v) / cross
-                } else {
-                    d_cross_v.norm()
-                };
-                Ok((
-                    PathComponents {
-                        along_mps: along,
-                        cross_mps: cross,
-                    },
-                    PathComponents {
-                        along_mps: d_along,
-                        cross_mps: d_cross,
-                    },
-                ))
+                Ok(split_with_rate(&v, &dv, &path.direction_at(leg, s_m)))
+            }
+            CurrentKind::Field(f) if f.has_time_derivative() => {
+                let (p, dir) = path.frame_at(leg, s_m);
+                let c = f.sample(&p, t_s + self.launch_time_s, &Vector3::zeros())?;
+                Ok(split_with_rate(&c.velocity_ned_mps, &c.rate_ned_mps2, &dir))
             }
             CurrentKind::Field(_) => {
                 // Central difference of 1 s, one-sided at the ends of the data.
@@ -345,6 +331,10 @@ impl CurrentField for Biased {
         s.velocity_ned_mps += self.bias;
         Ok(s)
     }
+
+    fn has_time_derivative(&self) -> bool {
+        self.inner.has_time_derivative()
+    }
 }
 
 /// A field read `offset_s` later in its own time axis.
@@ -364,6 +354,10 @@ impl CurrentField for Shifted {
         m: &Vector3,
     ) -> Result<crate::current::CurrentSample, CurrentError> {
         self.inner.sample(p, t + self.offset_s, m)
+    }
+
+    fn has_time_derivative(&self) -> bool {
+        self.inner.has_time_derivative()
     }
 }
 
@@ -390,6 +384,31 @@ impl PathCurrent {
             })
         }
     }
+}
+
+/// Components of `v` along and across the unit tangent `tan`, and their rates for a rate `dv`
+/// of `v` (the cross component's by the chain rule, `|dv_perp|` where it vanishes).
+fn split_with_rate(v: &Vector3, dv: &Vector3, tan: &Vector3) -> (PathComponents, PathComponents) {
+    let along = v.dot(tan);
+    let cross_v = v - tan * along;
+    let cross = cross_v.norm();
+    let d_along = dv.dot(tan);
+    let d_cross_v = dv - tan * d_along;
+    let d_cross = if cross > 1e-12 {
+        cross_v.dot(&d_cross_v) / cross
+    } else {
+        d_cross_v.norm()
+    };
+    (
+        PathComponents {
+            along_mps: along,
+            cross_mps: cross,
+        },
+        PathComponents {
+            along_mps: d_along,
+            cross_mps: d_cross,
+        },
+    )
 }
 
 /// Components of `v` along and across the unit tangent `tan`.
