@@ -45,6 +45,7 @@ pub mod mavlink_link;
 pub mod mavlink_vehicle;
 pub mod plan;
 pub mod plan_report;
+pub mod progress;
 pub mod route_report;
 pub mod scenario;
 pub mod simulate;

@@ -33,11 +33,22 @@ use auv_io::Scenario;
 /// # Ok::<(), auv_app::Error>(())
 /// ```
 pub fn plan(sc: &Scenario, src: &str, robust: Option<&str>) -> Result<ScenarioPlan, Error> {
+    plan_with_progress(sc, src, robust, &|_, _| {})
+}
+
+/// [`plan`], calling `progress` with the robust planner's units of work done and their total
+/// (not called without an ensemble: one plan is quick).
+pub fn plan_with_progress(
+    sc: &Scenario,
+    src: &str,
+    robust: Option<&str>,
+    progress: auv_core::plan::Progress<'_>,
+) -> Result<ScenarioPlan, Error> {
     let statistic = robust
         .map(parse_statistic)
         .transpose()
         .map_err(|e| Error::argument("robust", e))?;
-    crate::plan_report::plan_scenario(sc, statistic).map_err(|e| Error::plan(src, e))
+    crate::plan_report::plan_scenario(sc, statistic, progress).map_err(|e| Error::plan(src, e))
 }
 
 /// The JSON object `plan --json` prints for the plan `p` of `sc`.

@@ -150,19 +150,21 @@ pub struct ScenarioPlan {
 
 /// Plans the scenario as `plan` does: its planner on its mission, and the robust schedule
 /// over its ensemble by `statistic` (`None`: the scenario's `[ensemble] robust`;
-/// `Some(None)`: none).
+/// `Some(None)`: none), its progress reported to `progress`.
 pub fn plan_scenario(
     sc: &auv_io::Scenario,
     statistic: Option<Option<Statistic>>,
+    progress: auv_core::plan::Progress<'_>,
 ) -> Result<ScenarioPlan, auv_core::plan::PlanError> {
     let settings = auv_core::plan::optimal::Settings::default();
     let report = sc.planner.plan(&sc.mission, sc.objective, &settings)?;
     let robust = match statistic.unwrap_or(sc.robust) {
-        Some(st) if !sc.ensemble.is_empty() => Some(auv_core::plan::robust::robust(
+        Some(st) if !sc.ensemble.is_empty() => Some(auv_core::plan::robust::robust_with_progress(
             &sc.member_missions(),
             sc.objective,
             &settings,
             st,
+            progress,
         )?),
         _ => None,
     };

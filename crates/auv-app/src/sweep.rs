@@ -37,6 +37,8 @@ pub struct SweepSetup {
     pub combinations: Vec<Combination>,
     /// Each vehicle's name (the `vehicle` column; empty without a `[vehicle]`).
     pub vehicles: Vec<String>,
+    /// `members` made cheap to plan, on first use ([`auv_core::plan::sweep::prepared`]).
+    prepared: std::sync::OnceLock<Vec<Vec<auv_core::plan::Mission>>>,
 }
 
 /// The most combinations a sweep may have.
@@ -175,6 +177,7 @@ impl SweepRequest {
         let combinations = combinations(&axes);
         Ok(SweepSetup {
             members: all_members,
+            prepared: std::sync::OnceLock::new(),
             axes,
             combinations,
             vehicles: scenarios
@@ -220,20 +223,36 @@ impl SweepSetup {
         combos: &[Combination],
         pool: &rayon::ThreadPool,
     ) -> Vec<Row> {
+        self.rows_with_progress(sc, combos, pool, &|_, _| {})
+    }
+
+    /// [`Self::rows`], calling `progress` with the plans done and `combos.len()`.
+    pub fn rows_with_progress(
+        &self,
+        sc: &Scenario,
+        combos: &[Combination],
+        pool: &rayon::ThreadPool,
+        progress: auv_core::plan::Progress<'_>,
+    ) -> Vec<Row> {
         pool.install(|| {
-            auv_core::plan::sweep::run(
-                &self.members,
+            let members = self
+                .prepared
+                .get_or_init(|| auv_core::plan::sweep::prepared(&self.members, &self.axes));
+            auv_core::plan::sweep::run_with_progress(
+                members,
                 combos,
                 &*sc.planner,
                 sc.objective,
                 &Settings::default(),
+                progress,
             )
         })
     }
 
     /// Plans `combos` and writes them into `dir` (`sweep.csv`, `sweep.parquet`,
     /// `summary.csv`, `summary.json`, and `shard.json` for a shard), in blocks of whole
-    /// launch times, so that the rows are not all kept whatever the sweep's size.
+    /// launch times, so that the rows are not all kept whatever the sweep's size; `progress`
+    /// is called with the plans done and `combos.len()`.
     pub fn write(
         &self,
         sc: &Scenario,
@@ -241,11 +260,15 @@ impl SweepSetup {
         pool: &rayon::ThreadPool,
         dir: &Path,
         shard: Option<ShardInfo>,
+        progress: auv_core::plan::Progress<'_>,
     ) -> Result<Written, Error> {
         let mut writer = SweepWriter::create(dir, &self.vehicles)?;
         let (mut planned, mut failed) = (0usize, 0usize);
         for block in blocks(combos, BATCH) {
-            let rows = self.rows(sc, &combos[block], pool);
+            let before = planned;
+            let rows = self.rows_with_progress(sc, &combos[block], pool, &|done, _| {
+                progress(before + done, combos.len())
+            });
             planned += rows.len();
             failed += rows.iter().filter(|r| r.error.is_some()).count();
             writer.push(&rows)?;

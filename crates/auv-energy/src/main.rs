@@ -13,6 +13,7 @@ mod govern;
 mod log;
 mod open_loop;
 mod plan;
+mod progress;
 mod report;
 mod route;
 mod simulate;

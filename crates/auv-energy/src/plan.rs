@@ -25,7 +25,12 @@ pub struct PlanArgs {
 pub fn run(a: PlanArgs) -> Result<()> {
     let src = a.scenario.display().to_string();
     let sc = crate::load_scenario(&a.scenario)?;
-    let p = auv_app::plan::plan(&sc, &src, a.robust.as_deref())?;
+    let p = {
+        let progress = crate::progress::Reporter::new("robust plan", "steps");
+        auv_app::plan::plan_with_progress(&sc, &src, a.robust.as_deref(), &|d, t| {
+            progress.report(d, t)
+        })?
+    };
     if a.outputs.any() {
         let report = &p.report;
         let o = &report.outcome;

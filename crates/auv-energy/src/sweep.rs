@@ -130,7 +130,12 @@ pub fn run(a: SweepArgs) -> Result<()> {
         None => std::mem::take(&mut setup.combinations),
     };
     let pool = auv_app::sweep::pool(a.jobs.map(usize::from))?;
-    let written = setup.write(sc, &combos, &pool, &a.out, shard_info)?;
+    let written = {
+        let progress = crate::progress::Reporter::new("sweep", "plans");
+        setup.write(sc, &combos, &pool, &a.out, shard_info, &|d, t| {
+            progress.report(d, t)
+        })?
+    };
     let (planned, failed, summaries) = (written.planned, written.failed, written.summaries);
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir)

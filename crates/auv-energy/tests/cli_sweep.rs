@@ -390,3 +390,77 @@ fn vehicles_are_an_axis() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("no-such-auv"), "{}", stderr(&r));
 }
+
+/// The perturbed-ensemble example with `n` members.
+fn perturbed(n: usize) -> String {
+    std::fs::read_to_string(repo("examples/ensemble-tidal.toml"))
+        .unwrap()
+        .replace("members = 20", &format!("members = {n}"))
+}
+
+fn run_with_progress(mode: &str, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_auv-energy"))
+        .args(args)
+        .env("AUV_ENERGY_PROGRESS", mode)
+        .output()
+        .unwrap()
+}
+
+/// Perturbed members (tabulated for the planner) give the same bytes on one thread or two;
+/// with `AUV_ENERGY_PROGRESS=lines` a line on stderr at each tenth of the plans, with
+/// `auto` (not a terminal) none for a run this short, with `off` none.
+#[test]
+fn perturbed_members_sweep_the_same_on_any_threads_with_progress_by_tenths() {
+    let dir = temp_dir("sweep-perturbed");
+    let s = dir.join("s.toml");
+    std::fs::write(&s, perturbed(5)).unwrap();
+    let sweep = |tag: &str, mode: &str, jobs: &str| {
+        let out = dir.join(tag);
+        let r = run_with_progress(
+            mode,
+            &[
+                "sweep",
+                s.to_str().unwrap(),
+                "--launch-window",
+                "0,7200,3600",
+                "--out",
+                out.to_str().unwrap(),
+                "--jobs",
+                jobs,
+            ],
+        );
+        assert!(r.status.success(), "{}", stderr(&r));
+        (out, stderr(&r))
+    };
+    let (two, lines) = sweep("two", "lines", "2");
+    let (one, quiet) = sweep("one", "off", "1");
+    for f in ["sweep.csv", "summary.csv", "summary.json"] {
+        assert_eq!(bytes(&two, f), bytes(&one, f), "{f}");
+    }
+    let progress: Vec<&str> = lines.lines().filter(|l| l.starts_with("sweep: ")).collect();
+    assert_eq!(progress.len(), 10, "{lines}");
+    for (k, l) in progress.iter().enumerate() {
+        assert!(
+            l.starts_with(&format!("sweep: {} % (", 10 * (k + 1))),
+            "{l}"
+        );
+    }
+    assert!(progress[9].contains("(15 of 15)"), "{}", progress[9]);
+    assert!(!quiet.contains("sweep: "), "{quiet}");
+    let (_, auto) = sweep("auto", "auto", "2");
+    assert!(!auto.contains("sweep: "), "{auto}");
+}
+
+/// `plan` of a perturbed ensemble reports the robust planner's progress by tenths.
+#[test]
+fn a_robust_plan_reports_its_progress() {
+    let dir = temp_dir("plan-progress");
+    let s = dir.join("s.toml");
+    std::fs::write(&s, perturbed(4)).unwrap();
+    let r = run_with_progress("lines", &["plan", "--json", s.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let err = stderr(&r);
+    assert!(err.contains("robust plan: 100 % ("), "{err}");
+    let v: Value = serde_json::from_str(&stdout(&r)).unwrap();
+    assert_eq!(v["robust"]["per_member"].as_array().unwrap().len(), 4);
+}

@@ -28,6 +28,7 @@ pub mod case_study;
 pub mod choose;
 pub mod constant;
 pub mod costate;
+pub mod ensemble;
 pub mod optimal;
 pub mod paper;
 pub mod path;
@@ -37,6 +38,10 @@ pub mod propagate;
 pub mod robust;
 pub mod route;
 pub mod sweep;
+
+/// A long computation's progress, for a front end to show: called with the units of work done
+/// and their total, from any thread, `done` counting up but not always in order.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 
 use along::PathCurrent;
 use path::Path;

@@ -5,7 +5,8 @@
 //! ([`super::propagate::SpeedByDistance`]), flown by the propagator in each member's current
 //! from launch until the battery's reserve, the end of the path or the loss of headway:
 //!
-//! - each member's own optimum (the optimal planner on that member alone);
+//! - each member's own optimum (the optimal planner on that member alone), for at most
+//!   [`MAX_MEMBER_CANDIDATES`] members spread over the ranking of their optima;
 //! - the optimum for the ensemble mean (the members' velocities averaged at each place and
 //!   time), and the paper's rule planned on the mean;
 //! - constant water speeds: the still-water range-optimal speed and 30 % to 100 % of the
@@ -111,14 +112,23 @@ fn analytic_mean(members: &[Mission]) -> Option<PathCurrent> {
 }
 
 /// The mission in the members' mean current (the members' missions differ only in their
-/// current): exact and as cheap as one member for uniform and tidal members, else the members
+/// current): exact and as cheap as one member for uniform and tidal members, a table as cheap
+/// as one member for members tabulated together ([`super::ensemble`]), else the members
 /// sampled and averaged at each place and time.
 pub fn mean_mission(members: &[Mission]) -> Mission {
     let base = &members[0];
-    let current = analytic_mean(members).unwrap_or_else(|| {
-        let fields = members.iter().map(|m| m.current.field(&m.path)).collect();
-        PathCurrent::new(CurrentKind::Field(Arc::new(Mean { members: fields })))
-    });
+    let tabulated = || {
+        super::ensemble::tabulated_mean(members).map(|f| PathCurrent {
+            kind: CurrentKind::Field(f),
+            launch_time_s: base.current.launch_time_s,
+        })
+    };
+    let current = analytic_mean(members)
+        .or_else(tabulated)
+        .unwrap_or_else(|| {
+            let fields = members.iter().map(|m| m.current.field(&m.path)).collect();
+            PathCurrent::new(CurrentKind::Field(Arc::new(Mean { members: fields })))
+        });
     Mission {
         current,
         ..base.clone()
@@ -254,6 +264,35 @@ fn outcome_of(r: Result<super::Outcome, PlanError>) -> Result<MemberOutcome, Pla
     }
 }
 
+/// The most members whose own optimum is a candidate: every one in an ensemble of up to this
+/// many, else this many spread evenly over the members ranked by their optima. Each
+/// candidate is flown in every member, so beyond it the candidates would cost the square of
+/// the members.
+pub const MAX_MEMBER_CANDIDATES: usize = 32;
+
+/// The members whose optimum is a candidate, in member order: all of them, or
+/// [`MAX_MEMBER_CANDIDATES`] at evenly spaced ranks of their optima (by range, then by the
+/// least energy used, then by member number), the first and the last included.
+fn member_candidates(optima: &[PlanReport]) -> Vec<usize> {
+    let n = optima.len();
+    if n <= MAX_MEMBER_CANDIDATES {
+        return (0..n).collect();
+    }
+    let mut ranked: Vec<usize> = (0..n).collect();
+    ranked.sort_by(|&a, &b| {
+        let (x, y) = (&optima[a].outcome, &optima[b].outcome);
+        x.range_m
+            .total_cmp(&y.range_m)
+            .then(y.energy_used_j.total_cmp(&x.energy_used_j))
+            .then(a.cmp(&b))
+    });
+    let k = MAX_MEMBER_CANDIDATES;
+    let mut out: Vec<usize> = (0..k).map(|i| ranked[i * (n - 1) / (k - 1)]).collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// Evaluates the candidates under every member of `members` (each member's mission: the same
 /// path, power curve and battery in its own current) and picks the best by `statistic`
 /// (see the module's documentation), on every core.
@@ -263,19 +302,55 @@ pub fn robust(
     settings: &Settings,
     statistic: Statistic,
 ) -> Result<RobustReport, PlanError> {
+    robust_with_progress(members, objective, settings, statistic, &|_, _| {})
+}
+
+/// [`robust`], calling `progress(done, total)` as each of its `total` units of work is done
+/// (the members' optima and the mean's two plans, then the candidates, each flown in every
+/// member): from any thread, `done` counting up but not always in order.
+pub fn robust_with_progress(
+    members: &[Mission],
+    objective: Objective,
+    settings: &Settings,
+    statistic: Statistic,
+    progress: super::Progress<'_>,
+) -> Result<RobustReport, PlanError> {
     use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
     assert!(!members.is_empty(), "an ensemble has members");
+    let n = members.len();
+    let count = AtomicUsize::new(0);
+    // Candidates: at most this many member optima, the mean's two, and the constant speeds.
+    let total = AtomicUsize::new(n + 2 + n.min(MAX_MEMBER_CANDIDATES) + 2 + 9);
+    let tick = || {
+        progress(
+            count.fetch_add(1, Ordering::Relaxed) + 1,
+            total.load(Ordering::Relaxed),
+        )
+    };
+    // Perturbed members tabulated once for every plan and flight below.
+    let min_hotel_w = members
+        .iter()
+        .map(|m| m.power.hotel_w())
+        .fold(f64::INFINITY, f64::min);
+    let members = &super::ensemble::for_planning(members, (0.0, 0.0), min_hotel_w);
     let plan = |m: &Mission, mode: Mode| super::optimal::plan(m, mode, objective, settings);
     let optima: Vec<PlanReport> = members
         .par_iter()
-        .map(|m| plan(m, Mode::Optimal))
+        .map(|m| {
+            let r = plan(m, Mode::Optimal);
+            tick();
+            r
+        })
         .collect::<Result<_, _>>()?;
     let mean = mean_mission(members);
     let mean_optimal = plan(&mean, Mode::Optimal)?;
+    tick();
     let mean_paper = plan(&mean, Mode::Paper)?;
+    tick();
     let mut schedules: Vec<(String, SpeedByDistance)> = Vec::new();
-    for (k, r) in optima.iter().enumerate() {
-        if let Some(s) = SpeedByDistance::from_segments(&r.outcome.segments) {
+    for k in member_candidates(&optima) {
+        if let Some(s) = SpeedByDistance::from_segments(&optima[k].outcome.segments) {
             schedules.push((format!("member {k} optimum"), s));
         }
     }
@@ -303,6 +378,7 @@ pub fn robust(
         record: false,
         ..Options::default()
     };
+    total.store(n + 2 + schedules.len(), Ordering::Relaxed);
     let candidates: Vec<Candidate> = schedules
         .into_par_iter()
         .map(|(label, schedule)| {
@@ -310,6 +386,7 @@ pub fn robust(
                 .iter()
                 .map(|m| outcome_of(run(m, Policy::ByDistance(&schedule), &opt)))
                 .collect::<Result<Vec<_>, _>>()?;
+            tick();
             let distribution = Distribution::of(&outcomes, statistic);
             Ok(Candidate {
                 label,
@@ -453,5 +530,52 @@ mod tests {
                 assert!(r.value_of_perfect_information() >= -1e-6);
             }
         }
+    }
+
+    /// Beyond [`MAX_MEMBER_CANDIDATES`] members, that many member optima are candidates,
+    /// spread over their ranking: the shortest and the farthest among them.
+    #[test]
+    fn many_members_give_a_bounded_spread_of_member_candidates() {
+        let n = MAX_MEMBER_CANDIDATES + 8;
+        let members: Vec<Mission> = (0..n)
+            .map(|k| Mission {
+                // Short of the end in every member, by how much depending on the tide.
+                initial_energy_j: 0.6e6,
+                ..mission(9.0 * k as f64, 0.2 + 0.01 * k as f64)
+            })
+            .collect();
+        let r = robust(
+            &members,
+            Objective::MaxRange,
+            &Settings::default(),
+            Statistic::RangeQuantile(0.1),
+        )
+        .unwrap();
+        let picked: Vec<usize> = r
+            .candidates
+            .iter()
+            .filter_map(|c| {
+                c.label
+                    .strip_suffix(" optimum")?
+                    .strip_prefix("member ")?
+                    .parse()
+                    .ok()
+            })
+            .collect();
+        assert_eq!(picked.len(), MAX_MEMBER_CANDIDATES);
+        assert!(picked.windows(2).all(|w| w[0] < w[1]), "{picked:?}");
+        let range = |k: &usize| r.member_optima[*k].range_m;
+        let extremes = |ks: &mut dyn Iterator<Item = f64>| {
+            ks.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            })
+        };
+        let all = extremes(&mut (0..n).map(|k| range(&k)));
+        assert!(all.0 < all.1, "the members differ: {all:?}");
+        assert_eq!(extremes(&mut picked.iter().map(range)), all);
+        // Every member's optimum still bounds the candidates, and every candidate is flown in
+        // every member.
+        assert!(r.candidates.iter().all(|c| c.outcomes.len() == n));
+        assert_eq!(r.member_optima.len(), n);
     }
 }

@@ -125,6 +125,34 @@ pub fn blocks(combos: &[Combination], min_len: usize) -> Vec<std::ops::Range<usi
     out
 }
 
+/// Each vehicle's members made cheap to plan for every combination of `axes` (perturbed
+/// members tabulated over the launch times and the longest mission the smallest hotel load
+/// allows: [`super::ensemble`]); the plans are those of the members as given, to the table's
+/// tolerance. Call once before [`run`]ning blocks of combinations.
+pub fn prepared(members: &[Vec<Mission>], axes: &Axes) -> Vec<Vec<Mission>> {
+    let lo = axes.launch_s.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = axes
+        .launch_s
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    members
+        .iter()
+        .map(|ms| {
+            let min_hotel_w = ms
+                .iter()
+                .map(|m| m.power.hotel_w())
+                .chain(axes.hotel_w.iter().flatten().copied())
+                .fold(f64::INFINITY, f64::min);
+            if lo.is_finite() && hi.is_finite() {
+                super::ensemble::for_planning(ms, (lo, hi), min_hotel_w)
+            } else {
+                ms.clone()
+            }
+        })
+        .collect()
+}
+
 /// The mission of combination `c`, from each vehicle's members' missions.
 pub fn mission_of(members: &[Vec<Mission>], c: &Combination) -> Mission {
     let mut m = members[c.vehicle][c.member].clone();
@@ -180,13 +208,29 @@ pub fn run(
     objective: Objective,
     settings: &Settings,
 ) -> Vec<Row> {
+    run_with_progress(members, combos, planner, objective, settings, &|_, _| {})
+}
+
+/// [`run`], calling `progress(done, combos.len())` as each plan is done.
+pub fn run_with_progress(
+    members: &[Vec<Mission>],
+    combos: &[Combination],
+    planner: &dyn Planner,
+    objective: Objective,
+    settings: &Settings,
+    progress: super::Progress<'_>,
+) -> Vec<Row> {
     use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let done = AtomicUsize::new(0);
     combos
         .par_iter()
         .map(|c| {
             let m = mission_of(members, c);
             let hotel_w = m.power.hotel_w();
-            match planner.plan(&m, objective, settings) {
+            let planned = planner.plan(&m, objective, settings);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, combos.len());
+            match planned {
                 Ok(r) => {
                     let o = r.outcome;
                     Row {
