@@ -541,3 +541,58 @@ proptest! {
         check_bookkeeping(&m, &o);
     }
 }
+
+/// A step that ends a rounding error short of a corner (RK4's sum of 200 m steps lands
+/// 2e-12 m short of 12 km) still pays the corner's transient: at every constant speed and
+/// along the extremals, in a tide too weak to matter, the propagation's transients and energy
+/// are the audit's.
+#[test]
+fn a_corner_reached_a_rounding_error_short_still_pays_its_transient() {
+    use auv_core::current::{Constituent, Tidal};
+    use auv_core::plan::audit::audit;
+    use auv_core::plan::propagate::{run, Options, Policy};
+    let m = Mission {
+        path: Path::new(vec![
+            Vector3::new(0.0, 0.0, 5.0),
+            Vector3::new(12_000.0, 0.0, 5.0),
+            Vector3::new(0.0, 0.0, 5.0),
+        ])
+        .unwrap(),
+        current: PathCurrent::new(CurrentKind::Tidal(Tidal {
+            mean_ned_mps: Vector3::new(0.02, 0.0, 0.0),
+            constituents: vec![Constituent {
+                period_s: 44_714.0,
+                amplitude_ned_mps: Vector3::zeros(),
+                phase_rad: 0.0,
+            }],
+        })),
+        power: Arc::new(Cubic {
+            hotel_w: 20.0,
+            coefficient: 24.0,
+            max_speed_mps: 2.0,
+        }),
+        leakage_w: 0.5,
+        initial_energy_j: 3.0e6,
+        final_energy_j: 1.0e5,
+        transient_j: 5000.0,
+    };
+    let mut policies: Vec<Policy> = (0..60)
+        .map(|k| Policy::Constant(0.4 + 0.02 * k as f64 + 1e-4 * (k % 7) as f64))
+        .collect();
+    policies.extend((0..20).map(|k| Policy::Extremal {
+        mu0_w: 0.01 * k as f64,
+    }));
+    for p in policies {
+        let o = run(&m, p, &Options::default()).unwrap();
+        assert!(o.reached_end, "{p:?}");
+        assert_eq!(o.transients, 1, "{p:?}");
+        let a = audit(&m, &o).unwrap();
+        assert_eq!(a.transients, 1, "{p:?}");
+        assert!(
+            (a.energy_used_j - o.energy_used_j).abs() < 1e-3,
+            "{p:?}: {} vs {}",
+            a.energy_used_j,
+            o.energy_used_j
+        );
+    }
+}

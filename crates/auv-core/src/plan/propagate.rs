@@ -737,7 +737,14 @@ fn run_integrated(
         };
         let (s0, t0) = (st.s, st.t);
         *st = next;
-        if hit == Limit::Event && (s_next - st.s).abs() <= 1e-6 {
+        // At the event: located to within 1e-6 m, or a full step that ends a rounding error
+        // short of it (RK4's sum of 200 m steps lands 2e-12 m short of a corner at 12 km;
+        // left there, a stretch of 2e-12 m would be taken for the next leg and the corner's
+        // transient missed).
+        let short_by = s_next - st.s;
+        if (hit == Limit::Event && short_by.abs() <= 1e-6)
+            || (hit == Limit::None && short_by <= 1e-9 * (1.0 + s_next))
+        {
             st.s = s_next;
         }
         if st.t > t0 {
