@@ -189,6 +189,49 @@ impl Tidal {
         }
         (v, dv)
     }
+    /// The same tide with the constituents of one period summed into two (in phase and in
+    /// quadrature: `sum_k a_k cos(w t - phi_k) = C cos(w t) + S sin(w t)`, `C = sum_k a_k
+    /// cos(phi_k)`, `S = sum_k a_k sin(phi_k)`), so an ensemble's mean of `n` phases costs two
+    /// cosines, not `n`. Periods with one constituent are kept as they are; the order is
+    /// that of each period's first constituent.
+    pub fn merged(&self) -> Tidal {
+        let mut out = Tidal {
+            mean_ned_mps: self.mean_ned_mps,
+            constituents: Vec::new(),
+        };
+        let mut done: Vec<u64> = Vec::new();
+        for c in &self.constituents {
+            let key = c.period_s.to_bits();
+            if done.contains(&key) {
+                continue;
+            }
+            done.push(key);
+            let same: Vec<&Constituent> = self
+                .constituents
+                .iter()
+                .filter(|x| x.period_s.to_bits() == key)
+                .collect();
+            if same.len() == 1 {
+                out.constituents.push(*c);
+                continue;
+            }
+            let (mut cos_part, mut sin_part) = (Vector3::zeros(), Vector3::zeros());
+            for x in same {
+                let (s, co) = x.phase_rad.sin_cos();
+                cos_part += x.amplitude_ned_mps * co;
+                sin_part += x.amplitude_ned_mps * s;
+            }
+            for (amplitude_ned_mps, phase_rad) in [(cos_part, 0.0), (sin_part, 0.5 * PI)] {
+                out.constituents.push(Constituent {
+                    period_s: c.period_s,
+                    amplitude_ned_mps,
+                    phase_rad,
+                });
+            }
+        }
+        out
+    }
+
     /// Time derivative of the velocity at `t_s`.
     pub fn rate_at(&self, t_s: f64) -> Vector3 {
         self.constituents.iter().fold(Vector3::zeros(), |acc, c| {
@@ -262,5 +305,34 @@ mod tests {
             tide.velocity_at(0.0).x,
             0.05 + 0.3 * 0.4f64.cos() + 0.1 * 1f64.cos()
         );
+    }
+
+    /// Constituents of one period merged into two give the same tide and rate.
+    #[test]
+    fn merged_constituents_are_the_same_tide() {
+        let tide = Tidal {
+            mean_ned_mps: Vector3::new(0.02, -0.01, 0.0),
+            constituents: (0..30)
+                .map(|k| Constituent {
+                    period_s: if k % 7 == 3 { 43_200.0 } else { 44_714.0 },
+                    amplitude_ned_mps: Vector3::new(0.01 * k as f64, 0.002, 0.0),
+                    phase_rad: 0.21 * k as f64,
+                })
+                .chain(std::iter::once(Constituent {
+                    period_s: 86_400.0,
+                    amplitude_ned_mps: Vector3::new(0.05, 0.0, 0.0),
+                    phase_rad: 1.0,
+                }))
+                .collect(),
+        };
+        let m = tide.merged();
+        assert_eq!(m.constituents.len(), 5);
+        assert_eq!(m.constituents[4], tide.constituents[30]);
+        for k in 0..500 {
+            let t = 613.7 * k as f64;
+            let (a, da) = tide.velocity_and_rate(t);
+            let (b, db) = m.velocity_and_rate(t);
+            assert!((a - b).norm() < 1e-12 && (da - db).norm() < 1e-15, "{t}");
+        }
     }
 }

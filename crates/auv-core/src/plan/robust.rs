@@ -75,7 +75,8 @@ impl CurrentField for Mean {
 }
 
 /// The mean of members that are all uniform or tidal, on one clock: a tide again (every
-/// constituent of every member, its amplitude divided by the number of members), exact.
+/// constituent of every member, its amplitude divided by the number of members, those of one
+/// period merged: [`crate::current::Tidal::merged`]), exact.
 fn analytic_mean(members: &[Mission]) -> Option<PathCurrent> {
     use crate::current::Tidal;
     let t0 = members[0].current.launch_time_s;
@@ -101,7 +102,7 @@ fn analytic_mean(members: &[Mission]) -> Option<PathCurrent> {
         }
     }
     let kind = if tidal {
-        CurrentKind::Tidal(mean)
+        CurrentKind::Tidal(mean.merged())
     } else {
         CurrentKind::Uniform(mean.mean_ned_mps)
     };
