@@ -10,9 +10,12 @@ sends to a ground station), and, as ArduSub does:
   clock (`time_boot_ms`);
 - serves its mission (MISSION_REQUEST_LIST -> MISSION_COUNT, MISSION_REQUEST_INT ->
   MISSION_ITEM_INT; item 0 is home, at the launch point);
-- flies it at water speed u in a known uniform current, crabbing to hold each leg;
-- answers COMMAND_LONG DO_CHANGE_SPEED (sets u; COMMAND_ACK accepted) and DO_SET_MODE (GUIDED:
-  then flies to the SET_POSITION_TARGET_GLOBAL_INT it is given);
+- flies it holding a speed g over the ground along each leg in a known uniform current,
+  crabbing, at whatever water speed u that takes (ArduSub's waypoint controller holds a
+  horizontal ground speed);
+- answers COMMAND_LONG DO_CHANGE_SPEED (sets g whatever the speed type, as ArduSub: "airspeed
+  is treated as ground speed"; COMMAND_ACK accepted) and DO_SET_MODE (GUIDED: then flies to the
+  SET_POSITION_TARGET_GLOBAL_INT it is given);
 - records what it was sent (commands, STATUSTEXT, NAMED_VALUE_FLOAT) in a JSON file, and every
   packet both ways in a telemetry log (.tlog, each packet after its 8-byte time).
 
@@ -145,7 +148,7 @@ class Vehicle:
         self.t = 0.0          # vehicle time since launch (s)
         self.boot_t = 0.0     # when it last booted (vehicle time)
         self.n = self.e = 0.0
-        self.u = a.speed
+        self.g = a.speed      # the ground speed it holds (m/s)
         self.consumed_j = 0.0
         self.consumed_mah = 0.0
         self.mode = 3         # AUTO
@@ -208,10 +211,11 @@ class Vehicle:
             if m.command == mavlink.MAV_CMD_DO_CHANGE_SPEED:
                 if self.a.drop_acks > 0:
                     self.a.drop_acks -= 1   # the ACK lost: the governor must send it again
-                    self.u = min(max(m.param2, 0.1), 2.0)
+                    self.g = min(max(m.param2, 0.1), 2.0)
                     return
-                self.u = min(max(m.param2, 0.1), 2.0)
-                self.record["speeds"].append({"t_s": self.t, "speed_mps": self.u,
+                self.g = min(max(m.param2, 0.1), 2.0)
+                self.record["speeds"].append({"t_s": self.t, "speed_mps": self.g,
+                                              "speed_type": m.param1,
                                               "position_ned_m": [self.n, self.e], "seq": self.seq})
                 self.ack(m.command)
             elif m.command == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
@@ -265,7 +269,7 @@ class Vehicle:
         cn, ce = a.current_n, a.current_e
         if a.reverse_at is not None and self.t >= a.reverse_at:
             cn, ce = -cn, -ce
-        u = self.u if target is not None else 0.0
+        u = 0.0
         wn = we = 0.0
         yaw = 0.0
         if target is not None:
@@ -280,11 +284,10 @@ class Vehicle:
                     self.done = True
                 return 0.0, 0.0, 0.0, 0.0
             dn, de = dn / dist, de / dist
-            # Crab: cancel the current across the leg, the rest of u along it.
-            c_cross = -de * cn + dn * ce
-            along = math.sqrt(max(u * u - c_cross * c_cross, 0.0))
-            wn = along * dn + de * c_cross
-            we = along * de - dn * c_cross
+            # Hold g over the ground along the leg: the water velocity is what is left after
+            # the current (crabbing across it).
+            wn, we = self.g * dn - cn, self.g * de - ce
+            u = math.hypot(wn, we)
             yaw = math.atan2(we, wn)
         vn, ve = (wn + cn, we + ce) if target is not None else (0.0, 0.0)
         return u, vn, ve, yaw
@@ -349,7 +352,7 @@ class Vehicle:
             if a.reboot_at is not None and self.t >= a.reboot_at and self.boot_t < a.reboot_at:
                 self.boot_t = self.t
                 self.consumed_j = self.consumed_mah = 0.0
-                self.u = a.speed
+                self.g = a.speed
                 self.record["reboot_t_s"] = self.t
             if a.change_mission_at is not None and self.t >= a.change_mission_at and \
                     "mission_changed_t_s" not in self.record:

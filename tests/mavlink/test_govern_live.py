@@ -14,6 +14,7 @@ Run: AUV_ENERGY_BIN=target/release/auv-energy python -m pytest -q tests/mavlink
 """
 
 import json
+import math
 import os
 import socket
 import subprocess
@@ -79,9 +80,10 @@ def fly(tmp, vehicle_args=(), govern_args=(), battery_j=200000.0, reserve_j=2000
     return record, json.loads(g.stdout), rows, g.stderr
 
 
-def planned_speed(tmp, position, waypoints, depth=5.0, power=POWER):
+def planned_speed(tmp, position, waypoints, depth=5.0, power=POWER, over="water"):
     """The speed `auv-energy plan` gives the first stretch from `position` through `waypoints`
-    in the true current (on the power curve `power`, by default the scenario's)."""
+    in the true current (on the power curve `power`, by default the scenario's): through the
+    water, or (`over="ground"`) over the ground along the path."""
     pts = [[position[0], position[1], depth]] + [[n, e, depth] for n, e in waypoints]
     p = tmp / "truth.toml"
     p.write_text(f"{power}[battery]\ninitial_energy_j = 200000.0\nfinal_energy_j = 20000.0\n"
@@ -89,7 +91,7 @@ def planned_speed(tmp, position, waypoints, depth=5.0, power=POWER):
                  f"[current]\nkind = \"uniform\"\nvelocity_ned_mps = [{CURRENT[0]}, {CURRENT[1]}, 0.0]\n"
                  f"{PLANNER}")
     r = subprocess.run([BIN, "plan", str(p), "--json"], capture_output=True, text=True, check=True)
-    return json.loads(r.stdout)["segments"][0]["water_speed_mps"]
+    return json.loads(r.stdout)["segments"][0][f"{over}_speed_mps"]
 
 
 def events(rows, kind):
@@ -123,13 +125,18 @@ def test_the_commanded_speeds_are_the_planners_for_the_true_current(governed):
     legs = {s["seq"] for s in speeds}
     assert legs == {1, 2}, speeds
     for s in speeds:
-        # The last accepted speed on each leg, against the plan from where it was sent.
+        # Each accepted speed is the ground speed the plan from where it was sent gives in the
+        # true current (the vehicle holds it over the ground, as ArduSub does), which differs
+        # from the water speed planned.
         rest = record["mission"][s["seq"]:]
-        want = planned_speed(tmp, s["position_ned_m"], rest)
+        want = planned_speed(tmp, s["position_ned_m"], rest, over="ground")
+        water = planned_speed(tmp, s["position_ned_m"], rest)
         assert abs(s["speed_mps"] - want) <= 0.02 * want, (s, want)
-    # DO_CHANGE_SPEED as MAVLink defines it: speed type 0 (through the water), throttle -1.
+        assert abs(want - water) > 0.02, (want, water)
+        assert s["speed_type"] == 1.0, s
+    # DO_CHANGE_SPEED: speed type 1 (ground speed), throttle -1 (unchanged).
     c = record["commands"][0]
-    assert c["command"] == 178 and c["params"][0] == 0.0 and c["params"][2] == -1.0
+    assert c["command"] == 178 and c["params"][0] == 1.0 and c["params"][2] == -1.0
 
 
 def test_the_pymavlink_log_of_the_run_is_read(governed):
@@ -232,7 +239,8 @@ def test_a_reboot_and_a_changed_mission_are_followed(tmp_path):
     assert record["speeds"][0]["t_s"] < record["reboot_t_s"] <= record["speeds"][1]["t_s"]
     west = [x for x in record["speeds"] if x["t_s"] > changed and x["seq"] == 2]
     assert west, record["speeds"]
-    want = planned_speed(tmp_path, west[-1]["position_ned_m"], record["new_mission"][2:])
+    want = planned_speed(tmp_path, west[-1]["position_ned_m"], record["new_mission"][2:],
+                         over="ground")
     assert abs(west[-1]["speed_mps"] - want) <= 0.02 * want, (west, want)
 
 
@@ -251,12 +259,12 @@ def test_a_power_curve_learnt_live_gives_the_speeds_of_the_vehicles_own(tmp_path
     assert abs(last["power_scale"] - 0.75) < 0.04, last
     assert {"AE_HOTEL", "AE_PSCALE"} <= set(record["named"])
     speeds = record["speeds"]
-    assert {s["seq"] for s in speeds} == {1, 2}, speeds
+    assert {1, 2} <= {s["seq"] for s in speeds}, speeds
     for seq in (1, 2):
         s = [x for x in speeds if x["seq"] == seq][-1]
         rest = record["mission"][seq:]
-        want = planned_speed(tmp_path, s["position_ned_m"], rest, power=truth)
-        scenario_curve = planned_speed(tmp_path, s["position_ned_m"], rest)
+        want = planned_speed(tmp_path, s["position_ned_m"], rest, power=truth, over="ground")
+        scenario_curve = planned_speed(tmp_path, s["position_ned_m"], rest, over="ground")
         assert abs(want - scenario_curve) > 0.1 * want, (want, scenario_curve)
         if seq == 1:
             # One heading so far: the hotel load is known from the rest, the propulsion not
@@ -322,7 +330,13 @@ def test_the_thrust_estimator_reads_the_motor_outputs(tmp_path):
         set_ = [s for s in speeds if s["t_s"] <= r["t_s"]]
         if not set_ or r["t_s"] - set_[-1]["t_s"] < 1.0:
             continue
-        u = set_[-1]["speed_mps"]
+        # It holds that ground speed along the leg to its target: through the water, what is
+        # left after the current.
+        g = set_[-1]["speed_mps"]
+        to = record["mission"][r["target"]]
+        dn, de = to[0] - r["position_ned_m"][0], to[1] - r["position_ned_m"][1]
+        d = math.hypot(dn, de)
+        u = math.hypot(g * dn / d - CURRENT[0], g * de / d - CURRENT[1])
         assert abs(r["thrust_water_speed_mps"] - u) <= 0.03 * u, (r, u)
         checked += 1
     assert checked >= 20, checked

@@ -176,13 +176,15 @@ def test_governed_on_ardusub_sitl(tmp_path):
     span = reports[-1]["t_s"] - reports[0]["t_s"]
     assert reports[0]["t_s"] > 30.0, reports[0]
     assert 0.9 * duration_s <= span <= duration_s + 10.0, span
-    # ArduSub flies each speed commanded over the ground: its ground speed from 15 s after a
-    # command until the next is that speed within 10 % (on the first leg, which the governed
-    # 100 s do not leave).
+    # ArduSub flies each speed commanded over the ground, and the governor sends it the ground
+    # speed the plan implies: its ground speed from 15 s after a command until the next is that
+    # speed within 10 % (on the first leg, which the governed 100 s do not leave).
     times = [c["t_s"] for c in commands] + [float("inf")]
     checked = 0
     for k, c in enumerate(commands):
-        u = float(c["text"].split()[1])
+        # "ground speed 0.661 m/s accepted (the plan's ... through the water ...)".
+        assert c["text"].startswith("ground speed "), c
+        u = float(c["text"].split()[2])
         settled = [g for t, g in ground if c["t_s"] + 15.0 < t < times[k + 1]]
         if len(settled) >= 5:
             mean = sum(settled) / len(settled)

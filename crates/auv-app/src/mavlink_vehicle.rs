@@ -57,8 +57,14 @@ pub struct State {
 pub struct SimVehicle {
     plane: LocalTangentPlane,
     items: Vec<MissionItem>,
-    /// The water speed commanded (m/s).
+    /// The speed over the ground it holds (m/s): as ArduSub, whose waypoint controller holds
+    /// a horizontal ground speed that DO_CHANGE_SPEED sets whatever its speed type ("airspeed
+    /// is treated as ground speed"); the water speed is whatever holds it in the current
+    /// ([`Self::water_speed_for`]).
     pub speed_mps: f64,
+    /// Whether [`Self::speed_mps`] is held over the ground (ArduSub, the default) or, for an
+    /// autopilot that reads a water speed (a DVL's water track), through the water.
+    pub holds_ground_speed: bool,
     speed_limits_mps: (f64, f64),
     /// ArduSub's custom mode (AUTO or GUIDED).
     pub mode: u32,
@@ -102,6 +108,7 @@ impl SimVehicle {
             plane,
             items,
             speed_mps,
+            holds_ground_speed: true,
             speed_limits_mps: limits_mps,
             mode: AUTO,
             guided_target_ned_m: home,
@@ -111,6 +118,18 @@ impl SimVehicle {
             t_s: 0.0,
             out: Vec::new(),
         }
+    }
+
+    /// The water speed that holds [`Self::speed_mps`] over the ground along the horizontal
+    /// unit direction `direction_ned` in the water velocity `current_ned_mps`: `|g d - w|`
+    /// (the vehicle crabs to stay on its line); [`Self::speed_mps`] itself when it holds a
+    /// water speed.
+    pub fn water_speed_for(&self, direction_ned: [f64; 2], current_ned_mps: [f64; 2]) -> f64 {
+        if !self.holds_ground_speed {
+            return self.speed_mps;
+        }
+        let g = self.speed_mps;
+        (g * direction_ned[0] - current_ned_mps[0]).hypot(g * direction_ned[1] - current_ned_mps[1])
     }
 
     /// The autopilot restarts: its clock starts again at zero (the next [`Self::telemetry`]

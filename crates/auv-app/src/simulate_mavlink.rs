@@ -2,9 +2,10 @@
 //! ArduSub vehicle on a MAVLink link ([`crate::mavlink_vehicle`]), X times faster than real
 //! time, so that `govern --connect` can be tested end to end without a vehicle.
 //!
-//! The vehicle flies the scenario's path at a constant water speed (the launch plan's first,
-//! until a DO_CHANGE_SPEED changes it); GUIDED (DO_SET_MODE) leaves the path for the launch
-//! point (or the position target sent), the closed loop carrying on from where it was.
+//! The vehicle flies the scenario's path holding a speed over the ground, as ArduSub does (the
+//! launch plan's first, until a DO_CHANGE_SPEED changes it: the water speed that holds it in
+//! the simulation's current); GUIDED (DO_SET_MODE) leaves the path for the launch point (or
+//! the position target sent), the closed loop carrying on from where it was.
 
 use crate::mavlink_link::{Incoming, Link};
 use crate::mavlink_vehicle::{SimVehicle, State, GUIDED};
@@ -38,6 +39,10 @@ struct Run<'l> {
     voltage_v: f64,
     /// The mission's path, whose legs give the item flown to.
     mission_path: &'l auv_core::plan::path::Path,
+    /// The water the vehicle is in (the simulation's current).
+    current: &'l dyn CurrentField,
+    /// The water speeds it can fly (m/s).
+    limits_mps: (f64, f64),
     outage: Option<(f64, f64)>,
 }
 
@@ -65,7 +70,28 @@ impl Run<'_> {
             if mission && self.vehicle.mode == GUIDED {
                 return Phase::Return;
             }
-            sim.schedule_mut().0 = self.vehicle.speed_mps;
+            // The water speed that holds the ground speed commanded, toward the item flown to
+            // (or home), in the water here.
+            let x = *sim.state();
+            let here = Vector3::new(x[0], x[1], x[2]);
+            let d = if mission {
+                self.mission_path
+                    .tangent(self.mission_path.leg_at(sim.reference_m()))
+            } else {
+                let h = self.vehicle.guided_target_ned_m;
+                Vector3::new(h[0] - x[0], h[1] - x[1], 0.0)
+            };
+            let dn = d.x.hypot(d.y);
+            let w = self
+                .current
+                .sample(&here, sim.time_s(), &Vector3::zeros())
+                .map_or([0.0; 2], |c| [c.velocity_ned_mps.x, c.velocity_ned_mps.y]);
+            let u = if dn > 1e-9 {
+                self.vehicle.water_speed_for([d.x / dn, d.y / dn], w)
+            } else {
+                self.vehicle.speed_mps
+            };
+            sim.schedule_mut().0 = u.clamp(self.limits_mps.0, self.limits_mps.1);
             let voltage = &mut self.voltage_v;
             let before_s = sim.time_s();
             let stop = sim.step(&mut |s: &auv_core::sim::closed_loop::Sample| {
@@ -118,15 +144,16 @@ impl Run<'_> {
 
 /// Runs the closed loop of `prepared` (the scenario `sc`) as a MAVLink vehicle at `addr`
 /// (named `flag` in errors), `speedup` times faster than real time, the link cut during
-/// `outage` (start, duration, s); `waiting` is called before the link is opened (which, on
-/// `tcpin`, waits for a ground station). Its summary: the mission flown, the speeds
-/// commanded, and the return when GUIDED was asked for.
+/// `outage` (start, duration, s), holding the speeds it is sent over the ground as ArduSub
+/// does (or, `holds_ground_speed` false, through the water); `waiting` is called before the
+/// link is opened (which, on `tcpin`, waits for a ground station). Its summary: the mission
+/// flown, the speeds commanded, and the return when GUIDED was asked for.
 pub fn run(
     sc: &auv_io::Scenario,
     prepared: &Prepared,
     (flag, addr): (&str, &str),
-    speedup: f64,
-    outage: Option<(f64, f64)>,
+    (speedup, outage): (f64, Option<(f64, f64)>),
+    holds_ground_speed: bool,
     waiting: impl FnOnce(),
 ) -> Result<serde_json::Value, Error> {
     let address = crate::mavlink_link::parse_address(flag, addr)?;
@@ -134,12 +161,19 @@ pub fn run(
     let plane = LocalTangentPlane::new(lat0, lon0);
     let pts = sc.mission.path.points();
     let power = &sc.mission.power;
+    // The cruise speed (ArduSub's WPNAV_SPEED is over the ground): the launch plan's first.
     let u0 = prepared
         .launch
         .outcome
         .segments
         .first()
-        .map_or(power.max_speed_mps() * 0.5, |s| s.water_speed_mps)
+        .map_or(power.max_speed_mps() * 0.5, |s| {
+            if holds_ground_speed {
+                s.ground_speed_mps
+            } else {
+                s.water_speed_mps
+            }
+        })
         .max(prepared.vehicle().kind.min_water_speed_mps());
     let limits = (
         power
@@ -150,9 +184,11 @@ pub fn run(
     waiting();
     let link = Link::connect(&address, 1, 1)
         .map_err(|e| Error::Failed(format!("{flag} {addr}: cannot open: {e}")))?;
+    let mut vehicle = SimVehicle::new(plane, pts, u0, limits);
+    vehicle.holds_ground_speed = holds_ground_speed;
     let mut run = Run {
         link: &link,
-        vehicle: SimVehicle::new(plane, pts, u0, limits),
+        vehicle,
         speedup,
         wall0: Instant::now(),
         t0_s: 0.0,
@@ -160,6 +196,8 @@ pub fn run(
         consumed_mah: 0.0,
         voltage_v: 0.0,
         mission_path: &sc.mission.path,
+        current: prepared.current(),
+        limits_mps: limits,
         outage,
     };
     let mut schedule = ConstantSpeed(u0);

@@ -126,6 +126,10 @@ pub struct Report {
     pub energy_left_j: f64,
     /// The planned water speed for now (m/s).
     pub planned_speed_mps: Option<f64>,
+    /// The speed over the ground toward the target waypoint that the planned water speed gives
+    /// in the current estimated now (m/s; the plan's own when there is no position): what an
+    /// autopilot that holds a ground speed (ArduSub) is to be sent, moving with the estimate.
+    pub planned_ground_speed_mps: Option<f64>,
     /// The planned range over what is left of the mission (m).
     pub planned_range_m: f64,
     /// The planned endurance (s).
@@ -137,6 +141,8 @@ pub struct Report {
     pub energy_home_j: f64,
     /// The water speed of the least-energy return's first stretch (m/s), when there is one.
     pub home_speed_mps: Option<f64>,
+    /// Its speed over the ground toward the launch point in the current estimated now (m/s).
+    pub home_ground_speed_mps: Option<f64>,
     /// `E_left - E_home - E_reserve` (J).
     pub reserve_margin_j: f64,
     /// The hotel load learnt from the telemetry (W), when the curve is learnt.
@@ -155,6 +161,10 @@ impl Report {
         self.reserve_margin_j < 0.0
     }
 }
+
+/// The way home as last planned: when (s), its energy (J), and its first water and ground
+/// speeds (m/s).
+type HomePlan = (f64, f64, Option<(f64, f64)>);
 
 /// The governor of one mission.
 pub struct Governor {
@@ -176,7 +186,9 @@ pub struct Governor {
     last_power: Option<(f64, f64)>,
     last_replan_s: f64,
     last_publish_s: f64,
-    plan: Option<(f64, f64, f64, bool)>,
+    /// The last plan: water speed now, range, endurance, whether it reaches the end, and the
+    /// ground speed now.
+    plan: Option<(f64, f64, f64, bool, f64)>,
     home: Option<[f64; 2]>,
     last_target: Option<u16>,
     plan_estimate: [f64; 2],
@@ -184,8 +196,8 @@ pub struct Governor {
     t0_s: Option<f64>,
     /// The latest sample's time (s).
     now_s: f64,
-    /// The last way home planned: `(time, energy, first speed)`.
-    home_plan: Option<(f64, f64, Option<f64>)>,
+    /// When the way home was last planned, its energy, and its first water and ground speeds.
+    home_plan: Option<HomePlan>,
     /// When the re-plan after a detected change is due (s).
     replan_at_s: Option<f64>,
     /// The power curve's level learnt, when it is.
@@ -497,8 +509,9 @@ impl Governor {
             };
             self.home_plan = Some((s.t_s, e, u));
         }
-        let (_, energy_home_j, home_speed_mps) = self.home_plan.unwrap_or((0.0, 0.0, None));
-        let (speed, range, endurance, reaches) = self.plan.unwrap_or((f64::NAN, 0.0, 0.0, false));
+        let (_, energy_home_j, home) = self.home_plan.unwrap_or((0.0, 0.0, None));
+        let (speed, range, endurance, reaches, ground) =
+            self.plan.unwrap_or((f64::NAN, 0.0, 0.0, false, f64::NAN));
         let fit = self.power_fit();
         Some(Report {
             t_s: s.t_s,
@@ -510,11 +523,23 @@ impl Governor {
             thrust_water_speed_mps: u_thrust,
             energy_left_j,
             planned_speed_mps: speed.is_finite().then_some(speed),
+            planned_ground_speed_mps: speed
+                .is_finite()
+                .then(|| {
+                    let next = s.mission_seq.map_or(0, |t| t as usize);
+                    self.ground_speed_toward(s.position_ned_m, self.waypoints.get(next), speed)
+                        .or(ground.is_finite().then_some(ground))
+                })
+                .flatten(),
             planned_range_m: range,
             planned_endurance_s: endurance,
             planned_reaches_end: reaches,
             energy_home_j,
-            home_speed_mps,
+            home_speed_mps: home.map(|h| h.0),
+            home_ground_speed_mps: home.map(|(u, g)| {
+                self.ground_speed_toward(s.position_ned_m, self.home.as_ref(), u)
+                    .unwrap_or(g)
+            }),
             reserve_margin_j: energy_left_j - energy_home_j - self.mission.final_energy_j,
             power_hotel_w: fit.map(|f| f.hotel_w),
             power_scale: fit.map(|f| f.scale),
@@ -592,24 +617,49 @@ impl Governor {
         p: [f64; 2],
         target: Option<u16>,
         energy_j: f64,
-    ) -> Option<(f64, f64, f64, bool)> {
+    ) -> Option<(f64, f64, f64, bool, f64)> {
         let from = target.map_or(0, |t| t as usize).min(self.waypoints.len());
         let mut pts = vec![p];
         pts.extend_from_slice(&self.waypoints[from..]);
         let m = self.mission_from(pts, self.along_m(p, from), energy_j)?;
         let r = self.planner.plan(&m, self.objective, &in_flight()).ok()?;
         let o = &r.outcome;
+        let first = o.segments.first();
         Some((
-            o.segments.first().map_or(f64::NAN, |s| s.water_speed_mps),
+            first.map_or(f64::NAN, |s| s.water_speed_mps),
             o.range_m,
             o.endurance_s,
             o.reached_end,
+            first.map_or(f64::NAN, |s| s.ground_speed_mps),
         ))
     }
 
+    /// The speed over the ground from `p` toward `to` at water speed `u_mps` in the current
+    /// estimated now, the vehicle crabbing to hold its line: `w_along + sqrt(u^2 -
+    /// w_cross^2)`; `None` without a position, within 1 m of `to`, or without headway.
+    fn ground_speed_toward(
+        &self,
+        p: Option<[f64; 2]>,
+        to: Option<&[f64; 2]>,
+        u_mps: f64,
+    ) -> Option<f64> {
+        let (p, to) = (p?, to?);
+        let (dn, de) = (to[0] - p[0], to[1] - p[1]);
+        let d = dn.hypot(de);
+        if d < 1.0 {
+            return None;
+        }
+        let w = self.current_ned_mps();
+        let along = (w[0] * dn + w[1] * de) / d;
+        let cross = (w[1] * dn - w[0] * de) / d;
+        let q = u_mps * u_mps - cross * cross;
+        let g = along + q.max(0.0).sqrt();
+        (q >= 0.0 && g > 0.0).then_some(g)
+    }
+
     /// The least energy from `p` back to `home` in the estimated current (J), and the water
-    /// speed it starts at; infinite when the vehicle cannot make it.
-    fn energy_home(&self, p: [f64; 2], home: [f64; 2], energy_j: f64) -> (f64, Option<f64>) {
+    /// and ground speeds it starts at; infinite when the vehicle cannot make it.
+    fn energy_home(&self, p: [f64; 2], home: [f64; 2], energy_j: f64) -> (f64, Option<(f64, f64)>) {
         if (p[0] - home[0]).hypot(p[1] - home[1]) < 1.0 {
             return (0.0, None);
         }
@@ -621,7 +671,10 @@ impl Governor {
         match Optimal.plan(&m, Objective::MinEnergy { deadline_s: None }, &in_flight()) {
             Ok(r) if r.outcome.reached_end => (
                 r.outcome.energy_used_j,
-                r.outcome.segments.first().map(|s| s.water_speed_mps),
+                r.outcome
+                    .segments
+                    .first()
+                    .map(|s| (s.water_speed_mps, s.ground_speed_mps)),
             ),
             _ => (f64::INFINITY, None),
         }

@@ -4,7 +4,7 @@
 
 use crate::{args, emit, BadInput};
 use anyhow::Result;
-use auv_app::govern_live::{Event, Limits, LiveSettings, Progress, ReserveAction};
+use auv_app::govern_live::{Event, Limits, LiveSettings, Progress, ReserveAction, SpeedCommand};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -16,6 +16,16 @@ enum ReserveArg {
     /// Warn and, with `--command`, switch the vehicle to return (ArduSub GUIDED to the launch
     /// point), once.
     Return,
+}
+
+/// What speed DO_CHANGE_SPEED carries.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum SpeedArg {
+    /// The ground speed the plan implies in the estimated current (speed type 1): what
+    /// ArduSub holds, whatever the speed type.
+    Ground,
+    /// The planned speed through the water (speed type 0), for an autopilot that holds one.
+    Water,
 }
 
 /// Which power curve the governor uses.
@@ -50,6 +60,10 @@ pub struct GovernArgs {
     /// When the reserve is not enough to come back: warn, or return (needs `--command`).
     #[arg(long, value_enum, default_value = "warn", requires = "connect")]
     reserve_action: ReserveArg,
+    /// What the speed commands carry: the ground speed the plan implies in the estimated
+    /// current (ArduSub holds a ground speed), or the water speed.
+    #[arg(long, value_enum, default_value = "ground", requires = "connect")]
+    speed_command: SpeedArg,
     /// No packet from the vehicle for this long (s, wall clock) is a lost link.
     #[arg(long, value_name = "S", default_value_t = 3.0, requires = "connect",
           value_parser = |s: &str| args::within(s, 0.1, 3600.0, "s"))]
@@ -135,6 +149,10 @@ fn live(a: &GovernArgs, addr: &str) -> Result<()> {
         reserve_action: match a.reserve_action {
             ReserveArg::Warn => ReserveAction::Warn,
             ReserveArg::Return => ReserveAction::Return,
+        },
+        speed_command: match a.speed_command {
+            SpeedArg::Ground => SpeedCommand::Ground,
+            SpeedArg::Water => SpeedCommand::Water,
         },
         link_timeout_s: a.link_timeout,
         governor: governor_settings(a),

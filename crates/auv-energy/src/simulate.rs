@@ -32,8 +32,22 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "START_S,DURATION_S", requires = "mavlink",
           value_parser = crate::simulate_mavlink::parse_outage)]
     link_outage: Option<(f64, f64)>,
+    /// With `--mavlink`: what the vehicle holds the speed it is sent (DO_CHANGE_SPEED) as:
+    /// over the ground, as ArduSub does, or through the water (an autopilot that reads a DVL's
+    /// water track).
+    #[arg(long, value_enum, default_value = "ground", requires = "mavlink")]
+    holds: Holds,
     #[command(flatten)]
     outputs: crate::report::Outputs,
+}
+
+/// What a simulated MAVLink vehicle holds its commanded speed as.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum Holds {
+    /// Over the ground (ArduSub).
+    Ground,
+    /// Through the water.
+    Water,
 }
 
 /// Runs `simulate`.
@@ -46,8 +60,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             &sc,
             &run.prepared,
             ("--mavlink", addr),
-            a.speedup,
-            a.link_outage,
+            (a.speedup, a.link_outage),
+            matches!(a.holds, Holds::Ground),
             || eprintln!("simulate: the vehicle at {addr} (waiting for a ground station on tcpin)"),
         )?;
         return emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?));

@@ -1,10 +1,12 @@
 //! The governor end to end over MAVLink, without a vehicle: `simulate --mavlink` (the
 //! BlueROV2 Heavy's 6-DOF closed loop as an ArduSub vehicle, 25 times faster than real time)
 //! and `govern --connect --command` in a current that reverses every 5 min, the link cut for
-//! 30 s of the vehicle's time. The governed run must go at least 98 % as far as the in-process
-//! outer loop (`simulate` with the same planner), re-planning at the reversals; during the cut
-//! the governor says it lost the telemetry and commands nothing, then commands again.
-//! And the flags' errors.
+//! 30 s of the vehicle's time. Holding the water speeds it is sent, the governed run must go at
+//! least 98 % as far as the in-process outer loop (`simulate` with the same planner),
+//! re-planning at the reversals; during the cut the governor says it lost the telemetry and
+//! commands nothing, then commands again. Holding them over the ground, as ArduSub does, it goes
+//! farther sent the ground speeds the plans imply than sent their water speeds. And the flags'
+//! errors.
 
 mod common;
 use common::*;
@@ -34,7 +36,14 @@ fn governed_over_mavlink_it_goes_as_far_as_the_outer_loop_in_process() {
             "--mavlink",
             &format!("tcpin:127.0.0.1:{port}"),
         ])
-        .args(["--speedup", "25", "--link-outage", "450,30"])
+        .args([
+            "--speedup",
+            "25",
+            "--link-outage",
+            "450,30",
+            "--holds",
+            "water",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -45,6 +54,8 @@ fn governed_over_mavlink_it_goes_as_far_as_the_outer_loop_in_process() {
             "--scenario",
             s,
             "--command",
+            "--speed-command",
+            "water",
             "--log",
             lines.to_str().unwrap(),
         ])
@@ -115,6 +126,59 @@ fn governed_over_mavlink_it_goes_as_far_as_the_outer_loop_in_process() {
         speeds.iter().any(|v| v["t_s"].as_f64().unwrap() >= 480.0),
         "commanding again after the cut: {speeds:?}"
     );
+}
+
+/// The distance the simulated vehicle holding its speeds as `holds` goes, governed with
+/// `--speed-command sent`, and the speeds it was sent.
+fn governed_distance(holds: &str, sent: &str) -> (f64, Vec<Value>) {
+    let s = repo("examples/mavlink/bluerov2-reversing.toml");
+    let port = free_port();
+    let bin = env!("CARGO_BIN_EXE_auv-energy");
+    let vehicle = Command::new(bin)
+        .args(["simulate", s.to_str().unwrap(), "--mavlink"])
+        .arg(format!("tcpin:127.0.0.1:{port}"))
+        .args(["--speedup", "50", "--holds", holds])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let governor = Command::new(bin)
+        .args(["govern", "--connect", &format!("tcp:127.0.0.1:{port}")])
+        .args(["--scenario", s.to_str().unwrap(), "--command"])
+        .args([
+            "--speed-command",
+            sent,
+            "--link-timeout",
+            "0.5",
+            "--give-up-after",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    let vehicle = vehicle.wait_with_output().unwrap();
+    assert!(governor.status.success(), "{}", stderr(&governor));
+    assert!(vehicle.status.success(), "{}", stderr(&vehicle));
+    let sim: Value = serde_json::from_slice(&vehicle.stdout).unwrap();
+    assert_eq!(sim["stop_reason"], "battery");
+    let speeds = sim["speeds"].as_array().unwrap().clone();
+    (sim["distance_m"].as_f64().unwrap(), speeds)
+}
+
+/// ArduSub holds DO_CHANGE_SPEED over the ground: sent the plans' water speeds (what the
+/// governor did before), in this current of 0.08 m/s against speeds of 0.1 to 0.3 m/s, it
+/// flies them as ground speeds and goes about 186 m; sent the ground speeds the plans imply in
+/// the estimated current, about 249 m (the in-process outer loop, holding water speeds, 280 m:
+/// at each reversal the vehicle holds the old ground speed in the new current until the
+/// estimate moves). The test asks for a fifth farther.
+#[test]
+fn holding_ground_speed_it_goes_farther_sent_ground_speeds() {
+    let (water, _) = governed_distance("ground", "water");
+    let (ground, speeds) = governed_distance("ground", "ground");
+    assert!(
+        ground >= 1.2 * water,
+        "{ground} m sent ground speeds, {water} m sent water speeds"
+    );
+    assert!(speeds.len() >= 3, "{speeds:?}");
 }
 
 #[test]

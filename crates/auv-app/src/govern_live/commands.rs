@@ -16,12 +16,21 @@ impl Session {
             MavResult::MAV_RESULT_ACCEPTED => {
                 self.pending = None;
                 match p.what {
-                    Commanded::Speed(u) => {
-                        self.commanded_mps = Some(u);
-                        self.event(
-                            "command",
-                            format!("speed {u:.3} m/s through the water accepted"),
-                        );
+                    Commanded::Speed {
+                        sent_mps,
+                        water_mps,
+                    } => {
+                        self.commanded_mps = Some(sent_mps);
+                        let text = match self.settings.speed_command {
+                            SpeedCommand::Ground => format!(
+                                "ground speed {sent_mps:.3} m/s accepted (the plan's \
+                                 {water_mps:.3} m/s through the water in the estimated current)"
+                            ),
+                            SpeedCommand::Water => {
+                                format!("speed {sent_mps:.3} m/s through the water accepted")
+                            }
+                        };
+                        self.event("command", text);
                     }
                     Commanded::Mode => {
                         self.return_state = Return::Returning { targets_sent: 0 };
@@ -44,9 +53,9 @@ impl Session {
                 if p.what == Commanded::Mode {
                     self.return_state = Return::NotAsked;
                 }
-                if let Commanded::Speed(u) = p.what {
+                if let Commanded::Speed { sent_mps, .. } = p.what {
                     // Not asked again for the same speed.
-                    self.commanded_mps = Some(u);
+                    self.commanded_mps = Some(sent_mps);
                 }
                 self.event(
                     "command_failed",
@@ -80,11 +89,20 @@ impl Session {
         });
     }
 
-    pub(super) fn command_speed(&mut self, u: f64) {
+    /// DO_CHANGE_SPEED of `sent_mps` (the ground speed or the water speed `water_mps`, as the
+    /// settings say) with its speed type (1 ground, 0 air; throttle -1, unchanged).
+    pub(super) fn command_speed(&mut self, sent_mps: f64, water_mps: f64) {
+        let kind = match self.settings.speed_command {
+            SpeedCommand::Ground => 1.0,
+            SpeedCommand::Water => 0.0,
+        };
         self.command(
-            Commanded::Speed(u),
+            Commanded::Speed {
+                sent_mps,
+                water_mps,
+            },
             MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-            [0.0, mavlink_f32(u), -1.0, 0.0, 0.0, 0.0, 0.0],
+            [kind, mavlink_f32(sent_mps), -1.0, 0.0, 0.0, 0.0, 0.0],
         );
     }
 

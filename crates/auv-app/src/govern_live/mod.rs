@@ -55,6 +55,20 @@ pub enum ReserveAction {
     Return,
 }
 
+/// What speed MAV_CMD_DO_CHANGE_SPEED carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SpeedCommand {
+    /// The speed over the ground the plan implies in the estimated current (speed type 1,
+    /// ground speed), sent again as the estimate moves it: what ArduSub holds whatever the
+    /// speed type (its waypoint controller's horizontal speed; "airspeed is treated as ground
+    /// speed for GCS compatibility"). The default.
+    #[default]
+    Ground,
+    /// The planned speed through the water (speed type 0, airspeed), for an autopilot that
+    /// holds a speed through the water (one that reads a DVL's water track or a paddle wheel).
+    Water,
+}
+
 /// How the live governor runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LiveSettings {
@@ -63,6 +77,8 @@ pub struct LiveSettings {
     pub command: bool,
     /// The action when the reserve is not enough.
     pub reserve_action: ReserveAction,
+    /// What speed the speed commands carry.
+    pub speed_command: SpeedCommand,
     /// No packet from the vehicle for this long (s, wall clock) is a lost link.
     pub link_timeout_s: f64,
     /// A request or command unanswered for this long (s, wall clock) is sent again.
@@ -96,6 +112,7 @@ impl Default for LiveSettings {
         Self {
             command: false,
             reserve_action: ReserveAction::Warn,
+            speed_command: SpeedCommand::Ground,
             link_timeout_s: 3.0,
             retry_s: 1.0,
             retries: 5,
@@ -143,7 +160,12 @@ enum Download {
 /// What a command in flight asks of the vehicle (to check its acknowledgement against).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Commanded {
-    Speed(f64),
+    /// A speed: the one sent (m/s, of the settings' [`SpeedCommand`]) and the water speed
+    /// planned (m/s).
+    Speed {
+        sent_mps: f64,
+        water_mps: f64,
+    },
     Mode,
 }
 

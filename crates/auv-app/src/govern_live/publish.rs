@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// Ground speeds are commanded once the current's estimate is within this (m/s, one standard
+/// deviation; the estimate starts at 0.5).
+pub const GROUND_SPEED_SIGMA_MPS: f64 = 0.2;
+
 impl Session {
     pub(super) fn on_sample(&mut self, mut s: auv_core::telemetry::Sample) {
         // A HOME_POSITION heard after the mission was applied moves the launch point.
@@ -114,29 +118,50 @@ impl Session {
         }
         match self.return_state {
             Return::NotAsked => {
-                if let Some(u) = r.planned_speed_mps {
-                    if self
-                        .commanded_mps
-                        .is_none_or(|c| (c - u).abs() > 0.01 * u.max(0.1))
-                    {
-                        self.command_speed(u);
-                    }
-                }
+                self.speed_if_moved(
+                    r.planned_speed_mps,
+                    r.planned_ground_speed_mps,
+                    r.current_sigma_mps,
+                );
             }
             Return::Returning { targets_sent } => {
                 if targets_sent < 3 {
                     self.send_home_target();
                 }
-                if let Some(u) = r.home_speed_mps {
-                    if self
-                        .commanded_mps
-                        .is_none_or(|c| (c - u).abs() > 0.01 * u.max(0.1))
-                    {
-                        self.command_speed(u);
-                    }
-                }
+                self.speed_if_moved(
+                    r.home_speed_mps,
+                    r.home_ground_speed_mps,
+                    r.current_sigma_mps,
+                );
             }
             Return::ModeSent => {}
+        }
+    }
+
+    /// Commands the planned water speed `water` (over the ground `ground` in the estimated
+    /// current) when what the settings send differs by more than 1 % from what was last
+    /// accepted: a new plan, or the estimate moving the ground speed.
+    fn speed_if_moved(&mut self, water: Option<f64>, ground: Option<f64>, sigma_mps: f64) {
+        let Some(u) = water else {
+            return;
+        };
+        let sent = match self.settings.speed_command {
+            SpeedCommand::Water => u,
+            // Until the current is known, there is no ground speed the plan implies: the
+            // vehicle keeps its own (a ground speed computed in a current taken as still water
+            // could slow it below what its power says anything at, and the estimate would
+            // never come). A plan with no headway here has none either.
+            SpeedCommand::Ground if sigma_mps > GROUND_SPEED_SIGMA_MPS => return,
+            SpeedCommand::Ground => match ground.filter(|g| g.is_finite() && *g > 0.0) {
+                Some(g) => g,
+                None => return,
+            },
+        };
+        if self
+            .commanded_mps
+            .is_none_or(|c| (c - sent).abs() > 0.01 * sent.max(0.1))
+        {
+            self.command_speed(sent, u);
         }
     }
 }

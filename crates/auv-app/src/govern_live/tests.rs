@@ -27,8 +27,8 @@ fn session(command: bool, energy_j: f64, reserve_j: f64) -> Session {
     )
 }
 
-/// A kinematic vehicle at 2 Hz that crabs along its legs at its commanded water speed in
-/// `CURRENT`, speaking through a [`SimVehicle`]; `wall` runs 1:1 with vehicle time unless
+/// A kinematic vehicle at 2 Hz that crabs along its legs at its commanded ground speed in
+/// `CURRENT` (as ArduSub holds it), speaking through a [`SimVehicle`]; `wall` runs 1:1 with vehicle time unless
 /// the test moves it.
 struct Bench {
     v: SimVehicle,
@@ -78,11 +78,11 @@ impl Bench {
             self.seq += 1;
         }
         let (hn, he) = (dn / d, de / d);
-        let u = self.v.speed_mps;
-        let cross = -he * CURRENT[0] + hn * CURRENT[1];
-        let along = (u * u - cross * cross).max(0.0).sqrt();
-        let w = [along * hn + he * cross, along * he - hn * cross];
-        let g = [w[0] + CURRENT[0], w[1] + CURRENT[1]];
+        // As ArduSub: the commanded speed held over the ground along the leg, the water
+        // velocity whatever holds it in the current.
+        let u = self.v.water_speed_for([hn, he], CURRENT);
+        let g = [self.v.speed_mps * hn, self.v.speed_mps * he];
+        let w = [g[0] - CURRENT[0], g[1] - CURRENT[1]];
         let power = 20.0 + 24.0 * u * u * u;
         let mut x = Vector12::zeros();
         x[0] = self.p[0];
@@ -166,18 +166,55 @@ fn the_mission_is_read_the_current_estimated_and_the_speed_commanded() {
         (last.current_ned_mps[1] - CURRENT[1]).abs() < 0.01,
         "{last:?}"
     );
-    // The speed the vehicle flies is the one planned, accepted.
-    let u = last.planned_speed_mps.unwrap();
+    // The vehicle holds the ground speed the plan implies in the estimated current, so it
+    // flies the planned speed through the water.
+    let (u, g) = (
+        last.planned_speed_mps.unwrap(),
+        last.planned_ground_speed_mps.unwrap(),
+    );
     assert!(
-        (b.v.speed_mps - u).abs() <= 0.01 * u,
-        "{} {u}",
+        (b.v.speed_mps - g).abs() <= 0.01 * g,
+        "{} {g}",
         b.v.speed_mps
     );
+    assert_eq!(
+        b.s.commanded_mps().map(|c| (c - g).abs() <= 0.01 * g),
+        Some(true)
+    );
+    let (a, z) = (b.legs[b.seq - 1], b.legs[b.seq]);
+    let len = (z[0] - a[0]).hypot(z[1] - a[1]);
+    let flown =
+        b.v.water_speed_for([(z[0] - a[0]) / len, (z[1] - a[1]) / len], CURRENT);
+    assert!(
+        (flown - u).abs() <= 0.02 * u,
+        "through the water {flown}, planned {u}"
+    );
+    // In this current (0.1 m/s north, 0.05 m/s west) the two differ.
+    assert!((g - u).abs() > 0.01, "{g} {u}");
+    assert!(b
+        .commands
+        .iter()
+        .any(|(_, v)| (*v as f64 - g).abs() <= 0.01 * g));
+    assert!(ev
+        .iter()
+        .any(|e| e.kind == "command" && e.text.contains("ground speed")));
+}
+
+/// With `SpeedCommand::Water` the command carries the water speed (speed type 0).
+#[test]
+fn an_autopilot_that_holds_water_speed_is_sent_the_water_speed() {
+    let mut s = session(true, 2e5, 2e4);
+    s.settings.speed_command = SpeedCommand::Water;
+    let mut b = Bench::new(s);
+    let (ev, rep) = b.run(300.0);
+    let u = rep.last().unwrap().planned_speed_mps.unwrap();
     assert_eq!(
         b.s.commanded_mps().map(|c| (c - u).abs() <= 0.01 * u),
         Some(true)
     );
-    assert!(ev.iter().any(|e| e.kind == "command"));
+    assert!(ev
+        .iter()
+        .any(|e| e.kind == "command" && e.text.contains("through the water accepted")));
 }
 
 #[test]
