@@ -128,8 +128,11 @@ impl SimVehicle {
         if !self.holds_ground_speed {
             return self.speed_mps;
         }
-        let g = self.speed_mps;
-        (g * direction_ned[0] - current_ned_mps[0]).hypot(g * direction_ned[1] - current_ned_mps[1])
+        auv_core::plan::along::split(
+            &Vector3::new(current_ned_mps[0], current_ned_mps[1], 0.0),
+            &Vector3::new(direction_ned[0], direction_ned[1], 0.0),
+        )
+        .water_speed_for(self.speed_mps)
     }
 
     /// The autopilot restarts: its clock starts again at zero (the next [`Self::telemetry`]

@@ -650,11 +650,12 @@ impl Governor {
             return None;
         }
         let w = self.current_ned_mps();
-        let along = (w[0] * dn + w[1] * de) / d;
-        let cross = (w[1] * dn - w[0] * de) / d;
-        let q = u_mps * u_mps - cross * cross;
-        let g = along + q.max(0.0).sqrt();
-        (q >= 0.0 && g > 0.0).then_some(g)
+        crate::plan::along::split(
+            &Vector3::new(w[0], w[1], 0.0),
+            &Vector3::new(dn / d, de / d, 0.0),
+        )
+        .ground_speed(u_mps)
+        .filter(|g| *g > 0.0)
     }
 
     /// The least energy from `p` back to `home` in the estimated current (J), and the water
